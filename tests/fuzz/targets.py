@@ -80,7 +80,7 @@ def _catalog_files_check(paths: list[Path]) -> str:
             assert not caught, [str(w.message) for w in caught]
             return check_input_error(err, files)
     assert not caught, [str(w.message) for w in caught]
-    from mountopt.catalog_cli import type_to_dict
+    from mountopt.cli.catalog import type_to_dict
 
     for t in catalog:
         _assert_finite(t, f"type {t.name!r}")

@@ -385,7 +385,7 @@ def test_cli_one_line_for_a_multiline_exception_message() -> None:
     assert _one_line(ValueError("")) == "ValueError"
 
 
-# --- found and NOT fixed here (outside mountopt/model and mountopt/cli.py) -----------------
+# --- found and NOT fixed here (outside mountopt/model and mountopt/cli/) -----------------
 
 HANGING_MOUNT = """name = "a 1e308 N/m mount 0.4 m from the centre of mass"
 [[bodies]]

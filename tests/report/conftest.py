@@ -11,8 +11,8 @@ from typer.testing import CliRunner
 
 import mountopt
 from mountopt.analysis import build_study
+from mountopt.cli.report import calibrate, compare, report
 from mountopt.measured import MeasuredFRF, ModelFRF, scaled_study
-from mountopt.report_cli import calibrate, compare, report
 
 ROOT = Path(__file__).resolve().parents[2]
 LATHE_3DOF = ROOT / "problems" / "lathe-3dof.toml"

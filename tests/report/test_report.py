@@ -135,7 +135,7 @@ def test_bad_problem_file_exits_2_and_writes_nothing(run, tmp_path):
 
 
 def test_import_mountopt_does_not_import_matplotlib():
-    code = "import sys, mountopt, mountopt.report_cli; print('matplotlib' in sys.modules)"
+    code = "import sys, mountopt, mountopt.cli.report; print('matplotlib' in sys.modules)"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert done.stdout.strip() == "False", done.stderr
 

@@ -18,9 +18,9 @@ from rich.markup import escape
 from rich.table import Table as RichTable
 
 if TYPE_CHECKING:
-    from .measured import ComparisonTable, MeasuredData
-    from .model import Problem
-    from .report.units import DisplayUnits
+    from ..measured import ComparisonTable, MeasuredData
+    from ..model import Problem
+    from ..report.units import DisplayUnits
 
 __all__ = ["calibrate", "compare", "report"]
 
@@ -38,7 +38,7 @@ def _console() -> Console:
 
 
 def _units(text: str) -> DisplayUnits:
-    from .report.units import parse_units
+    from ..report.units import parse_units
 
     try:
         return parse_units(text)
@@ -47,7 +47,7 @@ def _units(text: str) -> DisplayUnits:
 
 
 def _problem(file: Path) -> Problem:
-    from .model import InputError, load_problem
+    from ..model import InputError, load_problem
 
     try:
         return load_problem(file)
@@ -56,8 +56,8 @@ def _problem(file: Path) -> Problem:
 
 
 def _measured(path: Path) -> MeasuredData:
-    from .measured import read_measured
-    from .model import InputError
+    from ..measured import read_measured
+    from ..model import InputError
 
     try:
         return read_measured(path)
@@ -66,7 +66,7 @@ def _measured(path: Path) -> MeasuredData:
 
 
 def _study(file: Path, problem: Problem):
-    from .analysis import build_study
+    from ..analysis import build_study
 
     try:
         return build_study(problem)
@@ -75,7 +75,7 @@ def _study(file: Path, problem: Problem):
 
 
 def _excitation(file: Path, study, name: str | None):
-    from .measured.model import select_excitation
+    from ..measured.model import select_excitation
 
     try:
         return select_excitation(study, name)
@@ -113,7 +113,7 @@ def report(
     ] = "svg,png,html,md",
 ) -> None:
     """Figures (Bode, spectra, floor-force ratio, mode shapes, frequencies) and an HTML page."""
-    from .report.document import build_report, parse_formats
+    from ..report.document import build_report, parse_formats
 
     display = _units(units)
     try:
@@ -165,9 +165,9 @@ def compare(
     ] = None,
 ) -> None:
     """Measured against computed peaks at the mounts, in the layout of the paper's Table 1."""
-    from .analysis import analyze_study
-    from .measured import compare as run_compare
-    from .model import InputError
+    from ..analysis import analyze_study
+    from ..measured import compare as run_compare
+    from ..model import InputError
 
     display = _units(units)
     problem = _problem(file)
@@ -206,9 +206,9 @@ def compare(
 
 
 def _write_comparison(out, problem, study, result, data, table, exc, display) -> None:
-    from .report.atomic import write_bytes_atomic, write_text_atomic
-    from .report.html import Table, table_markdown
-    from .report.plots import ChannelOverlay, ReportCase, comparison_figure, render
+    from ..report.atomic import write_bytes_atomic, write_text_atomic
+    from ..report.html import Table, table_markdown
+    from ..report.plots import ChannelOverlay, ReportCase, comparison_figure, render
 
     overlays = []
     rows = {(r.quantity, r.mount, r.axis): r for r in table.rows}
@@ -259,8 +259,8 @@ def calibrate(
     ] = "mm",
 ) -> None:
     """Fit mount stiffness and damping scale factors to measured peaks (or FRFs)."""
-    from .measured import calibrate as run_calibrate
-    from .model import InputError
+    from ..measured import calibrate as run_calibrate
+    from ..model import InputError
 
     display = _units(units)
     if per not in ("type", "mount"):

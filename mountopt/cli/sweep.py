@@ -111,12 +111,12 @@ def sweep(
     ] = False,
 ) -> None:
     """Evaluate every combination of the mounts' candidate types; one row per design."""
-    from .model import InputError, load_problem
+    from ..model import InputError, load_problem
 
     err = Console(stderr=True, highlight=False, soft_wrap=True)
     try:
         problem = load_problem(file)
-        from .sweep.store import output_format
+        from ..sweep.store import output_format
 
         output_format(out)
         label = str(file)
@@ -135,7 +135,7 @@ def sweep(
     except InputError as error:
         _fail(str(error), EXIT_BAD_INPUT)
 
-    from .sweep.api import SweepInterrupted, run_sweep, sidecar_path, write_table
+    from ..sweep.api import SweepInterrupted, run_sweep, sidecar_path, write_table
 
     show_bar = not quiet and not json_output and sys.stderr.isatty()
     talk = not quiet and not json_output
@@ -196,7 +196,7 @@ def sweep(
             pareto_path = sidecar_path(out, "pareto")
             write_table(summary.pareto, pareto_path)
         if tolerance is not None and summary.best is not None and len(summary.best):
-            from .sweep.robust import robustness
+            from ..sweep.robust import robustness
 
             ids = summary.best["design"].to_numpy()[:robust_top]
             robust = robustness(problem, ids, tolerance, samples, seed, run.plan.method)
@@ -266,8 +266,8 @@ def _render(run, best, robust, pareto_path, robust_path, tolerance, samples) -> 
         "violations: " + ", ".join(f"{k} {v:,}" for k, v in summary.violations.items() if v),
         markup=False,
     )
-    from .optimize.space import design_space
-    from .sweep.table import free_mounts
+    from ..optimize.space import design_space
+    from ..sweep.table import free_mounts
 
     space = design_space(plan.problem)
     free = [space.mounts[i].name for i in free_mounts(space)]

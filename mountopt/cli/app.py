@@ -9,11 +9,11 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from .catalog_cli import catalog_app
-from .report_cli import calibrate as _calibrate_command
-from .report_cli import compare as _compare_command
-from .report_cli import report as _report_command
-from .sweep_cli import sweep as _sweep_command
+from .catalog import catalog_app
+from .report import calibrate as _calibrate_command
+from .report import compare as _compare_command
+from .report import report as _report_command
+from .sweep import sweep as _sweep_command
 
 app = typer.Typer(
     add_completion=False,
@@ -36,7 +36,7 @@ def _fail(message: str, code: int) -> None:
 
 def _one_line(message: object) -> str:
     """A message as one printable line (an exception's text may hold newlines)."""
-    from .model.errors import printable
+    from ..model.errors import printable
 
     lines = [line.strip() for line in str(message).splitlines() if line.strip()]
     return printable(" ".join(lines)) or type(message).__name__
@@ -50,8 +50,8 @@ def analyze(
     ] = False,
 ) -> None:
     """Modes, static state, responses and isolation verdict of the design as written."""
-    from .analysis import analyze as run_analysis
-    from .model import InputError, load_problem
+    from ..analysis import analyze as run_analysis
+    from ..model import InputError, load_problem
 
     try:
         problem = load_problem(file)
@@ -65,7 +65,7 @@ def analyze(
         if json_output:
             document = result.to_json()
         else:
-            from .report.tables import render_analysis
+            from ..report.tables import render_analysis
 
             render_analysis(result, Console(highlight=False, width=max(130, Console().width)))
             return
@@ -110,8 +110,8 @@ def solve(
     ] = None,
 ) -> None:
     """Choose each mount's catalogue type (and position in its region) by optimisation."""
-    from .model import InputError, load_problem
-    from .optimize import solve as run_solve
+    from ..model import InputError, load_problem
+    from ..optimize import solve as run_solve
 
     err_console = Console(stderr=True, highlight=False, soft_wrap=True)
     try:
@@ -135,7 +135,7 @@ def solve(
     if json_output:
         sys.stdout.write(result.to_json() + "\n")
     else:
-        from .report.tables import render_solve
+        from ..report.tables import render_solve
 
         render_solve(result, Console(highlight=False, width=max(130, Console().width)))
 
@@ -150,6 +150,3 @@ app.command(name="calibrate")(_calibrate_command)
 def main() -> None:
     """mountopt: elastic machine mounts chosen by optimisation."""
 
-
-if __name__ == "__main__":  # pragma: no cover
-    app()

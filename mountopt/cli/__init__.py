@@ -1,0 +1,5 @@
+"""The ``mountopt`` command line: one module per command group, no physics here."""
+
+from .app import app
+
+__all__ = ["app"]
