@@ -1,9 +1,26 @@
 """Mirror symmetries of a model: permutations of the mounts that map the problem onto itself.
 
-A reflection through a vertical plane containing the centre of gravity that maps every body,
-joint, mount (with its candidate types) and excitation onto one of the same kind leaves every
-frequency, static load and response magnitude unchanged. Designs related by it are equivalent,
-so enumeration needs one design per orbit.
+A reflection x ↦ c + (x − c) Q through a vertical plane containing the centre of gravity c
+maps body i onto body π(i) and element s onto element σ(s). It acts on the coordinates by a
+signed permutation T: the translations of body i go to those of π(i) times Q, its rotations
+(pseudo-vectors) to those of π(i) times det(Q)·Q = −Q. If the data every objective and
+constraint reads are invariant,
+
+- T M Tᵀ = M, T C₀ Tᵀ = C₀, T B₀ Tᵀ = B₀ (bodies, joints with their damping, rotational
+  stiffness and loss factors, fixed mounts),
+- T (G_sᵀ e_a e_aᵀ G_s) Tᵀ = G_σ(s)ᵀ e_a e_aᵀ G_σ(s) for every local axis a of every mount,
+  and mounts s and σ(s) offer the same candidate types (stiffness, damping, curves, tables),
+- T g = g (gravity), {T Q_e} = {±Q_e} (force excitations, as a set),
+- J_p Tᵀ = Q J_p (the design point maps onto itself),
+- T v_s,a = ±v_σ(s),a and equal travel times τ_s = τ_σ(s) (floor excitations: direction,
+  wave direction and speed),
+
+then the mirrored design (mount s takes the type of σ(s)) has δ' = T δ for every load and
+frequency, hence equal frequencies, static loads, compressions, tilts, decoupling shares,
+floor-force magnitudes and point motions. These conditions are checked on the evaluator's own
+arrays (what the search reads), not on a list of problem fields; a permutation that passes
+them is then confirmed by evaluating designs and their mirror images in full
+(:func:`mirror_mismatch`), and solve re-checks the chosen design the same way.
 """
 
 from __future__ import annotations
@@ -12,7 +29,11 @@ import numpy as np
 
 from .space import DesignSpace
 
-__all__ = ["group_symmetries", "is_canonical"]
+__all__ = ["group_symmetries", "is_canonical", "mirror_mismatch"]
+
+#: Relative agreement required of invariant data and of a design and its mirror image [-]:
+#: round-off of assembling the same sums in another order (≈1e-15) with ample margin.
+MIRROR_TOLERANCE = 1e-9
 
 
 def _match(points: np.ndarray, targets: np.ndarray, tol: float) -> list[int] | None:
@@ -26,20 +47,37 @@ def _match(points: np.ndarray, targets: np.ndarray, tol: float) -> list[int] | N
     return out if len(set(out)) == len(out) else None
 
 
-def _same_axes(a: np.ndarray, b: np.ndarray) -> bool:
-    # Local axes equal up to the sign of each row (stiffness is diagonal in the local frame).
-    return bool(np.allclose(np.abs(np.sum(a * b, axis=1)), 1.0, atol=1e-9))
+def _close(a: np.ndarray, b: np.ndarray, scale: float | None = None) -> bool:
+    a, b = np.asarray(a), np.asarray(b)
+    size = max(np.abs(a).max(initial=0.0), np.abs(b).max(initial=0.0)) if scale is None else scale
+    return bool(np.all(np.abs(a - b) <= MIRROR_TOLERANCE * max(size, 1e-300)))
 
 
-def _excitations_map(excitations, reflect, q: np.ndarray, tol: float) -> bool:
-    """Every reflected excitation is an excitation of the problem (force up to its sign)."""
+def _coordinate_map(model, bodies: list[int], q: np.ndarray) -> np.ndarray | None:
+    """Signed permutation T on the kept coordinates (None if they are not closed under it)."""
+    kept = list(model.kept)
+    n = len(kept)
+    t = np.zeros((n, n))
+    signs = np.concatenate([np.diag(q), -np.diag(q)])  # rotations: det(Q)·Q = −Q
+    for row, full in enumerate(kept):
+        body, c = divmod(full, 6)
+        image = 6 * bodies[body] + c
+        if image not in kept:
+            return None
+        t[kept.index(image), row] = signs[c]
+    return t
+
+
+def _loads_map(loads: list[tuple[np.ndarray, float]], t: np.ndarray) -> bool:
+    """The force excitations, mapped by T, are the same set up to the sign of each."""
     used: set[int] = set()
-    for e in excitations:
-        point, force = reflect(e.point), e.force @ q
-        for j, other in enumerate(excitations):
-            if j in used or np.linalg.norm(other.point - point) > tol:
+    for q_load, amplitude in loads:
+        image = t @ q_load
+        for j, (other, other_amplitude) in enumerate(loads):
+            if j in used or not np.isclose(amplitude, other_amplitude, rtol=MIRROR_TOLERANCE):
                 continue
-            if np.isclose(abs(force @ other.force), e.amplitude * other.amplitude, rtol=1e-9):
+            scale = np.abs(other).max(initial=0.0)
+            if _close(image, other, scale) or _close(image, -other, scale):
                 used.add(j)
                 break
         else:
@@ -47,8 +85,164 @@ def _excitations_map(excitations, reflect, q: np.ndarray, tol: float) -> bool:
     return True
 
 
-def group_symmetries(space: DesignSpace, evaluator) -> list[np.ndarray]:
+def _floor_map(evaluator, mount_perm: list[int], t: np.ndarray) -> bool:
+    """Every floor excitation's load vectors and travel times map onto themselves."""
+    from ..dynamics import mount_phase_lags
+
+    for case in evaluator.study.floor_excitations:
+        delays = mount_phase_lags(evaluator.model, case.wave_direction, case.wave_speed)
+        if not _close(delays, delays[mount_perm], np.abs(delays).max(initial=0.0) + 1e-12):
+            return False
+        local = np.einsum("sab,b->sa", evaluator._axes, case.direction)
+        vectors = evaluator._g[:, :3] * local[:, :, None]  # (m, 3, n)
+        image = np.einsum("ij,saj->sai", t, vectors)
+        target = vectors[mount_perm]
+        scale = np.abs(vectors).max(initial=0.0)
+        if not (_close(image, target, scale) or _close(image, -target, scale)):
+            return False
+    return True
+
+
+def _point_map(evaluator, t: np.ndarray, q: np.ndarray) -> bool:
+    design = evaluator.space.problem.design
+    if design.point is None:
+        return True
+    model = evaluator.model
+    body = [b.name for b in model.bodies].index(design.point_body)
+    jac = model.point_jacobian(body, np.asarray(design.point, float))  # (3, n)
+    return _close(jac @ t, q @ jac)  # T = Tᵀ = T⁻¹ for a reflection
+
+
+def _tables_equal(study, s: int, j: int) -> bool:
+    a, b = study.tables.get(s), study.tables.get(j)
+    if a is None or b is None:
+        return a is None and b is None
+    return all(
+        np.array_equal(np.asarray(x), np.asarray(y))
+        for x, y in zip(vars(a).values(), vars(b).values(), strict=True)
+    )
+
+
+def _invariant(evaluator, space, bodies, elements, mount_perm, q) -> bool:
+    """The data every objective and constraint reads are invariant under the reflection."""
+    model = evaluator.model
+    t = _coordinate_map(model, bodies, q)
+    if t is None:
+        return False
+    for matrix in (evaluator.mass, evaluator._c0, evaluator._b0):
+        if not _close(t @ matrix @ t.T, matrix):
+            return False
+    basis = evaluator._basis  # (m, 6, n, n)
+    image = np.einsum("ij,sajk,lk->sail", t, basis, t)
+    if not _close(image, basis[mount_perm]):
+        return False
+    if not _close(t @ evaluator._gravity, evaluator._gravity):
+        return False
+    for i, j in enumerate(elements):
+        a, b = model.elements[i], model.elements[j]
+        if not np.allclose(a.loss_factor, b.loss_factor, rtol=MIRROR_TOLERANCE, atol=0.0):
+            return False
+        if not _tables_equal(evaluator.study, i, j):
+            return False
+    names = [[c.name for c in m.candidates] for m in space.mounts]
+    if any(names[i] != names[j] for i, j in enumerate(mount_perm)):
+        return False
+    return (
+        _loads_map(evaluator._excitations, t)
+        and _point_map(evaluator, t, q)
+        and _floor_map(evaluator, mount_perm, t)
+    )
+
+
+def _reflections(space: DesignSpace, evaluator) -> list[np.ndarray]:
+    """Group permutations of the reflections whose data are invariant."""
+    model = evaluator.model
+    masses = np.array([b.mass for b in model.bodies])
+    cog = (masses[:, None] * model.cogs).sum(axis=0) / masses.sum()
+    positions = np.array([e.position for e in model.elements])
+    scale = max(np.ptp(model.cogs, axis=0).max(), np.ptp(positions, axis=0).max(), 1.0)
+    tol = 1e-9 * scale
+    found = []
+    for axis in (a for a in range(3) if a != model.vertical):
+        q = np.eye(3)
+        q[axis, axis] = -1.0
+        bodies = _match(cog + (model.cogs - cog) @ q, model.cogs, tol)
+        if bodies is None:
+            continue
+        elements = _match(cog + (positions - cog) @ q, positions, tol)
+        if elements is None:
+            continue
+        mount_elements = evaluator.mount_elements
+        if any(elements[s] not in mount_elements for s in mount_elements):
+            continue
+        mount_perm = [mount_elements.index(elements[s]) for s in mount_elements]
+        if not _invariant(evaluator, space, bodies, elements, mount_perm, q):
+            continue
+        group_of = {m: g for g, members in enumerate(space.groups) for m in members}
+        perm = np.array([group_of[mount_perm[members[0]]] for members in space.groups])
+        consistent = all(
+            group_of[mount_perm[m]] == perm[g]
+            for g, members in enumerate(space.groups)
+            for m in members
+        )
+        if consistent and not np.array_equal(perm, np.arange(len(perm))):
+            found.append(perm)
+    return found
+
+
+def mirror_image(assignments: np.ndarray, perm: np.ndarray) -> np.ndarray:
+    """The mirrored assignments: group perm[g] takes the choice of group g."""
+    image = np.empty_like(assignments)
+    image[:, perm] = assignments
+    return image
+
+
+def _outputs(evaluator, choices: np.ndarray) -> list[np.ndarray]:
+    """Every quantity an objective or a constraint reads, per design (mount-order free)."""
+    screen = evaluator.screen(choices)
+    force, disp = evaluator.responses(choices)
+    floor_ratio, floor_motion = evaluator.floor_responses(choices)
+    out = [
+        screen.frequency_hz**2,  # ∝ eigenvalues: round-off relative to the largest
+        np.sort(screen.load, axis=1),
+        np.sort(screen.compression, axis=1),
+        screen.tilt_rad,
+        force,
+        disp,
+        floor_ratio,
+        floor_motion,
+    ]
+    if screen.decoupling is not None:
+        out.append(screen.decoupling)
+    return out
+
+
+def mirror_mismatch(evaluator, choices: np.ndarray, perm: np.ndarray) -> float:
+    """Largest relative difference between designs and their mirror images [-].
+
+    Evaluates frequencies, static loads and compressions (as sets), tilt, floor force, point
+    displacement, floor motion and decoupling of each design and of its image under ``perm``.
+    """
+    choices = np.atleast_2d(choices)
+    a = _outputs(evaluator, choices)
+    b = _outputs(evaluator, mirror_image(choices, perm))
+    worst = 0.0
+    for x, y in zip(a, b, strict=True):
+        both = np.isfinite(x) & np.isfinite(y)
+        if not np.array_equal(np.isfinite(x), np.isfinite(y)):
+            return np.inf
+        if both.any():
+            scale = max(np.abs(x[both]).max(), 1e-300)
+            worst = max(worst, float(np.abs(x[both] - y[both]).max() / scale))
+    return worst
+
+
+def group_symmetries(space: DesignSpace, evaluator, samples: int = 8) -> list[np.ndarray]:
     """Permutations of the design's groups induced by mirror symmetries of the model.
+
+    A reflection is kept when the data every objective and constraint reads are invariant
+    under it (module docstring) and, as a guard, ``samples`` seeded random assignments agree
+    with their mirror images to :data:`MIRROR_TOLERANCE` in every evaluated quantity.
 
     Parameters
     ----------
@@ -56,72 +250,20 @@ def group_symmetries(space: DesignSpace, evaluator) -> list[np.ndarray]:
         The design space.
     evaluator : LayoutEvaluator
         Gives the model and excitations at the positions being enumerated.
+    samples : int
+        Random assignments evaluated with their mirror images per reflection.
 
     Returns
     -------
     list of numpy.ndarray
         Each a permutation of group indices (the identity is not included).
     """
-    model = evaluator.model
-    study = evaluator.study
-    masses = np.array([b.mass for b in model.bodies])
-    cog = (masses[:, None] * model.cogs).sum(axis=0) / masses.sum()
-    scale = max(
-        np.ptp(model.cogs, axis=0).max(),
-        np.ptp(np.array([e.position for e in model.elements]), axis=0).max(),
-        1.0,
-    )
-    tol = 1e-9 * scale
+    rng = np.random.default_rng(0)
+    sizes = np.array(space.group_sizes)
     found = []
-    for axis in (a for a in range(3) if a != model.vertical):
-        q = np.eye(3)
-        q[axis, axis] = -1.0
-
-        def reflect(p, q=q):
-            return cog + (np.asarray(p) - cog) @ q
-
-        bodies = _match(np.array([reflect(b.cog) for b in model.bodies]), model.cogs, tol)
-        if bodies is None or any(
-            not np.isclose(model.bodies[i].mass, model.bodies[j].mass, rtol=1e-12)
-            or not np.allclose(
-                q @ model.bodies[i].inertia @ q,
-                model.bodies[j].inertia,
-                rtol=1e-9,
-                atol=1e-12 * model.bodies[j].inertia.max(),
-            )
-            for i, j in enumerate(bodies)
-        ):
-            continue
-        positions = np.array([e.position for e in model.elements])
-        elements = _match(np.array([reflect(p) for p in positions]), positions, tol)
-        if elements is None:
-            continue
-        ok = True
-        for i, j in enumerate(elements):
-            a, b = model.elements[i], model.elements[j]
-            ends_a = (
-                bodies[a.first_body],
-                None if a.second_body is None else bodies[a.second_body],
-            )
-            ends_b = (b.first_body, b.second_body)
-            if ends_a != ends_b and ends_a[::-1] != ends_b:
-                ok = False
-                break
-            if not _same_axes(a.axes @ q, b.axes) or not np.allclose(a.stiffness, b.stiffness):
-                ok = False
-                break
-        if not ok:
-            continue
-        mount_elements = evaluator.mount_elements
-        mount_perm = [mount_elements.index(elements[s]) for s in mount_elements]
-        names = [[c.name for c in m.candidates] for m in space.mounts]
-        if any(names[i] != names[j] for i, j in enumerate(mount_perm)):
-            continue
-        if not _excitations_map(study.excitations, reflect, q, tol):
-            continue
-        group_of = {m: g for g, members in enumerate(space.groups) for m in members}
-        perm = np.array([group_of[mount_perm[members[0]]] for members in space.groups])
-        if not np.array_equal(perm, np.arange(len(perm))):
+    for perm in _reflections(space, evaluator):
+        trial = rng.integers(0, sizes, size=(samples, len(sizes)))
+        if mirror_mismatch(evaluator, trial, perm) <= MIRROR_TOLERANCE:
             found.append(perm)
     # Close under composition (two mirrors give a half turn).
     group = {tuple(range(len(space.groups)))}
@@ -148,9 +290,7 @@ def is_canonical(assignments: np.ndarray, perms: list[np.ndarray]) -> np.ndarray
     """
     keep = np.ones(len(assignments), dtype=bool)
     for perm in perms:
-        image = np.empty_like(assignments)
-        image[:, perm] = assignments
-        diff = image - assignments
+        diff = mirror_image(assignments, perm) - assignments
         first = np.argmax(diff != 0, axis=1)
         value = diff[np.arange(len(diff)), first]
         keep &= value >= 0  # the image is not smaller
