@@ -44,7 +44,6 @@ from mountopt.model.loading import load_problem_dict  # noqa: E402
 from mountopt.optimize import design_space  # noqa: E402
 from mountopt.optimize.evaluate import SPEED_POINTS, LayoutEvaluator  # noqa: E402
 from mountopt.sweep import run_sweep  # noqa: E402
-from mountopt.sweep.kernel import BatchKernel  # noqa: E402
 
 POINTS = [(-0.9, -0.45), (-0.9, 0.45), (0.0, -0.45), (0.0, 0.45), (0.9, -0.45), (0.9, 0.45)]
 POINTS.append((0.3, 0.0))
@@ -349,20 +348,17 @@ def main() -> None:
     for label, p in cases:
         sp = design_space(p)
         ev = LayoutEvaluator(sp)
-        kernel = BatchKernel(ev)
         count = min(sp.size, 2000 if ev.model.n_dofs <= 6 else 400)
         ids = np.arange(count)
         groups = np.stack(np.unravel_index(ids, sp.group_sizes), axis=1)
-        choice = sp.mount_indices(groups)
         screen = ev.screen(groups)
-        k = kernel.dynamic_stiffness(choice, screen.compression)
         rates = {}
         with threadpool_limits(1, user_api="blas"):
             for method in ("modal", "direct"):
                 best = np.inf
                 for _ in range(2):
                     start = time.perf_counter()
-                    kernel.responses(choice, k, method)
+                    ev.responses(screen=screen, method=method)
                     best = min(best, time.perf_counter() - start)
                 rates[method] = count / best
             start = time.perf_counter()
@@ -371,7 +367,7 @@ def main() -> None:
         print(
             f"responses, {label}: modal {rates['modal']:,.0f}/s, direct "
             f"{rates['direct']:,.0f}/s, LayoutEvaluator.responses {rates['evaluator']:,.0f}/s "
-            f"→ auto = {kernel.method_for('auto')}"
+            f"→ auto = {ev.kernel.method_for('auto')}"
         )
 
 

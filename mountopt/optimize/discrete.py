@@ -77,18 +77,7 @@ class DiscreteResult:
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
     """Per mount and candidate, the dynamic stiffness range over feasible loads, (m, T, 6)."""
-    lo = evaluator._k.copy()
-    hi = evaluator._k.copy()
-    total_weight = -evaluator._gravity.sum() if evaluator._gravity.size else 0.0
-    for (s, t), curve in evaluator._curves.items():
-        load_lo, load_hi = evaluator._range[s, t]
-        load_lo = max(load_lo, 0.0)
-        load_hi = load_hi if np.isfinite(load_hi) else max(total_weight, curve.force_points[-1])
-        d = np.linspace(curve.compression_at(load_lo), curve.compression_at(load_hi), 2001)
-        tangent = curve.tangent(d) * evaluator._ratio[s, t] / evaluator._k[s, t, 1]
-        lo[s, t, :3] = evaluator._k[s, t, :3] * tangent.min()
-        hi[s, t, :3] = evaluator._k[s, t, :3] * tangent.max()
-    return lo, hi
+    return evaluator.stiffness_bounds()
 
 
 def _objective(

@@ -1,8 +1,8 @@
 """Batch catalogue sweeps: every combination of the mounts' candidate types, one row each.
 
 ``mountopt.sweep(problem, out=...)`` (:func:`mountopt.sweep.api.sweep`) evaluates the design
-space chunk by chunk — vectorised screen (:class:`mountopt.optimize.evaluate.LayoutEvaluator`)
-and batched responses (:mod:`mountopt.sweep.kernel`) — in-process, on a local process pool or
+space chunk by chunk with the batched engine (:class:`mountopt.batch.BatchEvaluator`: screen
+and responses) — in-process, on a local process pool or
 on a Dask cluster (:mod:`mountopt.sweep.executors`), writing resumable chunk files that are
 assembled atomically into a CSV or Parquet file (:mod:`mountopt.sweep.store`). Pareto fronts
 (:mod:`mountopt.sweep.pareto`) and stiffness-tolerance studies (:mod:`mountopt.sweep.robust`)

@@ -5,8 +5,8 @@ Each mount of a design gets its own stiffness factor a, drawn uniformly from [1 
 softer or stiffer than the catalogue). A factor scales all of the mount's catalogue stiffness
 values and, for a type with a force–deflection curve, the curve's forces; damping is left as
 catalogued. Every sample is re-screened from scratch by the evaluator — static load split,
-natural frequencies, constraint flags — and its responses are recomputed by the batched kernel,
-all samples of all designs in one batch.
+natural frequencies, constraint flags — and its responses are recomputed, all samples of all
+designs in one batch (:class:`mountopt.batch.BatchEvaluator`).
 """
 
 from __future__ import annotations
@@ -16,9 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..optimize.evaluate import LayoutEvaluator
+from ..batch import BatchEvaluator, per_mount
 from ..optimize.space import design_space
-from .kernel import BatchKernel
 from .table import MAXIMISED, free_mounts
 
 if TYPE_CHECKING:
@@ -78,8 +77,7 @@ def _robustness(problem, designs, tolerance, samples, seed, method) -> pd.DataFr
     import pandas as pd
 
     space = design_space(problem)
-    evaluator = LayoutEvaluator(space)
-    kernel = BatchKernel(evaluator)
+    evaluator = BatchEvaluator(space)
     ids = np.asarray(list(designs), dtype=np.int64)
     count, m = len(ids), len(space.mounts)
     groups = np.stack(np.unravel_index(ids, space.group_sizes), axis=1).reshape(count, -1)
@@ -92,14 +90,13 @@ def _robustness(problem, designs, tolerance, samples, seed, method) -> pd.DataFr
 
     def evaluate(g, c, factors):
         screen = evaluator.screen(g, factors)
-        k = kernel.dynamic_stiffness(c, screen.compression, factors)
-        force, disp = kernel.responses(c, k, method)
+        force, disp = evaluator.responses(screen=screen, method=method)
         ok = screen.feasible.copy()
         if design.max_transmissibility is not None:
             ok &= ~(force > design.max_transmissibility)
         if design.max_displacement is not None:
             ok &= ~(disp > design.max_displacement)
-        cost = kernel.per_mount(kernel.price_table, c).sum(axis=1)
+        cost = per_mount(evaluator.candidates.price, c).sum(axis=1)
         nan = np.full(len(c), np.nan)
         decoupling = nan if screen.decoupling is None else screen.decoupling
         value = {
@@ -113,7 +110,7 @@ def _robustness(problem, designs, tolerance, samples, seed, method) -> pd.DataFr
     _, ok0, value0 = evaluate(groups, choice, None)
     screen, ok, value = evaluate(rep_groups, rep, scale)
     value = value.reshape(count, samples)
-    limits = kernel.per_mount(kernel.range_table, rep)
+    limits = per_mount(evaluator.candidates.load_range, rep)
     margin = np.minimum(screen.load - limits[..., 0], limits[..., 1] - screen.load)
     margin = np.where(np.isfinite(margin), margin, np.inf).reshape(count, -1)
     ratio = np.where(np.isnan(screen.isolation_ratio), np.inf, screen.isolation_ratio)

@@ -40,10 +40,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..batch import BatchEvaluator, per_mount
 from ..model import InputError
-from ..optimize.evaluate import LayoutEvaluator
 from ..optimize.space import DesignSpace, design_space
-from .kernel import BatchKernel
 
 if TYPE_CHECKING:
     import pyarrow as pa
@@ -261,8 +260,7 @@ _local = threading.local()
 @dataclass
 class _Context:
     space: DesignSpace
-    evaluator: LayoutEvaluator
-    kernel: BatchKernel
+    evaluator: BatchEvaluator
     free: list[int]
     names: list[Any]  # per free mount: pyarrow array of candidate names
 
@@ -275,11 +273,10 @@ def _context(plan: SweepPlan) -> _Context:
     import pyarrow as pa
 
     space = design_space(plan.problem)
-    evaluator = LayoutEvaluator(space)
-    kernel = BatchKernel(evaluator)
+    evaluator = BatchEvaluator(space)
     free = free_mounts(space)
     names = [pa.array([c.name for c in space.mounts[i].candidates], pa.string()) for i in free]
-    context = _Context(space, evaluator, kernel, free, names)
+    context = _Context(space, evaluator, free, names)
     _local.cache = (plan.token, context)
     return context
 
@@ -352,12 +349,12 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
     import pyarrow as pa
 
     ctx = _context(plan)
-    space, kernel = ctx.space, ctx.kernel
+    space, evaluator = ctx.space, ctx.evaluator
     start, stop = plan.bounds(index)
     ids = np.arange(start, stop, dtype=np.int64)
     groups = np.stack(np.unravel_index(ids, space.group_sizes), axis=1).astype(np.int64)
-    choice = space.mount_indices(groups)
-    screen = ctx.evaluator.screen(groups)
+    screen = evaluator.screen(groups)
+    choice = screen.choice
     design = plan.problem.design
     count = len(ids)
     force = np.full(count, np.nan)
@@ -365,15 +362,18 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
     if plan.responses != "none":
         need = np.ones(count, bool) if plan.responses == "all" else screen.feasible
         if need.any():
-            k = kernel.dynamic_stiffness(choice[need], screen.compression[need])
-            force[need], disp[need] = kernel.responses(choice[need], k, plan.method)
+            force[need], disp[need] = evaluator.responses(
+                screen=screen.take(need), method=plan.method
+            )
     floor_ratio = np.full(count, np.nan)
     floor_motion = np.full(count, np.nan)
     has_floor = _has_floor(plan.problem)
     if has_floor and plan.responses != "none":
         need = np.ones(count, bool) if plan.responses == "all" else screen.feasible
         if need.any():
-            floor_ratio[need], floor_motion[need] = ctx.evaluator.floor_responses(groups[need])
+            floor_ratio[need], floor_motion[need] = evaluator.floor_responses(
+                screen=screen.take(need)
+            )
     response_ok = np.ones(count, dtype=bool)
     if plan.responses != "none":
         if design.max_transmissibility is not None:
@@ -383,7 +383,7 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
         if design.max_floor_motion is not None and has_floor:
             response_ok &= ~(floor_motion > design.max_floor_motion)
     feasible = screen.feasible & response_ok
-    prices = kernel.per_mount(kernel.price_table, choice)
+    prices = per_mount(evaluator.candidates.price, choice)
     cost = prices.sum(axis=1)
     decoupling = screen.decoupling if screen.decoupling is not None else np.full(count, np.nan)
     objective = {
@@ -413,7 +413,7 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
         columns["decoupling"] = decoupling
     for i in range(plan.modes):
         columns[f"f{i + 1}_hz"] = screen.frequency_hz[:, i]
-    limits = kernel.per_mount(kernel.range_table, choice)
+    limits = per_mount(evaluator.candidates.load_range, choice)
     margin = np.minimum(screen.load - limits[..., 0], limits[..., 1] - screen.load)
     margin = np.where(np.isfinite(margin), margin, np.nan)
     for s, m in enumerate(space.mounts):

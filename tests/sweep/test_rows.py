@@ -14,7 +14,6 @@ from mountopt.optimize import design_space, solve
 from mountopt.optimize.discrete import _objective
 from mountopt.optimize.evaluate import LayoutEvaluator
 from mountopt.optimize.solve import _checked
-from mountopt.sweep.kernel import BatchKernel
 
 from ..optimize.small_problems import box_problem, catalog
 from .conftest import ROOT
@@ -152,27 +151,19 @@ def test_lathe_pairs_best_row_equals_solve():
 
 
 @pytest.mark.parametrize("problem_name", ["box", "skid"])
-def test_modal_responses_equal_the_evaluators_direct_solve(problem_name, skid_problem):
+def test_modal_and_direct_responses_agree(problem_name, skid_problem):
+    # The two exact methods of the engine (tests/batch compares both with the per-design
+    # kernel); 1e-9: both are exact, the modal sum is checked against a solve at 1e-7.
     problem = box_problem() if problem_name == "box" else skid_problem
     space = design_space(problem)
     evaluator = LayoutEvaluator(space)
-    kernel = BatchKernel(evaluator)
     rng = np.random.default_rng(1)
     groups = np.stack([rng.integers(0, n, 40) for n in space.group_sizes], axis=1)
-    choice = space.mount_indices(groups)
     screen = evaluator.screen(groups)
-    k = kernel.dynamic_stiffness(choice, screen.compression)
-    reference, _ = evaluator.responses(groups)
-    for method in ("modal", "direct"):
-        force, _ = kernel.responses(choice, k, method)
-        np.testing.assert_allclose(force, reference, rtol=1e-9)
-    # the dynamic stiffness rule is the evaluator's, also with scaled mounts
-    scale = rng.uniform(0.85, 1.15, choice.shape)
-    scaled = evaluator.screen(groups, scale)
-    k_ref, _, _ = evaluator.operating_stiffness(choice, scale)
-    np.testing.assert_allclose(
-        kernel.dynamic_stiffness(choice, scaled.compression, scale), k_ref, rtol=1e-12
-    )
+    reference, _ = evaluator.responses(screen=screen, method="direct")
+    force, _ = evaluator.responses(screen=screen, method="modal")
+    np.testing.assert_allclose(force, reference, rtol=1e-9)
+    np.testing.assert_allclose(evaluator.responses(groups)[0], reference, rtol=1e-9)
 
 
 def test_bad_options_name_the_option():

@@ -1,0 +1,144 @@
+"""Per mount and candidate type: the catalogue values a batch of designs looks up.
+
+Every array is indexed (mount, candidate, ...); a design is one candidate index per mount, so
+its values are ``table[arange(m), choice]``. Types with a force–deflection curve keep the
+curve; types with a frequency table keep the table (the same :class:`PropertyTable` that
+``analyze`` uses, built by ``build_study``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..analysis.build import build_study
+from ..dynamics.frequency_dependent import PropertyTable
+from ..dynamics.nonlinear import ForceDeflectionCurve
+
+if TYPE_CHECKING:
+    from ..optimize.space import DesignSpace
+
+__all__ = ["CandidateTables", "per_mount"]
+
+
+def per_mount(table: np.ndarray, choice: np.ndarray) -> np.ndarray:
+    """Look a (m, T, ...) table up for per-mount choices (D, m) → (D, m, ...)."""
+    return table[np.arange(choice.shape[1]), choice]
+
+
+class CandidateTables:
+    """Catalogue values of every candidate of every mount of a design space.
+
+    Parameters
+    ----------
+    space : DesignSpace
+        The design space.
+    positions : dict, optional
+        Mount name → position [m] (only used to build the frequency tables' studies).
+    mount_elements : list of int
+        Element index of each mount in the layout's model.
+
+    Attributes
+    ----------
+    k : numpy.ndarray
+        Catalogue stiffness, translational then rotational, (m, T, 6) [N/m, N m/rad].
+    b : numpy.ndarray
+        Viscous damping, (m, T, 6) [N s/m, N m s/rad].
+    eta : numpy.ndarray
+        Loss factor of the translational axes, (m, T, 3) [-].
+    dynamic_ratio : numpy.ndarray
+        Dynamic to static stiffness ratio of curve types (1 elsewhere), (m, T) [-].
+    load_range : numpy.ndarray
+        Allowed static load on the load axis, (m, T, 2) [N] (±inf without a rating).
+    price : numpy.ndarray
+        Price per mount (nan without one), (m, T).
+    curves : dict
+        (mount, candidate) → ForceDeflectionCurve.
+    tables : dict
+        (mount, candidate) → PropertyTable of a frequency-dependent type.
+    """
+
+    def __init__(self, space: DesignSpace, positions=None, mount_elements=()) -> None:
+        mounts = space.mounts
+        m = len(mounts)
+        width = max(len(c.candidates) for c in mounts)
+        self.k = np.zeros((m, width, 6))
+        self.b = np.zeros((m, width, 6))
+        self.eta = np.zeros((m, width, 3))
+        self.dynamic_ratio = np.ones((m, width))
+        self.load_range = np.tile([-np.inf, np.inf], (m, width, 1))
+        self.price = np.full((m, width), np.nan)
+        self.curves: dict[tuple[int, int], ForceDeflectionCurve] = {}
+        self.tables: dict[tuple[int, int], PropertyTable] = {}
+        for s, choice in enumerate(mounts):
+            for t, kind in enumerate(choice.candidates):
+                self.k[s, t, :3] = kind.stiffness
+                self.k[s, t, 3:] = kind.rotational_stiffness
+                self.b[s, t, :3] = kind.damping
+                self.b[s, t, 3:] = kind.rotational_damping
+                self.eta[s, t] = kind.loss_factor
+                if kind.load_range is not None:
+                    self.load_range[s, t] = kind.load_range
+                if kind.price is not None:
+                    self.price[s, t] = kind.price
+                if kind.force_deflection is not None:
+                    pts = np.asarray(kind.force_deflection, dtype=float)
+                    self.curves[(s, t)] = ForceDeflectionCurve(pts[:, 0], pts[:, 1])
+                    self.dynamic_ratio[s, t] = float(kind.dynamic_ratio or 1.0)
+                if getattr(kind, "frequency_table", None) is not None:
+                    # The analysis's own table of this type (one construction of it).
+                    study = build_study(space.problem, {choice.name: kind}, positions)
+                    self.tables[(s, t)] = study.tables[mount_elements[s]]
+        self.hysteretic = bool(np.any(self.eta))
+
+    def has_curve(self, choice: np.ndarray) -> np.ndarray:
+        """Which mounts of each design carry a curve type, (D, m)."""
+        out = np.zeros(choice.shape, dtype=bool)
+        for s, t in self.curves:
+            out[:, s] |= choice[:, s] == t
+        return out
+
+    def has_table(self, choice: np.ndarray) -> np.ndarray:
+        """Which mounts of each design carry a frequency-dependent type, (D, m)."""
+        out = np.zeros(choice.shape, dtype=bool)
+        for s, t in self.tables:
+            out[:, s] |= choice[:, s] == t
+        return out
+
+    def stiffness_bounds(self, total_weight: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per mount and candidate, bounds on the dynamic stiffness any design can give it.
+
+        - linear type: the catalogue values (lower = upper);
+        - curve type: the tangent times ``dynamic_ratio`` over every compression whose load
+          lies in the type's rating (a design outside it is infeasible anyway), the other
+          axes scaled with the load axis (DESIGN §5);
+        - frequency table: the smallest and largest translational stiffness of the table's
+          rows. PCHIP is monotone between consecutive rows and the table is held at its end
+          rows outside, so k(f) lies between these for every f ≥ 0: the bound holds for every
+          table, monotone in frequency or not.
+
+        Parameters
+        ----------
+        total_weight : float
+            The machine's weight [N], bounding the load of a curve type without a rating.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            lower, upper, each (m, T, 6) [N/m, N m/rad].
+        """
+        lo = self.k.copy()
+        hi = self.k.copy()
+        for (s, t), curve in self.curves.items():
+            load_lo, load_hi = self.load_range[s, t]
+            load_lo = max(load_lo, 0.0)
+            load_hi = load_hi if np.isfinite(load_hi) else max(total_weight, curve.force_points[-1])
+            d = np.linspace(curve.compression_at(load_lo), curve.compression_at(load_hi), 2001)
+            tangent = curve.tangent(d) * self.dynamic_ratio[s, t] / self.k[s, t, 1]
+            lo[s, t, :3] = self.k[s, t, :3] * tangent.min()
+            hi[s, t, :3] = self.k[s, t, :3] * tangent.max()
+        for (s, t), table in self.tables.items():
+            lo[s, t, :3] = table.stiffness.min(axis=0)
+            hi[s, t, :3] = table.stiffness.max(axis=0)
+        return lo, hi

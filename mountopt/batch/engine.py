@@ -1,0 +1,426 @@
+"""The batched evaluation engine: screens and responses of many type assignments at once.
+
+One object per layout (design space and mount positions). ``screen`` gives the natural
+frequencies, the static state and every constraint flag of a batch of designs; ``responses``
+and ``floor_responses`` their objectives over the running speeds; ``robust_screen`` and
+``feasible_share`` the same under stiffness tolerance. ``solve`` (search), ``sweep`` (rows)
+and the tolerance study all call it; nothing else computes these quantities.
+
+A design is one candidate index per mount group (``DesignSpace.mount_indices`` maps it to one
+per mount). Frequency-dependent types are handled as ``analyze`` handles them: every natural
+frequency at its own frequency, responses by direct solves with the table values at each
+speed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..analysis.build import build_study
+from .candidates import CandidateTables, per_mount
+from .layout import WhitenedLayout
+from .modes import natural_modes, worst_decoupling
+from .responses import ResponseKernel
+from .statics import StaticState, static_state
+
+if TYPE_CHECKING:
+    from ..optimize.space import DesignSpace
+
+__all__ = ["SPEED_POINTS", "BatchEvaluator", "Evaluation"]
+
+SPEED_POINTS = 101  # DESIGN §5: the objective's grid over speed_range
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Screen of a batch of D designs.
+
+    Attributes
+    ----------
+    frequency_hz : numpy.ndarray
+        Natural frequencies, ascending, (D, n) [Hz] (each at its own frequency where a mount
+        is frequency-dependent).
+    load : numpy.ndarray
+        Static load along each mount's load axis, compression positive, (D, m) [N].
+    compression : numpy.ndarray
+        Static compression of each mount, (D, m) [m].
+    tilt_rad : numpy.ndarray
+        Largest static rotation about a horizontal axis of a body on mounts, (D,) [rad].
+    isolation_ok : numpy.ndarray
+        No natural frequency inside the forbidden window, (D,).
+    load_ok, deflection_ok, tilt_ok : numpy.ndarray
+        The static constraints, (D,).
+    isolation_ratio : numpy.ndarray
+        speed_range[0] / highest natural frequency below it (nan if none), (D,) [-].
+    decoupling : numpy.ndarray
+        Smallest dominant kinetic-energy share of the suspension modes (nan unless asked for
+        by ``min_decoupling`` or the ``decoupling`` objective), (D,) [-].
+    decoupling_ok : numpy.ndarray
+        ``min_decoupling`` met, (D,).
+    choice : numpy.ndarray or None
+        Per-mount candidate indices, (D, m).
+    stiffness : numpy.ndarray or None
+        Dynamic stiffness of each mount at the operating point, (D, m, 6) [N/m, N m/rad].
+    scale : numpy.ndarray or None
+        Stiffness factor per design and mount the screen used, (D, m) [-].
+    """
+
+    frequency_hz: np.ndarray
+    load: np.ndarray
+    compression: np.ndarray
+    tilt_rad: np.ndarray
+    isolation_ok: np.ndarray
+    load_ok: np.ndarray
+    deflection_ok: np.ndarray
+    tilt_ok: np.ndarray
+    isolation_ratio: np.ndarray
+    decoupling: np.ndarray | None = None
+    decoupling_ok: np.ndarray | None = None
+    choice: np.ndarray | None = None
+    stiffness: np.ndarray | None = None
+    scale: np.ndarray | None = None
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """All constraints met, (D,)."""
+        ok = self.isolation_ok & self.load_ok & self.deflection_ok & self.tilt_ok
+        return ok if self.decoupling_ok is None else ok & self.decoupling_ok
+
+    def take(self, rows: np.ndarray) -> Evaluation:
+        """The screen of some of the designs (indices or a boolean mask)."""
+        values = {
+            f.name: None if getattr(self, f.name) is None else getattr(self, f.name)[rows]
+            for f in fields(self)
+        }
+        return Evaluation(**values)
+
+
+class BatchEvaluator:
+    """Evaluate type assignments of a design space with the mounts at given positions.
+
+    Parameters
+    ----------
+    space : DesignSpace
+        The design space.
+    positions : dict, optional
+        Mount name → position [m]; default: the positions as written.
+
+    Attributes
+    ----------
+    space, study, model : DesignSpace, Study, Model
+        The design space and the study/model of the design as written at these positions.
+    layout : WhitenedLayout
+        Whitened bases and load vectors.
+    candidates : CandidateTables
+        Catalogue values of every candidate.
+    kernel : ResponseKernel
+        The response methods.
+    speed_omega : numpy.ndarray or None
+        The 101 running speeds of the objective, (101,) [rad/s].
+    """
+
+    def __init__(self, space: DesignSpace, positions: dict[str, np.ndarray] | None = None):
+        self.space = space
+        problem = space.problem
+        study = build_study(problem, positions=positions)
+        self.study = study
+        self.model = study.model
+        design = problem.design
+        point = None
+        if design.point is not None:
+            body = [b.name for b in self.model.bodies].index(design.point_body)
+            point = (body, np.asarray(design.point, float))
+        self.layout = WhitenedLayout(study, point)
+        self.mount_elements = self.layout.mount_elements
+        self.mass = self.layout.mass
+        self.candidates = CandidateTables(space, positions, self.mount_elements)
+        self.kernel = ResponseKernel(self.layout, self.candidates)
+        speed = study.speed_range_hz
+        self.speed_omega = (
+            None if speed is None else 2 * np.pi * np.linspace(speed[0], speed[1], SPEED_POINTS)
+        )
+        # Names the search reads (kept for its code; see CandidateTables and WhitenedLayout).
+        self._k = self.candidates.k
+        self._curves = self.candidates.curves
+        self._range = self.candidates.load_range
+        self._ratio = self.candidates.dynamic_ratio
+        self._gravity = self.layout.gravity
+
+    # -- properties of the space ---------------------------------------------------------------
+    @property
+    def has_tables(self) -> bool:
+        """Some candidate is frequency-dependent."""
+        return bool(self.candidates.tables)
+
+    @property
+    def exact_corners(self) -> bool:
+        """Whether the all-soft and all-stiff tolerance corners bound every natural frequency.
+
+        True without curve types and when every frequency table's stiffness is non-decreasing
+        in frequency. Proof: the frequency of mode r is the limit of ω ← h_a(ω) =
+        √λ_r(C(ω; a)) from ω₀(a) = √λ_r(C(a)) (a the per-mount stiffness factors). By the
+        Loewner order h_a(ω) and ω₀(a) are non-decreasing in every a_s, and with
+        non-decreasing tables h_a is non-decreasing in ω; by induction the k-th iterate is then
+        non-decreasing in a (x ≤ x' ⇒ h_a(x) ≤ h_a(x') ≤ h_a'(x') for a ≤ a'), so is its limit,
+        and so are the sorted frequencies. A decreasing table breaks the step h_a(x) ≤
+        h_a(x'): then the tolerance box is sampled (scenario set), as for curve types.
+        """
+        if self.candidates.curves:
+            return False
+        return all(
+            bool(np.all(np.diff(t.stiffness, axis=0) >= 0)) for t in self.candidates.tables.values()
+        )
+
+    def stiffness_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per mount and candidate, bounds on its dynamic stiffness, each (m, T, 6).
+
+        See :meth:`CandidateTables.stiffness_bounds`. Every natural frequency of a design with
+        stiffness between lower and upper (per mount) satisfies
+        λ_r(C(lower)) ≤ ω_r² ≤ λ_r(C(upper)) (Loewner order); for a frequency-dependent mount
+        ω_r² is λ_r of C(k(ω)) at the last step of the own-frequency iteration, with k(ω)
+        inside the table's range, so the same holds for every table.
+        """
+        weight = -self.layout.gravity.sum() if self.layout.gravity.size else 0.0
+        return self.candidates.stiffness_bounds(weight)
+
+    def _stiffness(self, k: np.ndarray, whitened: bool) -> np.ndarray:
+        """C (or Ĉ) of a batch from per-mount local values k (D, m, 6)."""
+        return self.layout.stiffness(k, whitened)
+
+    # -- static state ----------------------------------------------------------------------------
+    def operating_point(
+        self, group_choice: np.ndarray, scale: np.ndarray | None = None
+    ) -> StaticState:
+        """Static state and operating-point stiffness of a batch (see :func:`static_state`)."""
+        choice = self.space.mount_indices(np.atleast_2d(group_choice))
+        return static_state(self.layout, self.candidates, choice, scale)
+
+    def operating_stiffness(
+        self, choice: np.ndarray, scale: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Dynamic stiffness (D, m, 6), static load (D, m) and compression (D, m) of designs
+        given per mount (not per group); the static coordinates go to ``last_static``."""
+        state = static_state(self.layout, self.candidates, choice, scale)
+        self.last_static = state.coordinates
+        return state.stiffness, state.load, state.compression
+
+    # -- screen ----------------------------------------------------------------------------------
+    def screen(self, group_choice: np.ndarray, scale: np.ndarray | None = None) -> Evaluation:
+        """Frequencies, static state and constraint flags of a batch of assignments.
+
+        Parameters
+        ----------
+        group_choice : numpy.ndarray
+            Per-group candidate indices, (D, n_groups).
+        scale : numpy.ndarray, optional
+            Stiffness factor per design and mount (rubber tolerance), (D, m) or (m,).
+        """
+        design = self.space.problem.design
+        choice = self.space.mount_indices(np.atleast_2d(group_choice))
+        factor = (
+            np.ones(choice.shape)
+            if scale is None
+            else np.broadcast_to(np.asarray(scale, float), choice.shape)
+        )
+        state = static_state(self.layout, self.candidates, choice, factor)
+        self.last_static = state.coordinates
+        wants_shapes = design.min_decoupling is not None or design.objective == "decoupling"
+        omega2, shapes = natural_modes(
+            self.layout, self.candidates, choice, state.stiffness, factor, wants_shapes
+        )
+        decoupling = (
+            worst_decoupling(self.layout, shapes) if wants_shapes else np.full(len(choice), np.nan)
+        )
+        freq = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
+        limits = per_mount(self.candidates.load_range, choice)  # (D, m, 2)
+        load_ok = np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1)
+        ones = np.ones(len(choice), dtype=bool)
+        deflection_ok = ones
+        if design.max_static_deflection is not None:
+            deflection_ok = np.all(state.compression <= design.max_static_deflection, axis=1)
+        tilt = np.zeros(len(choice))
+        for rows in self.layout.tilt_rows:
+            if rows:
+                tilt = np.maximum(tilt, np.linalg.norm(state.coordinates[:, rows], axis=1))
+        tilt_ok = ones if design.max_tilt is None else tilt <= design.max_tilt
+        iso_ok, ratio = self._isolation(freq)
+        decoupling_ok = ones
+        if design.min_decoupling is not None:
+            decoupling_ok = decoupling >= design.min_decoupling
+        return Evaluation(
+            freq,
+            state.load,
+            state.compression,
+            tilt,
+            iso_ok,
+            load_ok,
+            deflection_ok,
+            tilt_ok,
+            ratio,
+            decoupling,
+            decoupling_ok,
+            choice,
+            state.stiffness,
+            factor,
+        )
+
+    def _isolation(self, freq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Isolation flag and ratio of each design from its natural frequencies [Hz]."""
+        speed = self.study.speed_range_hz
+        if speed is None:
+            return np.ones(len(freq), dtype=bool), np.full(len(freq), np.nan)
+        required = self.study.isolation_ratio
+        lo, hi = speed[0] / required, speed[1] * required
+        iso_ok = ~np.any((freq >= lo) & (freq <= hi), axis=1)
+        below = np.where((freq > 0) & (freq < speed[0]), freq, -np.inf).max(axis=1)
+        ratio = np.where(np.isfinite(below), speed[0] / np.where(below > 0, below, 1), np.nan)
+        return iso_ok, ratio
+
+    # -- objectives ------------------------------------------------------------------------------
+    def _state(self, group_choice, screen) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-mount choice, operating stiffness and scale of a batch (from a screen if given)."""
+        if screen is not None and screen.choice is not None:
+            return screen.choice, screen.stiffness, screen.scale
+        choice = self.space.mount_indices(np.atleast_2d(group_choice))
+        state = static_state(self.layout, self.candidates, choice)
+        return choice, state.stiffness, np.ones(choice.shape)
+
+    def transmissibility(self, group_choice: np.ndarray, chunk: int | None = None) -> np.ndarray:
+        """DESIGN §5 objective: max over excitations and 101 speeds of |Σ_s f_s| / amplitude."""
+        return self.responses(group_choice, chunk)[0]
+
+    def responses(
+        self,
+        group_choice: np.ndarray | None = None,
+        chunk: int | None = None,
+        *,
+        screen: Evaluation | None = None,
+        method: str = "auto",
+        speeds: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Floor-force ratio T and displacement of the design point over the running speeds.
+
+        T = max over excitations and the 101 speeds ``numpy.linspace(speed_range)`` of
+        |Σ_s f_s| / amplitude (DESIGN §5); the displacement is the max of |u(point)|, the
+        Euclidean norm of the complex displacement of ``design.point`` (nan without a point).
+        Both are nan without a speed range or excitations.
+
+        Parameters
+        ----------
+        group_choice : numpy.ndarray, optional
+            Per-group candidate indices, (D, n_groups); not needed with ``screen``.
+        chunk : int, optional
+            Designs per batched step (default: sized to a few MB of work arrays).
+        screen : Evaluation, optional
+            A screen of these designs: its operating point and scale are reused.
+        method : {"auto", "modal", "direct"}
+            For designs without frequency-dependent mounts (those always take the direct
+            solve with table values); see :class:`ResponseKernel`.
+        speeds : numpy.ndarray, optional
+            Indices into the 101 speeds: the maximum over that subset only (a lower bound of
+            the full objective, for a search).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            T [-] and displacement [m], each (D,).
+        """
+        choice, k, factor = self._state(group_choice, screen)
+        count = len(choice)
+        force = np.full(count, np.nan)
+        disp = np.full(count, np.nan)
+        if self.speed_omega is None or len(self.layout.amplitudes) == 0 or count == 0:
+            return force, disp
+        omega = self.speed_omega if speeds is None else self.speed_omega[np.asarray(speeds)]
+        chosen = self.kernel.method_for(method)
+        b = per_mount(self.candidates.b, choice)
+        eta = per_mount(self.candidates.eta, choice)
+        tabled = self.candidates.has_table(choice).any(axis=1)
+        step = chunk or self.kernel._batch(len(omega))
+        for rows in (np.flatnonzero(~tabled), np.flatnonzero(tabled)):
+            for start in range(0, len(rows), step):
+                sl = rows[start : start + step]
+                if tabled[sl[0]]:
+                    z = self.kernel.mount_coefficients(
+                        choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega
+                    )
+                    f, u = self.kernel.tabled(z, omega)
+                else:
+                    f, u = self.kernel.responses(k[sl], b[sl], eta[sl], omega, chosen)
+                force[sl] = f.max(axis=(1, 2))
+                if u is not None:
+                    disp[sl] = u.max(axis=(1, 2))
+        return force, disp
+
+    # -- passive isolation -----------------------------------------------------------------------
+    def floor_grid(self, case) -> np.ndarray:
+        """Frequencies [Hz] over which a floor excitation is judged: its spectrum's table, or
+        the analysis band (without 0 Hz for velocity and acceleration amplitudes)."""
+        if case.spectrum is not None:
+            lo, hi = case.spectrum[0][0], case.spectrum[0][-1]
+        else:
+            lo, hi = self.study.frequency_hz[0], self.study.frequency_hz[-1]
+        grid = np.linspace(lo, hi, SPEED_POINTS)
+        return grid[grid > 0] if case.quantity != "displacement" else grid
+
+    def floor_responses(
+        self,
+        group_choice: np.ndarray | None = None,
+        chunk: int = 16,
+        *,
+        screen: Evaluation | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Motion of the design point under the floor excitations (passive isolation).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Per design (D,): the largest motion transmissibility |u(point)| / |u_f| [-] and
+            the largest displacement amplitude |u(point)| [m] (the floor's amplitude times the
+            transmissibility) over the floor excitations and their grids; nan without floor
+            excitations or a design point.
+        """
+        choice, k, factor = self._state(group_choice, screen)
+        ratio = np.full(len(choice), np.nan)
+        motion = np.full(len(choice), np.nan)
+        cases = self.study.floor_excitations
+        if not cases or self.layout.point_hat is None:
+            return ratio, motion
+        ratio[:] = 0.0
+        motion[:] = 0.0
+        b = per_mount(self.candidates.b, choice)
+        eta = per_mount(self.candidates.eta, choice)
+        for case in cases:
+            freq = self.floor_grid(case)
+            omega = 2 * np.pi * freq
+            floor = case.displacement(freq)
+            for start in range(0, len(choice), chunk):
+                sl = slice(start, start + chunk)
+                z = self.kernel.mount_coefficients(
+                    choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega
+                )
+                u = self.kernel.floor_motion(case, z, omega)  # (d, F) per unit floor motion
+                ratio[sl] = np.maximum(ratio[sl], u.max(axis=1))
+                absolute = np.where(np.isfinite(floor), u * np.nan_to_num(floor), 0.0)
+                motion[sl] = np.maximum(motion[sl], absolute.max(axis=1))
+        return ratio, motion
+
+    # -- tolerance -------------------------------------------------------------------------------
+    def robust_screen(
+        self, group_choice: np.ndarray, tolerance: float, max_vertices: int = 64, seed: int = 0
+    ) -> tuple[Evaluation, int]:
+        """Screen for every stiffness within ±tolerance (see :func:`tolerance.robust_screen`)."""
+        from .tolerance import robust_screen
+
+        return robust_screen(self, group_choice, tolerance, max_vertices, seed)
+
+    def feasible_share(
+        self, group_choice: np.ndarray, tolerance: float, samples: int = 1000, seed: int = 0
+    ) -> float:
+        """Yield under stiffness scatter (see :func:`tolerance.feasible_share`) [-]."""
+        from .tolerance import feasible_share
+
+        return feasible_share(self, group_choice, tolerance, samples, seed)

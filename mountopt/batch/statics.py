@@ -1,0 +1,120 @@
+"""Static operating point of a batch of designs under gravity (linear and curve types).
+
+Linear mounts: one batched solve C δ = F_g. Mounts with a force–deflection curve: a batched
+secant iteration on the load-axis stiffness (each curve mount's load-axis value is F(d)/d at
+its current compression, the other axes scaled by the tangent), which converges to the
+kernel's Newton solution (``dynamics.nonlinear.operating_point``). The dynamic stiffness at the
+operating point is the curve's slope times ``dynamic_ratio`` (DESIGN §5, "Nonlinear mounts").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .candidates import CandidateTables, per_mount
+from .layout import WhitenedLayout
+
+__all__ = ["StaticState", "static_state"]
+
+_SECANT_ITERATIONS = 60
+_SECANT_RTOL = 1e-13
+
+
+@dataclass(frozen=True)
+class StaticState:
+    """Static operating point of D designs.
+
+    Attributes
+    ----------
+    coordinates : numpy.ndarray
+        Static displacement of the coordinates, (D, n) [m, rad].
+    load : numpy.ndarray
+        Load along each mount's load axis, compression positive, (D, m) [N].
+    compression : numpy.ndarray
+        Compression of each mount along its load axis, (D, m) [m].
+    stiffness : numpy.ndarray
+        Dynamic stiffness of each mount at the operating point, (D, m, 6) [N/m, N m/rad]:
+        the catalogue values times the scale; for a curve type the translational axes scaled
+        by scale · F'(d) · dynamic_ratio / k_y.
+    """
+
+    coordinates: np.ndarray
+    load: np.ndarray
+    compression: np.ndarray
+    stiffness: np.ndarray
+
+
+def _scale(choice: np.ndarray, scale: np.ndarray | None) -> np.ndarray:
+    if scale is None:
+        return np.ones(choice.shape)
+    return np.broadcast_to(np.asarray(scale, dtype=float), choice.shape)
+
+
+def static_state(
+    layout: WhitenedLayout,
+    tables: CandidateTables,
+    choice: np.ndarray,
+    scale: np.ndarray | None = None,
+) -> StaticState:
+    """Static loads, compressions and dynamic stiffness of a batch of designs.
+
+    Parameters
+    ----------
+    layout : WhitenedLayout
+        The layout.
+    tables : CandidateTables
+        The candidates' catalogue values.
+    choice : numpy.ndarray
+        Per-mount candidate indices, (D, m).
+    scale : numpy.ndarray, optional
+        Per design and mount, a factor on the type's stiffness and curve forces (rubber
+        tolerance), (D, m) or (m,); default 1.
+    """
+    factor = _scale(choice, scale)
+    k_nominal = per_mount(tables.k, choice) * factor[..., None]
+    curved = tables.has_curve(choice)
+    k_static = k_nominal.copy()
+    gravity = np.broadcast_to(layout.gravity, (len(choice), layout.n))[..., None]
+    for _ in range(_SECANT_ITERATIONS if curved.any() else 1):
+        delta = np.linalg.solve(layout.stiffness(k_static, whitened=False), gravity)[..., 0]
+        strain = np.einsum("sai,di->dsa", layout.jacobians[:, :3], delta)  # (D, m, 3)
+        compression = -strain[..., 1]
+        if not curved.any():
+            break
+        updated = _secant_update(tables, choice, factor, compression, k_static)
+        change = np.max(np.abs(updated - k_static) / np.maximum(np.abs(k_static), 1e-300))
+        k_static = updated
+        if change < _SECANT_RTOL:
+            break
+    load = k_static[..., 1] * compression
+    k_dynamic = k_nominal.copy()
+    for (s, t), curve in tables.curves.items():
+        sel = choice[:, s] == t
+        if sel.any():
+            ratio = (
+                factor[sel, s]
+                * curve.tangent(compression[sel, s])
+                * tables.dynamic_ratio[s, t]
+                / tables.k[s, t, 1]
+            )
+            k_dynamic[sel, s, :3] = tables.k[s, t, :3] * ratio[:, None]
+    return StaticState(delta, load, compression, k_dynamic)
+
+
+def _secant_update(tables, choice, factor, compression, k_static) -> np.ndarray:
+    """One secant step: curve mounts get F(d)/d on the load axis, the tangent ratio elsewhere."""
+    updated = k_static.copy()
+    for (s, t), curve in tables.curves.items():
+        sel = choice[:, s] == t
+        if not sel.any():
+            continue
+        d = compression[sel, s]
+        f = factor[sel, s]
+        tangent = f * curve.tangent(d)
+        positive = d > 1e-12
+        secant = np.where(positive, f * curve.force(d) / np.where(positive, d, 1.0), tangent)
+        updated[sel, s, :3] = tables.k[s, t, :3] * (tangent / tables.k[s, t, 1])[:, None]
+        updated[sel, s, 1] = secant
+    return updated
