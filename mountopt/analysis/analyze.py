@@ -14,7 +14,6 @@ from ..dynamics import (
     damped_modes,
     floor_load,
     floor_response,
-    free_motions,
     isolation_verdict,
     kinetic_energy_shares,
     mount_damping_ratio,
@@ -22,7 +21,6 @@ from ..dynamics import (
     overdamped_pairs,
     response_direct,
     response_modal,
-    undamped_modes,
 )
 from ..dynamics.decoupling import elastic_centre, ked_by_coordinate, torque_roll_axis
 from ..dynamics.frequency_dependent import (
@@ -31,6 +29,7 @@ from ..dynamics.frequency_dependent import (
     modes_at_own_frequency,
 )
 from ..dynamics.modes import DampedModes, UndampedModes
+from ..dynamics.support import free_motions_of, undamped_modes_with_free
 from .build import Excitation, Study, build_study
 from .results import (
     AnalysisResult,
@@ -82,6 +81,7 @@ def mount_forces(
     excitation: Excitation,
     omega: np.ndarray,
     tables: dict[int, PropertyTable] | None = None,
+    free_motions: bool = False,
 ) -> MountForces:
     """Mount-point motion and floor forces for one excitation (eq. 28, 30, 31).
 
@@ -103,7 +103,16 @@ def mount_forces(
     tables : dict, optional
         Element index → frequency table of a mount whose properties depend on frequency; then
         every frequency is a direct solve of Z(Ω) (the modal sum does not apply).
+    free_motions : bool
+        True when the model has free motions: the response at Ω = 0 is then undefined
+        (Z(0) = C is singular) and is returned as nan.
     """
+    defined = _defined(omega, free_motions)
+    if not defined.all():
+        part = mount_forces(model, matrices, modes, excitation, omega[defined], tables)
+        return MountForces(
+            _scatter(part.displacement, defined), _scatter(part.force, defined), part.method
+        )
     mount_index = [s for s, e in enumerate(model.elements) if e.is_mount]
     mounts = [model.elements[s] for s in mount_index]
     # e_s = G_s δ along the mount's local axes (the floor end does not move)
@@ -131,6 +140,19 @@ def mount_forces(
     displacement = np.stack([local[:, s] @ axes[s] for s in range(len(mounts))], axis=1)
     force = np.stack([(dynamic[:, s] * local[:, s]) @ axes[s] for s in range(len(mounts))], axis=1)
     return MountForces(displacement, force, method)
+
+
+def _defined(omega: np.ndarray, free_motions: bool) -> np.ndarray:
+    """Frequencies at which a response exists: all, or Ω ≠ 0 when a motion is free."""
+    omega = np.asarray(omega)
+    return omega != 0.0 if free_motions else np.ones(omega.shape, dtype=bool)
+
+
+def _scatter(values: np.ndarray, defined: np.ndarray) -> np.ndarray:
+    """Values on the defined frequencies spread onto the whole grid, nan elsewhere."""
+    out = np.full((len(defined), *values.shape[1:]), np.nan, dtype=values.dtype)
+    out[defined] = values
+    return out
 
 
 def _dominant(mass: np.ndarray, modes: UndampedModes, model: Model) -> list[tuple]:
@@ -192,8 +214,12 @@ def _solve_stack(z: np.ndarray, load: np.ndarray) -> np.ndarray:
     return np.linalg.solve(z, rhs[..., None])[..., 0]
 
 
-def _coordinates(model, matrices, modal, tables, load, omega) -> np.ndarray:
+def _coordinates(model, matrices, modal, tables, load, omega, free_motions=False) -> np.ndarray:
     """Coordinates under a force: tables → direct per frequency, else modal (or direct)."""
+    defined = _defined(omega, free_motions)
+    if not defined.all():
+        part = _coordinates(model, matrices, modal, tables, load, omega[defined])
+        return _scatter(part, defined)
     if tables:
         return _solve_stack(dynamic_stiffness_stack(model, tables, omega), load)
     if modal is not None:
@@ -216,9 +242,15 @@ def _mount_values(model: Model, tables: dict, omega: np.ndarray) -> tuple[np.nda
     return k, b
 
 
-def floor_responses(study: Study, model: Model, matrices: SystemMatrices) -> list:
-    """Passive isolation: motion of the locations under each floor excitation (direct solve)."""
-    omega = 2 * np.pi * study.frequency_hz
+def floor_responses(
+    study: Study, model: Model, matrices: SystemMatrices, free_motions: bool = False
+) -> list:
+    """Passive isolation: motion of the locations under each floor excitation (direct solve).
+
+    With free motions the response at 0 Hz is undefined and reported as nan.
+    """
+    defined = _defined(study.frequency_hz, free_motions)
+    omega = 2 * np.pi * study.frequency_hz[defined]
     out = []
     for case in study.floor_excitations:
         delays = mount_phase_lags(model, case.wave_direction, case.wave_speed)
@@ -228,6 +260,7 @@ def floor_responses(study: Study, model: Model, matrices: SystemMatrices) -> lis
             delta = _solve_stack(dynamic_stiffness_stack(model, study.tables, omega), load)
         else:
             delta = floor_response(model, matrices, case.direction, omega, delays)
+        delta = _scatter(delta, defined)
         floor = case.displacement(study.frequency_hz)
         motion, relative = _location_motion(model, study, delta)
         locations = tuple(
@@ -269,10 +302,11 @@ def analyze_study(study: Study) -> AnalysisResult:
     model = statics.model  # linearised about the static operating point
     matrices = assemble(model)
     tables = study.tables
+    support = free_motions_of(model)
     if tables:
         undamped, _ = modes_at_own_frequency(model, tables)
     else:
-        undamped = undamped_modes(matrices.mass, matrices.stiffness)
+        undamped = undamped_modes_with_free(matrices.mass, matrices.stiffness, support.vectors)
     complex_modes = damped_modes(
         matrices.mass, matrices.damping, matrices.stiffness, matrices.hysteretic
     )
@@ -299,21 +333,12 @@ def analyze_study(study: Study) -> AnalysisResult:
     damped, damped_omega = _damped_results(complex_modes)
     modes = []
     energy = _dominant(matrices.mass, undamped, model)
-    free = set(int(r) for r in free_motions(undamped))
-    labels = model.coordinate_labels
-    shares = kinetic_energy_shares(matrices.mass, undamped.shapes)
-    for r in sorted(free):
-        label = labels[int(np.argmax(shares[:, r]))]
-        body, coordinate = label.rsplit(".", 1)
-        motion = (
-            f"translation along {coordinate}"
-            if coordinate in _AXES
-            else f"rotation about {coordinate[1]}"
-        )
-        warnings.append(
-            f"under-supported: the mounts do not restrain {motion} of body {body!r} "
-            f"(a free motion, reported as 0 Hz); add or move mounts"
-        )
+    free = set(range(support.count))  # the k lowest modes span the free motions
+    warnings.extend(
+        f"under-supported: the mounts do not restrain {motion} (a free motion, reported as "
+        "0 Hz; responses at 0 Hz are undefined and left null); add or move mounts"
+        for motion in support.descriptions
+    )
     for r, (dominant, share, ked) in enumerate(energy):
         omega_r = undamped.omega[r]
         nearest = int(np.argmin(np.abs(damped_omega - omega_r))) if len(damped_omega) else None
@@ -359,7 +384,7 @@ def analyze_study(study: Study) -> AnalysisResult:
     responses = []
     vertical = model.vertical
     for excitation in study.excitations:
-        mf = mount_forces(model, matrices, modal, excitation, omega, tables)
+        mf = mount_forces(model, matrices, modal, excitation, omega, tables, bool(free))
         amplitude = excitation.amplitude
         per_mount = []
         for s, info in enumerate(study.mounts):
@@ -376,7 +401,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         location_motion = ()
         if study.locations:
             load = model.point_load(excitation.body, excitation.point, excitation.force)
-            delta = _coordinates(model, matrices, modal, tables, load, omega)
+            delta = _coordinates(model, matrices, modal, tables, load, omega, bool(free))
             motion, relative = _location_motion(model, study, delta)
             location_motion = tuple(
                 LocationMotion(name, _components(u))
@@ -405,7 +430,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         speeds = 2 * np.pi * np.linspace(*study.speed_range_hz, SPEED_GRID_POINTS)
         t_max = 0.0
         for excitation in study.excitations:
-            mf = mount_forces(model, matrices, modal, excitation, speeds, tables)
+            mf = mount_forces(model, matrices, modal, excitation, speeds, tables, bool(free))
             kpy = np.abs(mf.force[:, :, vertical]).max(axis=0) / excitation.amplitude
             peak_kpy = np.fmax(peak_kpy, kpy)
             total = np.linalg.norm(mf.force.sum(axis=1), axis=1) / excitation.amplitude
@@ -454,7 +479,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         transmissibility=transmissibility,
         responses=tuple(responses),
         warnings=tuple(warnings),
-        floor_responses=tuple(floor_responses(study, model, matrices)),
+        floor_responses=tuple(floor_responses(study, model, matrices, bool(free))),
         decoupling=_decoupling(study, model, energy),
     )
 

@@ -149,4 +149,3 @@ app.command(name="calibrate")(_calibrate_command)
 @app.callback()
 def main() -> None:
     """mountopt: elastic machine mounts chosen by optimisation."""
-

@@ -17,7 +17,6 @@ from .modes import (
     DampedModes,
     UndampedModes,
     damped_modes,
-    free_motions,
     kinetic_energy_shares,
     overdamped_pairs,
     state_matrices,
@@ -32,11 +31,13 @@ from .response import (
     response_modal,
 )
 from .static import StaticState, UnderSupportedError, static_state
+from .support import FreeMotions, free_motions_of, undamped_modes_with_free
 
 __all__ = [
     "COORDINATES",
     "DampedModes",
     "ElasticElement",
+    "FreeMotions",
     "InertiaError",
     "IsolationVerdict",
     "Model",
@@ -54,7 +55,7 @@ __all__ = [
     "element_force",
     "floor_load",
     "floor_response",
-    "free_motions",
+    "free_motions_of",
     "isolation_verdict",
     "kinetic_energy_shares",
     "mount_damping_ratio",
@@ -70,4 +71,5 @@ __all__ = [
     "static_state",
     "transmissibility_sdof",
     "undamped_modes",
+    "undamped_modes_with_free",
 ]

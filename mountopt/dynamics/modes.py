@@ -16,11 +16,9 @@ import numpy as np
 import scipy.linalg
 
 __all__ = [
-    "FREE_MOTION_RTOL",
     "DampedModes",
     "UndampedModes",
     "damped_modes",
-    "free_motions",
     "kinetic_energy_shares",
     "overdamped_pairs",
     "state_matrices",
@@ -240,23 +238,6 @@ def kinetic_energy_shares(mass: np.ndarray, shapes: np.ndarray) -> np.ndarray:
     """
     weighted = shapes * (mass @ shapes)
     return weighted / weighted.sum(axis=0)
-
-
-FREE_MOTION_RTOL = 1e-10  # ω_r² below this fraction of the largest ω² is a free motion
-
-
-def free_motions(modes: UndampedModes, rtol: float = FREE_MOTION_RTOL) -> np.ndarray:
-    """Indices of rigid-body (mechanism) modes: ω_r² ≤ rtol · max ω².
-
-    The mounts and joints then do not restrain the machine in those directions (a body on
-    too few mounts, or mounts all on one line); such a mode is a free motion, not a
-    frequency. ``rtol`` = 1e-10 leaves ω_r/ω_max = 1e-5, far below any real suspension and
-    far above the round-off of ``eigh`` on these pencils (≈ 1e-16 · cond).
-    """
-    omega2 = modes.omega**2
-    if omega2.size == 0 or omega2.max() == 0.0:
-        return np.arange(len(omega2))
-    return np.flatnonzero(omega2 <= rtol * omega2.max())
 
 
 def overdamped_pairs(modes: DampedModes, rtol: float = 1e-9) -> list[tuple[int, ...]]:

@@ -19,7 +19,16 @@ from scipy.interpolate import PchipInterpolator
 from .assembly import Model, SystemMatrices, assemble
 from .static import StaticState, UnderSupportedError
 
-__all__ = ["ForceDeflectionCurve", "OperatingPoint", "operating_point"]
+__all__ = [
+    "ForceDeflectionCurve",
+    "OperatingPoint",
+    "StaticNotConvergedError",
+    "operating_point",
+]
+
+
+class StaticNotConvergedError(UnderSupportedError):
+    """Newton on the force–deflection curves did not reach equilibrium."""
 
 
 class ForceDeflectionCurve:
@@ -131,7 +140,10 @@ def operating_point(
     dynamic_ratio : dict, optional
         Element index → dynamic-to-static stiffness ratio (default 1).
     tol : float
-        Convergence: ‖residual‖ ≤ tol · ‖F_g‖ [-].
+        Convergence: ‖residual‖ ≤ tol · ‖F_g‖ + the round-off floor of the residual itself,
+        64 n ε (‖K_t‖ ‖δ‖ + Σ_s ‖G_sᵀ f_s‖ + ‖F_g‖) [-]. A backward-stable solve leaves a
+        residual of order ε ‖K_t‖ ‖δ‖ however well it converges, so with joints of 10¹⁰ N/m
+        a test relative to the weight alone can never be met (see :func:`_residual_floor`).
     max_iterations : int
         Newton iteration limit.
 
@@ -152,8 +164,9 @@ def operating_point(
     scale = max(np.linalg.norm(load), 1.0)
 
     def internal(delta):
-        """Σ G_sᵀ f_s and the tangent Σ G_sᵀ (∂f_s/∂e_s) G_s."""
+        """Σ G_sᵀ f_s, the tangent Σ G_sᵀ (∂f_s/∂e_s) G_s, forces, and Σ ‖G_sᵀ f_s‖."""
         residual = np.zeros_like(delta)
+        magnitude = 0.0
         tangent = np.zeros((len(delta), len(delta)))
         forces = np.empty((len(elements), 3))
         for s, (e, g) in enumerate(zip(elements, jacobians, strict=True)):
@@ -168,9 +181,11 @@ def operating_point(
                 local_k = e.stiffness
                 f = local_k * strain
             forces[s] = f
-            residual += g.T @ f
+            contribution = g.T @ f
+            magnitude += float(np.linalg.norm(contribution))
+            residual += contribution
             tangent += g.T @ (local_k[:, None] * g)
-        return residual, tangent, forces
+        return residual, tangent, forces, magnitude
 
     # Rotational stiffness of elements (joints) is linear; it enters through assemble().
     rotational = assemble(
@@ -183,10 +198,15 @@ def operating_point(
     ).stiffness
 
     delta = np.zeros(model.n_dofs)
-    residual, tangent, forces = internal(delta)
+    residual, tangent, forces, magnitude = internal(delta)
     residual = residual + rotational @ delta - load
+
+    def converged() -> bool:
+        floor = _residual_floor(tangent + rotational, delta, magnitude, load)
+        return bool(np.linalg.norm(residual) <= tol * scale + floor)
+
     iterations = 0
-    while iterations < max_iterations:
+    while iterations < max_iterations and not converged():
         iterations += 1
         try:
             step = scipy.linalg.solve(tangent + rotational, -residual, assume_a="sym")
@@ -198,18 +218,19 @@ def operating_point(
         t = 1.0
         while True:  # backtracking keeps Newton safe on strongly progressive curves
             trial = delta + t * step
-            r_trial, k_trial, f_trial = internal(trial)
+            r_trial, k_trial, f_trial, m_trial = internal(trial)
             r_trial = r_trial + rotational @ trial - load
             if np.linalg.norm(r_trial) < (1 - 1e-4 * t) * norm0 or t < 1e-6:
                 break
             t *= 0.5
         delta, residual, tangent, forces = trial, r_trial, k_trial, f_trial
-        if np.linalg.norm(residual) <= tol * scale:
-            break
-    if np.linalg.norm(residual) > tol * scale:
-        raise UnderSupportedError(
+        magnitude = m_trial
+    if not converged():
+        raise StaticNotConvergedError(
             f"static equilibrium with the force–deflection curves did not converge in "
-            f"{max_iterations} iterations"
+            f"{max_iterations} iterations (residual {np.linalg.norm(residual):.3g} N against "
+            f"a weight of {np.linalg.norm(load):.3g} N); check that each curve covers the "
+            "static load and that the mounts carry the machine"
         )
 
     deformation = np.array([g @ delta for g in jacobians])
@@ -231,6 +252,25 @@ def operating_point(
         tangent_y,
         in_range,
         iterations,
+    )
+
+
+def _residual_floor(
+    tangent: np.ndarray, delta: np.ndarray, magnitude: float, load: np.ndarray
+) -> float:
+    """What double precision can reach for ‖Σ G_sᵀ f_s + C_rot δ − F_g‖ [N].
+
+    The residual is a sum of element forces (Σ ‖G_sᵀ f_s‖ of them) and the Newton step comes
+    from a backward-stable solve, whose residual is of order ε ‖K_t‖ ‖δ‖: with stiff joints
+    both exceed any fixed fraction of the weight. 64 n ε leaves room for the n-term sums.
+    """
+    n = max(len(delta), 1)
+    eps = np.finfo(float).eps
+    return float(
+        64
+        * n
+        * eps
+        * (np.linalg.norm(tangent, 2) * np.linalg.norm(delta) + magnitude + np.linalg.norm(load))
     )
 
 

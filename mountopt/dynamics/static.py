@@ -8,6 +8,7 @@ import numpy as np
 import scipy.linalg
 
 from .assembly import Model, SystemMatrices
+from .support import free_motions_of
 
 __all__ = ["StaticState", "UnderSupportedError", "static_state"]
 
@@ -50,6 +51,33 @@ class StaticState:
         return stiffness * self.compression
 
 
+def _solve_with_free_motions(model: Model, stiffness: np.ndarray, load: np.ndarray) -> np.ndarray:
+    """C δ = F on the complement of the free motions, or the error naming the one gravity moves.
+
+    C is symmetric, so its range is orthogonal to its null space (the free motions F): with Q
+    an orthonormal basis of the complement of F, δ = Q (Qᵀ C Q)⁻¹ Qᵀ F_g exactly, provided
+    gravity does no work on a free motion (Fᵀ F_g = 0).
+    """
+    free = free_motions_of(model)
+    loaded = free.loaded_by(load)
+    if len(loaded):
+        named = "; ".join(free.descriptions[i] for i in loaded)
+        raise UnderSupportedError(
+            f"the mounts cannot carry the weight: nothing restrains {named} (a free motion); "
+            "add mounts or stiffness in that direction"
+        )
+    complement = scipy.linalg.null_space(free.vectors.T) if free.count else np.eye(len(load))
+    reduced = complement.T @ stiffness @ complement
+    try:
+        factor = scipy.linalg.cho_factor(reduced, lower=True)
+    except np.linalg.LinAlgError:
+        raise UnderSupportedError(
+            "the mounts cannot carry the weight: the stiffness matrix is singular to double "
+            "precision although every motion is restrained (stiffnesses too far apart)"
+        ) from None
+    return complement @ scipy.linalg.cho_solve(factor, complement.T @ load)
+
+
 def static_state(model: Model, matrices: SystemMatrices) -> StaticState:
     """Solve C δ_st = F_g and the element deformations and forces that follow.
 
@@ -72,18 +100,11 @@ def static_state(model: Model, matrices: SystemMatrices) -> StaticState:
     """
     load = model.gravity_load()
     stiffness = matrices.stiffness
-    scale = np.max(np.abs(np.diag(stiffness))) if stiffness.size else 0.0
     try:
         factor = scipy.linalg.cho_factor(stiffness, lower=True)
         coordinates = scipy.linalg.cho_solve(factor, load)
     except np.linalg.LinAlgError:
-        coordinates, *_ = scipy.linalg.lstsq(stiffness, load)
-        if scale == 0.0 or np.linalg.norm(stiffness @ coordinates - load) > 1e-8 * np.linalg.norm(
-            load
-        ):
-            raise UnderSupportedError(
-                "the mounts cannot carry the weight: the stiffness matrix is singular"
-            ) from None
+        coordinates = _solve_with_free_motions(model, stiffness, load)
     deformation = model.element_jacobians[:, :3] @ coordinates
     stiffness = np.array([e.stiffness for e in model.elements]).reshape(-1, 3)
     axes = np.array([e.axes for e in model.elements]).reshape(-1, 3, 3)

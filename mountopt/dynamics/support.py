@@ -1,0 +1,333 @@
+"""Free motions found from the structure of the model, before any solve.
+
+A free motion (a rigid-body or mechanism mode) is a motion δ ≠ 0 with C δ = 0: the mounts
+and joints do not restrain it. Deciding that from the eigenvalues, as ω² ≤ tol · max ω², fails
+when a small, stiff part raises the top frequency (a 10 g sensor on 10¹⁰ N/m joints makes a
+skid's 3.5 Hz mode look like 0 Hz). It is decided here from the structure instead:
+
+1. **Connected groups.** Bodies joined by joints with any non-zero stiffness form a group.
+2. **Motions the joints leave free**, per group: the null space of the joints' stiffness on
+   the group's coordinates (its rigid-body motions, and any mechanism of the joints). The
+   joints' stiffness is scaled per coordinate, S C_J S with S = diag(C_J)^(-1/2) (each
+   diagonal entry is a sum of non-negative terms, so it carries no cancellation): a joint of
+   10¹² N/m and one of 10⁻² N/m then weigh alike, and the rank does not depend on their ratio.
+3. **Mounts on those motions**: K = Nᵀ C_M N (N the motions of step 2, C_M the mounts'
+   stiffness), scaled per motion by its own diagonal. A diagonal entry may cancel (a mount on
+   the axis of a rotation); it is compared with the same sum taken without cancellation,
+   τ_i = Σ_s Σ_a k_sa (|G_s,a| · |N_i|)², and counts as zero below ρ τ_i (ρ = 1e-24, far
+   above the round-off ε² τ ≈ 1e-32 τ of the computed entry and far below any genuine
+   restraint). The motions whose scaled stiffness is below ``SCALED_TOL`` are free.
+
+Since C = C_J + C_M with both parts positive semi-definite, C δ = 0 exactly when C_J δ = 0 and
+C_M δ = 0, and each mount touches one group: the groups' free motions together span the null
+space of C. Masses and inertias do not enter, so a part of 1e-9 kg m² cannot turn a real mode
+into a free motion.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .assembly import COORDINATES, Model
+from .modes import UndampedModes, _normalise_sign, undamped_modes
+
+__all__ = [
+    "SCALED_TOL",
+    "FreeMotions",
+    "connected_groups",
+    "describe_motion",
+    "free_motion_basis",
+    "free_motions_of",
+    "undamped_modes_with_free",
+]
+
+#: Scaled stiffness (unit diagonal) below which a motion counts as unrestrained [-]. A genuine
+#: restraint this weak would need, for example, two mounts within 10⁻⁵ of the lever arm.
+SCALED_TOL = 1e-10
+#: Fraction of the cancellation-free reference below which a diagonal entry is zero [-].
+CANCELLATION_RHO = 1e-24
+
+
+@dataclass(frozen=True)
+class FreeMotions:
+    """The motions that the mounts and joints leave unrestrained.
+
+    Attributes
+    ----------
+    vectors : numpy.ndarray
+        A basis of the free motions as columns, on the kept coordinates, each of unit length,
+        shape (n, k) [m, rad]. k = 0 when the model is fully supported.
+    groups : tuple of tuple of int
+        Body indices of each connected group (bodies joined by joints).
+    descriptions : tuple of str
+        Per free motion, what it is: ``"translation along y of body 'box'"``.
+    """
+
+    vectors: np.ndarray
+    groups: tuple[tuple[int, ...], ...]
+    descriptions: tuple[str, ...]
+
+    @property
+    def count(self) -> int:
+        """Number of independent free motions k [-]."""
+        return self.vectors.shape[1]
+
+    def loaded_by(self, load: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+        """Indices of the free motions a generalised force does work on.
+
+        Parameters
+        ----------
+        load : numpy.ndarray
+            Generalised force, shape (n,) [N, N m].
+        rtol : float
+            Relative to ‖load‖ [-].
+        """
+        if self.count == 0:
+            return np.zeros(0, dtype=int)
+        work = np.abs(self.vectors.T @ load)
+        return np.flatnonzero(work > rtol * max(np.linalg.norm(load), 1e-300))
+
+
+def connected_groups(model: Model, stiffness6: np.ndarray | None = None) -> list[list[int]]:
+    """Bodies joined by joints with any non-zero stiffness, as lists of body indices.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    stiffness6 : numpy.ndarray, optional
+        Per element (k_x, k_y, k_z, k_rx, k_ry, k_rz) on its local axes, shape
+        (n_elements, 6) [N/m, N m/rad]; the model's own values by default.
+    """
+    stiffness6 = _stiffness6(model, stiffness6)
+    parent = list(range(len(model.bodies)))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for e, k in zip(model.elements, stiffness6, strict=True):
+        if e.second_body is not None and np.any(k != 0.0):
+            parent[root(e.first_body)] = root(e.second_body)
+    groups: dict[int, list[int]] = {}
+    for i in range(len(model.bodies)):
+        groups.setdefault(root(i), []).append(i)
+    return list(groups.values())
+
+
+def _stiffness6(model: Model, stiffness6: np.ndarray | None) -> np.ndarray:
+    if stiffness6 is None:
+        return np.array([e.stiffness6 for e in model.elements], dtype=float).reshape(-1, 6)
+    return np.asarray(stiffness6, dtype=float).reshape(len(model.elements), 6)
+
+
+def _scaled_null_space(stiffness: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Null space of a PSD matrix scaled per column by max(diag, ρ · reference)^(-1/2).
+
+    Columns with a zero reference are free outright. Returns the null vectors in the
+    unscaled coordinates, shape (m, k).
+    """
+    m = stiffness.shape[0]
+    touched = reference > 0.0
+    free_outright = np.eye(m)[:, ~touched]
+    idx = np.flatnonzero(touched)
+    if len(idx) == 0:
+        return free_outright
+    diag = np.maximum(np.diag(stiffness)[idx], CANCELLATION_RHO * reference[idx])
+    scale = 1.0 / np.sqrt(diag)
+    scaled = stiffness[np.ix_(idx, idx)] * scale[:, None] * scale[None, :]
+    values, vectors = scipy.linalg.eigh(0.5 * (scaled + scaled.T))
+    null = vectors[:, values <= SCALED_TOL]
+    out = np.zeros((m, null.shape[1]))
+    out[idx] = scale[:, None] * null
+    return np.hstack([free_outright, out])
+
+
+def _element_reference(jac: np.ndarray, k: np.ndarray, basis: np.ndarray) -> np.ndarray:
+    """τ_i = Σ_s Σ_a k_sa (|G_s,a| · |N_i|)², the stiffness on N_i without cancellation."""
+    bound = np.abs(jac) @ np.abs(basis)  # (E, 6, k)
+    return np.einsum("sa,sai->i", k, bound**2)
+
+
+def _element_stiffness(jac: np.ndarray, k: np.ndarray, basis: np.ndarray) -> np.ndarray:
+    """Σ_s (G_s N)ᵀ diag(k_s) (G_s N), shape (k, k)."""
+    projected = jac @ basis  # (E, 6, k)
+    total = np.einsum("sai,sa,saj->ij", projected, k, projected)
+    return 0.5 * (total + total.T)
+
+
+def free_motion_basis(
+    jacobians: np.ndarray,
+    stiffness6: np.ndarray,
+    is_mount: np.ndarray,
+    groups: list[list[int]],
+    body_columns: list[np.ndarray],
+) -> np.ndarray:
+    """Free motions from element Jacobians and stiffnesses: the array form for batch engines.
+
+    Parameters
+    ----------
+    jacobians : numpy.ndarray
+        G_s of every element, shape (n_elements, 6, n) (:attr:`Model.element_jacobians`).
+    stiffness6 : numpy.ndarray
+        Per element local stiffness (3 translational, 3 rotational), shape (n_elements, 6).
+    is_mount : numpy.ndarray
+        Per element, True for a mount (second end on the floor), shape (n_elements,).
+    groups : list of list of int
+        Connected groups of bodies (:func:`connected_groups` for these stiffnesses).
+    body_columns : list of numpy.ndarray
+        Per body, the indices of its kept coordinates among the n.
+
+    Returns
+    -------
+    numpy.ndarray
+        Free motions as unit columns, shape (n, k); k = 0 when fully supported.
+    """
+    n = jacobians.shape[2]
+    k6 = np.asarray(stiffness6, dtype=float)
+    active = np.any(k6 != 0.0, axis=1)
+    is_mount = np.asarray(is_mount, dtype=bool)
+    found = []
+    for group in groups:
+        cols = np.concatenate([body_columns[b] for b in group])
+        # Elements touching this group: every Jacobian column outside it is zero for them.
+        touches = np.any(jacobians[:, :, cols] != 0.0, axis=(1, 2)) & active
+        joints = np.flatnonzero(touches & ~is_mount)
+        mounts = np.flatnonzero(touches & is_mount)
+        jac_j = jacobians[np.ix_(joints, np.arange(6), cols)]
+        c_joint = np.einsum("sai,sa,saj->ij", jac_j, k6[joints], jac_j)
+        reference = np.einsum("sa,sai->i", k6[joints], jac_j**2)  # = diag, no cancellation
+        basis = _scaled_null_space(c_joint, reference)  # (len(cols), m)
+        if basis.shape[1] == 0:
+            continue
+        jac_m = jacobians[np.ix_(mounts, np.arange(6), cols)]
+        k_m = k6[mounts]
+        k_on = _element_stiffness(jac_m, k_m, basis)
+        tau = _element_reference(jac_m, k_m, basis)
+        free = basis @ _scaled_null_space(k_on, tau)
+        if free.shape[1]:
+            full = np.zeros((n, free.shape[1]))
+            full[cols] = free
+            found.append(full)
+    if not found:
+        return np.zeros((n, 0))
+    vectors = np.hstack(found)
+    return vectors / np.linalg.norm(vectors, axis=0)
+
+
+def _body_columns(model: Model) -> list[np.ndarray]:
+    per_body = len(model.dofs)
+    return [np.arange(i * per_body, (i + 1) * per_body) for i in range(len(model.bodies))]
+
+
+def describe_motion(model: Model, mass: np.ndarray, vector: np.ndarray) -> str:
+    """What a motion mostly is, by kinetic energy: ``"rotation about x of body 'box'"``.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    mass : numpy.ndarray
+        M, shape (n, n).
+    vector : numpy.ndarray
+        The motion, shape (n,).
+    """
+    energy = vector * (mass @ vector)
+    label = model.coordinate_labels[int(np.argmax(energy))]
+    body, coordinate = label.rsplit(".", 1)
+    if coordinate in COORDINATES[:3]:
+        return f"translation along {coordinate} of body {body!r}"
+    return f"rotation about {coordinate[1]} of body {body!r}"
+
+
+def free_motions_of(model: Model, stiffness6: np.ndarray | None = None) -> FreeMotions:
+    """The free motions of a model, found from its structure (see the module notes).
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+    stiffness6 : numpy.ndarray, optional
+        Per element local stiffness, shape (n_elements, 6) [N/m, N m/rad]; the model's own
+        by default (a batch engine passes each design's values).
+
+    Returns
+    -------
+    FreeMotions
+        The free motions, their groups and descriptions.
+    """
+    k6 = _stiffness6(model, stiffness6)
+    groups = connected_groups(model, k6)
+    vectors = free_motion_basis(
+        model.element_jacobians,
+        k6,
+        np.array([e.is_mount for e in model.elements], dtype=bool),
+        groups,
+        _body_columns(model),
+    )
+    if vectors.shape[1]:
+        vectors = _readable_basis(vectors)
+    mass = model.mass_matrix()
+    descriptions = tuple(describe_motion(model, mass, v) for v in vectors.T)
+    return FreeMotions(vectors, tuple(tuple(g) for g in groups), descriptions)
+
+
+def _readable_basis(vectors: np.ndarray) -> np.ndarray:
+    """Rotate a basis of the free space towards coordinate directions (pivoted QR of Vᵀ).
+
+    A free translation along x then reads as x, not as a mixture the eigen-solver chose.
+    """
+    q, _ = np.linalg.qr(vectors)
+    _, _, pivots = scipy.linalg.qr(q.T, pivoting=True)
+    chosen = pivots[: q.shape[1]]
+    # Columns of q qᵀ at the pivot coordinates: the projections of those unit vectors.
+    projected = q @ q[chosen].T
+    out, _ = np.linalg.qr(projected)
+    signs = np.sign(out[chosen, np.arange(len(chosen))])
+    signs[signs == 0] = 1.0
+    return out * signs
+
+
+def undamped_modes_with_free(
+    mass: np.ndarray, stiffness: np.ndarray, free: np.ndarray
+) -> UndampedModes:
+    """Undamped modes with the known free motions at exactly 0 rad/s.
+
+    The free motions F are M-orthonormalised and the eigenproblem is solved on their
+    M-orthogonal complement Q (Fᵀ M Q = 0): Qᵀ C Q y = ω² Qᵀ M Q y. Since C F = 0 the two sets
+    together are the modes of C φ = ω² M φ, and no genuine frequency is mistaken for a free one.
+
+    Parameters
+    ----------
+    mass, stiffness : numpy.ndarray
+        M and C, shape (n, n).
+    free : numpy.ndarray
+        Free motions as columns, shape (n, k) (:attr:`FreeMotions.vectors`).
+
+    Returns
+    -------
+    UndampedModes
+        The k free motions first (ω = 0), then the others ascending.
+    """
+    k = free.shape[1]
+    if k == 0:
+        return undamped_modes(mass, stiffness)
+    gram = free.T @ mass @ free
+    values, vectors = scipy.linalg.eigh(gram)
+    free_m = free @ (vectors / np.sqrt(values))  # Fᵀ M F = E
+    complement = scipy.linalg.null_space(free_m.T @ mass)  # (n, n − k), orthonormal
+    omega = np.zeros(mass.shape[0])
+    shapes = np.empty_like(mass, dtype=float)
+    shapes[:, :k] = free_m
+    if complement.shape[1]:
+        reduced = undamped_modes(
+            complement.T @ mass @ complement, complement.T @ stiffness @ complement
+        )
+        omega[k:] = reduced.omega
+        shapes[:, k:] = complement @ reduced.shapes
+    return UndampedModes(omega=omega, shapes=_normalise_sign(shapes))
