@@ -12,7 +12,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mountopt.dynamics import assemble, isolation_verdict, transmissibility_sdof, undamped_modes
+from mountopt.dynamics import (
+    ElasticElement,
+    Model,
+    RigidBody,
+    assemble,
+    isolation_verdict,
+    static_state,
+    transmissibility_sdof,
+    undamped_modes,
+)
 
 from .reference_models import box_on_four_mounts
 
@@ -72,3 +81,132 @@ def test_isolation_verdict_window():
     bad = isolation_verdict([5.37, 8.0], (10.0, 50.0))
     assert not bad.ok and bad.offending == (1,)
     assert isolation_verdict([80.0], (10.0, 50.0)).ratio is None
+
+
+# -- an asymmetric machine against a hand calculation ----------------------------------------
+# The box above is doubly symmetric, so a sign error in a lever arm (r × φ for φ × r), a
+# transposed direction-cosine matrix or a dropped product of inertia leaves it unchanged. This
+# machine has none of those symmetries: centre of gravity off-centre and raised, products of
+# inertia, mounts at different heights, two inclined by 30°, one with rotational stiffness.
+# The reference is written from the definitions, not from the kernel's Jacobians: the strain
+# energy of the mounts for a rigid-body motion (u, φ), with u(P) = u + φ × (P − C) (eq. 30)
+# computed by numpy.cross, and C by polarisation of that energy.
+
+G = 9.80665
+ASYM_MASS = 640.0
+ASYM_COG = np.array([0.23, 0.71, -0.12])
+ASYM_INERTIA = np.array([[95.0, -12.0, 7.5], [-12.0, 140.0, 9.0], [7.5, 9.0, 120.0]])
+
+
+def _tilted(angle_deg: float, about: int) -> np.ndarray:
+    """Rows = local axes of a frame rotated by angle about global axis ``about``."""
+    c, s = np.cos(np.deg2rad(angle_deg)), np.sin(np.deg2rad(angle_deg))
+    i, j = [a for a in range(3) if a != about]
+    rot = np.eye(3)
+    rot[i, i], rot[i, j], rot[j, i], rot[j, j] = c, s, -s, c
+    return rot
+
+
+# name, point [m], axes (rows = local x, y, z), k along local axes [N/m], rotational k [N m/rad]
+ASYM_MOUNTS = (
+    ("A", (0.81, 0.05, 0.44), _tilted(30.0, 2), (3.1e5, 9.0e5, 4.2e5), (0.0, 0.0, 0.0)),
+    ("B", (0.66, -0.02, -0.47), np.eye(3), (2.6e5, 7.5e5, 3.3e5), (2.0e3, 5.0e3, 1.5e3)),
+    ("C", (-0.52, 0.0, 0.36), _tilted(-30.0, 0), (3.8e5, 1.1e6, 2.9e5), (0.0, 0.0, 0.0)),
+    ("D", (-0.71, 0.08, -0.31), _tilted(12.0, 1), (2.2e5, 6.4e5, 3.6e5), (0.0, 0.0, 0.0)),
+)
+
+
+def _asymmetric_model() -> Model:
+    body = RigidBody("frame", ASYM_MASS, ASYM_COG, ASYM_INERTIA)
+    mounts = [
+        ElasticElement(name, 0, None, at, axes, k, rotational_stiffness=kr)
+        for name, at, axes, k, kr in ASYM_MOUNTS
+    ]
+    return Model((body,), tuple(mounts))
+
+
+def _mount_deformations(delta: np.ndarray):
+    """Translational and rotational deformation of each mount for body motion δ = (u, φ)."""
+    u, phi = delta[:3], delta[3:]
+    for _, at, axes, k, kr in ASYM_MOUNTS:
+        moved = u + np.cross(phi, np.asarray(at) - ASYM_COG)  # eq. (30)
+        yield axes @ moved, axes @ phi, np.asarray(k), np.asarray(kr), np.asarray(axes)
+
+
+def _strain_energy(delta: np.ndarray) -> float:
+    return sum(
+        0.5 * (k @ e**2 + kr @ t**2) for e, t, k, kr, _ in _mount_deformations(delta)
+    )
+
+
+def _reference_stiffness() -> np.ndarray:
+    unit = np.eye(6)
+    c = np.empty((6, 6))
+    for i in range(6):
+        for j in range(6):  # E(a + b) − E(a) − E(b) = aᵀ C b for a quadratic energy
+            c[i, j] = (
+                _strain_energy(unit[i] + unit[j])
+                - _strain_energy(unit[i])
+                - _strain_energy(unit[j])
+            )
+    return c
+
+
+def _reference_mass() -> np.ndarray:
+    m = np.zeros((6, 6))
+    m[:3, :3] = ASYM_MASS * np.eye(3)
+    m[3:, 3:] = ASYM_INERTIA
+    return m
+
+
+def test_asymmetric_stiffness_matrix_equals_strain_energy_hand_calculation():
+    matrices = assemble(_asymmetric_model())
+    reference = _reference_stiffness()
+    # polarisation differences of O(1e6) energies: rounding ~1e-16 × 1e6 per entry
+    np.testing.assert_allclose(matrices.stiffness, reference, rtol=0, atol=1e-9 * 1.1e6)
+    np.testing.assert_allclose(matrices.mass, _reference_mass(), rtol=1e-15)
+    # the coupling terms the symmetric box leaves at zero are really there
+    assert abs(reference[0, 5]) > 1e4 and abs(reference[3, 4]) > 1e3
+
+
+def test_asymmetric_modes_satisfy_the_hand_calculated_eigenproblem():
+    modes = undamped_modes(*(lambda m: (m.mass, m.stiffness))(assemble(_asymmetric_model())))
+    stiffness, mass = _reference_stiffness(), _reference_mass()
+    # second method: eigenvalues of M⁻¹C by the unsymmetric QR of numpy, not scipy's eigh
+    omega2 = np.sort(np.linalg.eigvals(np.linalg.solve(mass, stiffness)).real)
+    np.testing.assert_allclose(modes.omega**2, omega2, rtol=1e-9)  # nonsymmetric eig: ~1e-12
+    shapes = modes.shapes
+    # every shape, with its signs, solves (C − ω² M) φ = 0 of the reference matrices and is
+    # mass-normalised: a flipped coupling sign in one shape would leave a residual of O(1)
+    residual = stiffness @ shapes - mass @ shapes * modes.omega**2
+    assert np.max(np.abs(residual)) < 1e-8 * np.max(np.abs(stiffness @ shapes))
+    np.testing.assert_allclose(shapes.T @ mass @ shapes, np.eye(6), atol=1e-12)
+    # no symmetry: no mode is pure, each has >1 % of its kinetic energy in two coordinates
+    # or more, and four of the six in four or more
+    energy = shapes * (mass @ shapes)
+    coupled = np.sum(energy > 0.01, axis=0)
+    assert np.all(coupled >= 2) and np.sum(coupled >= 4) >= 4
+
+
+def test_asymmetric_static_mount_forces_equal_hand_calculation():
+    model = _asymmetric_model()
+    state = static_state(model, assemble(model))
+    gravity = np.array([0.0, -ASYM_MASS * G, 0.0, 0.0, 0.0, 0.0])
+    delta = np.linalg.solve(_reference_stiffness(), gravity)
+    np.testing.assert_allclose(state.coordinates, delta, rtol=1e-9)
+    forces, moments = [], []
+    for e, t, k, kr, axes in _mount_deformations(delta):
+        forces.append(axes.T @ (k * e))  # local force back to global axes: Rᵀ (k e)
+        moments.append(axes.T @ (kr * t))
+    forces, moments = np.array(forces), np.array(moments)
+    np.testing.assert_allclose(state.force, forces, rtol=1e-9, atol=1e-9 * ASYM_MASS * G)
+    # equilibrium of the machine: the mounts pass its weight to the floor, and no moment
+    # about the centre of gravity (where the weight acts)
+    np.testing.assert_allclose(
+        state.force.sum(axis=0), [0.0, -ASYM_MASS * G, 0.0], atol=1e-9 * ASYM_MASS * G
+    )
+    arms = np.array([at for _, at, *_ in ASYM_MOUNTS]) - ASYM_COG
+    moment = np.cross(arms, state.force).sum(axis=0) + moments.sum(axis=0)
+    np.testing.assert_allclose(moment, 0.0, atol=1e-9 * ASYM_MASS * G)
+    # the inclined mounts carry shear in global axes: R vs Rᵀ changes these
+    assert abs(state.force[0, 0]) > 10.0 and abs(state.force[2, 2]) > 10.0
