@@ -240,7 +240,12 @@ def build_study(
         if mount_type is not None and mount_type.frequency_table is not None:
             t = mount_type.frequency_table
             tables[len(elements)] = PropertyTable.from_rows(
-                t.frequency_hz, t.stiffness, t.loss_factor, t.damping
+                t.frequency_hz,
+                t.stiffness,
+                t.loss_factor,
+                t.damping,
+                constant_loss_factor=mount_type.loss_factor,
+                constant_damping=mount_type.damping,
             )
         if mount_type is not None and mount_type.force_deflection is not None:
             points = np.asarray(mount_type.force_deflection, dtype=float)

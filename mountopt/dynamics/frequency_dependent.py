@@ -33,9 +33,9 @@ class PropertyTable:
     stiffness : numpy.ndarray
         (k, 3) along local x, y, z [N/m].
     loss_factor : numpy.ndarray
-        (k, 3) [-] (zeros if the table gives damping).
+        (k, 3) [-]; the type's constant loss factor where the table gives none.
     damping : numpy.ndarray
-        (k, 3) [N s/m] (zeros if the table gives loss factors).
+        (k, 3) [N s/m]; the type's constant damping where the table gives none.
     """
 
     frequency_hz: np.ndarray
@@ -44,13 +44,43 @@ class PropertyTable:
     damping: np.ndarray
 
     @classmethod
-    def from_rows(cls, frequency_hz, stiffness, loss_factor=None, damping=None) -> PropertyTable:
-        """Build from table rows; missing columns are zeros."""
+    def from_rows(
+        cls,
+        frequency_hz,
+        stiffness,
+        loss_factor=None,
+        damping=None,
+        constant_loss_factor=(0.0, 0.0, 0.0),
+        constant_damping=(0.0, 0.0, 0.0),
+    ) -> PropertyTable:
+        """Build from table rows.
+
+        A column the table does not give takes the mount type's own constant value at every
+        frequency: a type with ``loss_factor = 0.15`` and a table of stiffness rows only keeps
+        η = 0.15 (it is not undamped).
+
+        Parameters
+        ----------
+        frequency_hz : array_like
+            (k,) strictly increasing [Hz].
+        stiffness : array_like
+            (k, 3) [N/m].
+        loss_factor, damping : array_like, optional
+            (k, 3) rows [-], [N s/m]; None where the table does not give them.
+        constant_loss_factor, constant_damping : array_like
+            (3,) the type's constant values, used for a missing column [-], [N s/m].
+        """
         f = np.asarray(frequency_hz, dtype=float)
         k = np.asarray(stiffness, dtype=float).reshape(len(f), 3)
-        eta = np.zeros_like(k) if loss_factor is None else np.asarray(loss_factor, float)
-        b = np.zeros_like(k) if damping is None else np.asarray(damping, float)
-        return cls(f, k, eta.reshape(len(f), 3), b.reshape(len(f), 3))
+
+        def column(rows, constant) -> np.ndarray:
+            if rows is None:
+                return np.broadcast_to(np.asarray(constant, dtype=float).reshape(3), k.shape).copy()
+            return np.asarray(rows, dtype=float).reshape(len(f), 3)
+
+        return cls(
+            f, k, column(loss_factor, constant_loss_factor), column(damping, constant_damping)
+        )
 
     def outside(self, frequency_hz: np.ndarray) -> np.ndarray:
         """True where a frequency lies outside the table [Hz]."""

@@ -16,11 +16,11 @@ from mountopt.model.loading import load_problem_dict
 K = [2.0e5, 5.0e5, 3.0e5]
 
 
-def _problem(table=None, eta=(0.1, 0.1, 0.1), band=(0.5, 40.0)):
+def _problem(table=None, eta=(0.1, 0.1, 0.1), band=(0.5, 40.0), types=None):
     spec = {"name": "R", "stiffness": K, "loss_factor": list(eta), "source": "test"}
     if table is not None:
         spec["frequency_table"] = table
-    catalog = Catalog.from_data([("t.toml", {"family": "T", "types": [spec]})])
+    catalog = Catalog.from_data([("t.toml", {"family": "T", "types": types or [spec]})])
     mass = 500.0
     data = {
         "name": "rubber",
@@ -124,3 +124,80 @@ def test_response_at_each_frequency_uses_the_table_values():
 def test_outside_the_table_warns():
     result = analyze(_problem(RISING, band=(0.5, 80.0)))
     assert any("covers 1–50 Hz" in w for w in result.warnings)
+
+
+STIFFNESS_ONLY = {
+    "frequency_hz": RISING["frequency_hz"],
+    "stiffness": RISING["stiffness"],
+}
+
+
+def _direct_reference(problem, loss_factor, damping):
+    """Mount-point displacement amplitudes (nf, m, 3) of a direct solve per frequency, each
+    mount with the table's stiffness at that frequency and the given constant η and b."""
+    study = build_study(problem)
+    table_rows = np.array(STIFFNESS_ONLY["stiffness"], dtype=float)
+    f_table = np.array(STIFFNESS_ONLY["frequency_hz"], dtype=float)
+    from scipy.interpolate import PchipInterpolator
+
+    (exc,) = study.excitations
+    freqs = study.frequency_hz
+    out = np.empty((len(freqs), len(study.model.mounts), 3))
+    for i, f in enumerate(freqs):
+        k = PchipInterpolator(f_table, table_rows, axis=0)(np.clip(f, f_table[0], f_table[-1]))
+        elements = tuple(
+            replace(e, stiffness=k, loss_factor=loss_factor, damping=damping)
+            for e in study.model.elements
+        )
+        model = replace(study.model, elements=elements)
+        omega = np.array([2 * np.pi * f])
+        delta = response_direct(
+            assemble(model), model.point_load(exc.body, exc.point, exc.force), omega
+        )[0]
+        for s, e in enumerate(model.mounts):
+            out[i, s] = np.abs(model.point_jacobian(0, e.position) @ delta)
+    return out
+
+
+def _mount_displacements(result):
+    return np.array(
+        [[m.displacement_m[a] for a in "xyz"] for m in result.responses[0].mounts]
+    ).transpose(2, 0, 1)
+
+
+def test_a_table_without_damping_rows_keeps_the_types_loss_factor():
+    # Issue 14.1: the table gives stiffness only; the type's loss factor 0.15 must act at every
+    # frequency. Reference: a direct solve per frequency with the table's stiffness (PCHIP,
+    # computed here independently) and η = 0.15. 1e-9: both are direct solves of the same
+    # matrices, only the interpolation is repeated.
+    eta = (0.15, 0.15, 0.15)
+    problem = _problem(STIFFNESS_ONLY, eta=eta, band=(2.0, 40.0))
+    got = _mount_displacements(analyze(problem))
+    damped = _direct_reference(problem, np.array(eta), np.zeros(3))
+    undamped = _direct_reference(problem, np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(got, damped, rtol=1e-9, atol=1e-18)
+    # The bug it guards against: the undamped peak is far higher (not a test that cannot fail).
+    assert undamped.max() > 1.5 * damped.max()
+
+
+def test_a_table_without_damping_rows_keeps_the_types_viscous_damping():
+    spec = {"name": "R", "stiffness": K, "damping": [800.0, 2000.0, 900.0], "source": "test"}
+    spec["frequency_table"] = STIFFNESS_ONLY
+    problem = _problem(band=(2.0, 40.0), types=[spec])
+    got = _mount_displacements(analyze(problem))
+    reference = _direct_reference(problem, np.zeros(3), np.array(spec["damping"]))
+    np.testing.assert_allclose(got, reference, rtol=1e-9, atol=1e-18)
+
+
+def test_a_parallel_type_scales_the_constant_damping_of_a_table():
+    # 3 in parallel: stiffness rows and the constant damping ×3, loss factor unchanged.
+    spec = {"name": "R", "stiffness": K, "damping": [800.0, 2000.0, 900.0], "source": "test"}
+    spec["frequency_table"] = STIFFNESS_ONLY
+    triple = {"name": "R3", "parallel": {"type": "R", "count": 3}, "source": "test"}
+    problem = _problem(types=[spec, triple])
+    table = problem.catalog.lookup("R3").frequency_table
+    study_table = build_study(problem, types={"M0": problem.catalog["R3"]}).tables
+    only = study_table[0]  # element 0 is mount M0 (no joints)
+    np.testing.assert_allclose(only.damping, np.tile([2400.0, 6000.0, 2700.0], (5, 1)))
+    np.testing.assert_allclose(only.stiffness, np.array(table.stiffness))
+    np.testing.assert_allclose(only.loss_factor, 0.0)
