@@ -17,9 +17,10 @@ from ..dynamics import (
     free_motions,
     isolation_verdict,
     kinetic_energy_shares,
+    match_to_damped,
     mount_damping_ratio,
     mount_phase_lags,
-    overdamped_pairs,
+    overdamped_partners,
     response_direct,
     response_modal,
     undamped_modes,
@@ -150,26 +151,40 @@ def suspension_count(model: Model) -> int:
     return len(carrying) * len(model.dofs)
 
 
-def _damped_results(modes: DampedModes) -> tuple[list[DampedModeResult], np.ndarray]:
+def _damped_results(modes: DampedModes, mass: np.ndarray) -> tuple[list[DampedModeResult], list]:
+    """One entry per complex pair and one per real root (DESIGN §5), ascending by |λ|.
+
+    Returns the entries and, per entry, the eigenvalue index it stands for.
+    """
     lam = modes.eigenvalues
-    entries = [
-        (
-            abs(lam[i]),
-            DampedModeResult(
-                abs(lam[i]) / (2 * np.pi), lam[i].imag / (2 * np.pi), float(modes.damping_ratio[i])
-            ),
-        )
-        for i in modes.oscillating()
-    ]
-    for group in overdamped_pairs(modes):
-        roots = np.abs(lam[list(group)].real)
-        natural = float(np.sqrt(np.prod(roots))) if len(group) == 2 else float(roots[0])
-        zeta = float(roots.sum() / (2 * natural)) if len(group) == 2 and natural > 0 else 1.0
-        entries.append(
-            (natural, DampedModeResult(natural / (2 * np.pi), 0.0, zeta, overdamped=True))
-        )
-    entries.sort(key=lambda item: item[0])
-    return [e for _, e in entries], np.array([w for w, _ in entries])
+    real = {int(i) for i in modes.overdamped()}
+    roots = sorted([int(i) for i in modes.oscillating()] + sorted(real), key=lambda i: abs(lam[i]))
+    position = {i: p for p, i in enumerate(roots)}
+    partners = overdamped_partners(modes, mass)
+    entries = []
+    for i in roots:
+        natural = abs(lam[i]) / (2 * np.pi)
+        if i in partners:
+            j = partners[i]
+            pair = float(np.sqrt(lam[i].real * lam[j].real))
+            entries.append(
+                DampedModeResult(
+                    natural,
+                    0.0,
+                    1.0,
+                    overdamped=True,
+                    partner=position[j],
+                    pair_natural_frequency_hz=pair / (2 * np.pi),
+                    pair_damping_ratio=float(-(lam[i].real + lam[j].real) / (2 * pair)),
+                )
+            )
+        elif i in real:
+            entries.append(DampedModeResult(natural, 0.0, 1.0, overdamped=True))
+        else:
+            entries.append(
+                DampedModeResult(natural, lam[i].imag / (2 * np.pi), float(modes.damping_ratio[i]))
+            )
+    return entries, roots
 
 
 def _components(u: np.ndarray) -> dict[str, tuple[float, ...]]:
@@ -296,7 +311,10 @@ def analyze_study(study: Study) -> AnalysisResult:
         modal = None
         warnings.append("state matrix (nearly) defective: responses by direct solve, not eq. 28")
 
-    damped, damped_omega = _damped_results(complex_modes)
+    damped, roots = _damped_results(complex_modes, matrices.mass)
+    matched, correlation = match_to_damped(
+        matrices.mass, undamped.shapes, complex_modes.displacement_vectors[:, roots]
+    )
     modes = []
     energy = _dominant(matrices.mass, undamped, model)
     free = set(int(r) for r in free_motions(undamped))
@@ -315,19 +333,18 @@ def analyze_study(study: Study) -> AnalysisResult:
             f"(a free motion, reported as 0 Hz); add or move mounts"
         )
     for r, (dominant, share, ked) in enumerate(energy):
-        omega_r = undamped.omega[r]
-        nearest = int(np.argmin(np.abs(damped_omega - omega_r))) if len(damped_omega) else None
-        zeta = damped[nearest].damping_ratio if nearest is not None else float("nan")
         modes.append(
             ModeResult(
                 0.0 if r in free else float(undamped.frequency_hz[r]),
                 float("inf") if r in free else float(undamped.eigenvalue_paper[r]),
                 tuple(undamped.shapes[:, r]),
-                zeta,
+                damped[matched[r]].damping_ratio,
                 dominant,
                 share,
                 ked,
                 r in free,
+                int(matched[r]),
+                float(correlation[r]),
             )
         )
 

@@ -48,6 +48,13 @@ class ModeResult:
         Share of the kinetic energy per coordinate name, summed over bodies (the KED) [-].
     free : bool
         True for a free motion (the mounts do not restrain it): ``frequency_hz`` is then 0.
+    damped_mode : int or None
+        Index into ``damped_modes`` of the damped mode this mode is matched to: the one-to-one
+        assignment of undamped to damped modes that maximises the summed mass-metric MAC of
+        their shapes; ``damping_ratio`` is that entry's.
+    shape_correlation : float or None
+        The MAC of the matched pair, |φᵀMu|² / ((φᵀMφ)(uᴴMu)) [-]: near 1 when damping hardly
+        changes the shape.
     """
 
     frequency_hz: float
@@ -58,6 +65,8 @@ class ModeResult:
     dominant_share: float
     kinetic_energy: dict[str, float] | None = None
     free: bool = False
+    damped_mode: int | None = None
+    shape_correlation: float | None = None
 
 
 @dataclass(frozen=True)
@@ -73,13 +82,25 @@ class DampedModeResult:
     damping_ratio : float
         −Re λ/|λ| [-].
     overdamped : bool
-        True for a real eigenvalue (no oscillation).
+        True for a real eigenvalue (no oscillation); ``damping_ratio`` is then 1 and
+        ``damped_frequency_hz`` 0, one entry per real root (DESIGN §5).
+    partner : int or None
+        For a real root: index into ``damped_modes`` of the other real root of the same
+        overdamped mode, where that is proven (the two displacement shapes agree to
+        MAC ≥ 0.99 in the mass metric, and uniquely); else None.
+    pair_natural_frequency_hz : float or None
+        With a partner: √(λ₁λ₂)/2π, the overdamped mode's undamped natural frequency [Hz].
+    pair_damping_ratio : float or None
+        With a partner: −(λ₁ + λ₂)/(2√(λ₁λ₂)) > 1 [-].
     """
 
     natural_frequency_hz: float
     damped_frequency_hz: float
     damping_ratio: float
     overdamped: bool = False
+    partner: int | None = None
+    pair_natural_frequency_hz: float | None = None
+    pair_damping_ratio: float | None = None
 
 
 @dataclass(frozen=True)

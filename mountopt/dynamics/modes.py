@@ -22,7 +22,9 @@ __all__ = [
     "damped_modes",
     "free_motions",
     "kinetic_energy_shares",
-    "overdamped_pairs",
+    "match_to_damped",
+    "modal_assurance",
+    "overdamped_partners",
     "state_matrices",
     "undamped_modes",
 ]
@@ -259,33 +261,105 @@ def free_motions(modes: UndampedModes, rtol: float = FREE_MOTION_RTOL) -> np.nda
     return np.flatnonzero(omega2 <= rtol * omega2.max())
 
 
-def overdamped_pairs(modes: DampedModes, rtol: float = 1e-9) -> list[tuple[int, ...]]:
-    """Group the real eigenvalues into overdamped modes.
+PARTNER_MAC = 0.99  # two real roots are one overdamped mode when their shapes agree this well
 
-    An overdamped mode has two real roots λ₁, λ₂ < 0 with the same displacement shape; as
-    a pair its natural frequency is √(λ₁λ₂) and its damping ratio −(λ₁ + λ₂)/(2√(λ₁λ₂)) > 1.
-    Pairs are formed greedily by the similarity of the (real) displacement shapes; a real root
-    left over (a free motion, λ = 0) stays alone.
+
+def modal_assurance(mass: np.ndarray, first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion in the mass metric between two sets of (complex) shapes.
+
+    MAC_ij = |a_iᴴ M b_j|² / ((a_iᴴ M a_i)(b_jᴴ M b_j)), 1 for parallel shapes, 0 for
+    M-orthogonal ones; a complex scale of either shape does not change it.
+
+    Parameters
+    ----------
+    mass : numpy.ndarray
+        M, shape (n, n).
+    first, second : numpy.ndarray
+        Shapes as columns, (n, p) and (n, q), real or complex.
 
     Returns
     -------
-    list of tuple of int
-        Eigenvalue indices, one tuple per overdamped mode (one or two indices).
+    numpy.ndarray
+        (p, q) [-], each in [0, 1].
     """
-    idx = list(modes.overdamped(rtol))
-    u = modes.displacement_vectors
-    shapes = {i: np.real(u[:, i]) / max(np.linalg.norm(np.real(u[:, i])), 1e-300) for i in idx}
-    groups: list[tuple[int, ...]] = []
-    remaining = sorted(idx, key=lambda i: abs(modes.eigenvalues[i]))
-    while remaining:
-        i = remaining.pop(0)
-        if abs(modes.eigenvalues[i]) == 0.0 or not remaining:
-            groups.append((i,))
-            continue
-        similarity = [abs(shapes[i] @ shapes[j]) for j in remaining]
-        k = int(np.argmax(similarity))
-        if similarity[k] > 0.5:
-            groups.append((i, remaining.pop(k)))
-        else:
-            groups.append((i,))
-    return groups
+    a = np.asarray(first)
+    b = np.asarray(second)
+    cross = a.conj().T @ mass @ b
+    norm_a = np.real(np.einsum("ip,ij,jp->p", a.conj(), mass, a))
+    norm_b = np.real(np.einsum("iq,ij,jq->q", b.conj(), mass, b))
+    scale = np.outer(norm_a, norm_b)
+    return np.divide(np.abs(cross) ** 2, scale, out=np.zeros(scale.shape), where=scale > 0.0)
+
+
+def overdamped_partners(
+    modes: DampedModes, mass: np.ndarray, min_mac: float = PARTNER_MAC, rtol: float = 1e-9
+) -> dict[int, int]:
+    """Real roots proven to be the two roots of one overdamped mode.
+
+    DESIGN §5 lists every real root on its own; an overdamped mode of a single coordinate (or
+    of a proportionally damped system) has two real roots λ₁, λ₂ < 0 with one displacement
+    shape, and as a pair √(λ₁λ₂) is its undamped natural frequency and −(λ₁ + λ₂)/(2√(λ₁λ₂))
+    its damping ratio. Two roots are partners when their displacement shapes agree to
+    MAC ≥ ``min_mac`` in the mass metric, each is the only such root for the other, and
+    neither is a free motion (λ = 0). Roots of different shapes are never paired.
+
+    Parameters
+    ----------
+    modes : DampedModes
+        The complex modes.
+    mass : numpy.ndarray
+        M, shape (n, n).
+    min_mac : float
+        Shape agreement required [-].
+
+    Returns
+    -------
+    dict
+        Eigenvalue index → its partner's eigenvalue index (both directions).
+    """
+    idx = [int(i) for i in modes.overdamped(rtol) if abs(modes.eigenvalues[i]) > 0.0]
+    if len(idx) < 2:
+        return {}
+    mac = modal_assurance(mass, *(modes.displacement_vectors[:, idx],) * 2)
+    np.fill_diagonal(mac, 0.0)
+    close = mac >= min_mac
+    partners: dict[int, int] = {}
+    for a in range(len(idx)):
+        (candidates,) = np.nonzero(close[a])
+        if len(candidates) == 1 and np.count_nonzero(close[candidates[0]]) == 1:
+            partners[idx[a]] = idx[int(candidates[0])]
+    return partners
+
+
+def match_to_damped(
+    mass: np.ndarray, undamped_shapes: np.ndarray, damped_shapes: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Match each undamped mode to one damped mode by shape, one-to-one.
+
+    The matching maximises the sum of the mass-metric MAC (:func:`modal_assurance`) over all
+    matched pairs (a linear assignment problem, solved exactly by
+    :func:`scipy.optimize.linear_sum_assignment`); no damped mode is used twice.
+
+    Parameters
+    ----------
+    mass : numpy.ndarray
+        M, shape (n, n).
+    undamped_shapes : numpy.ndarray
+        Real shapes as columns, (n, p).
+    damped_shapes : numpy.ndarray
+        Displacement parts of the damped modes as columns, (n, q), q ≥ p, complex.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Per undamped mode, the column of its damped mode (p,) and their MAC (p,) [-].
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    mac = modal_assurance(mass, undamped_shapes, damped_shapes)
+    if mac.shape[1] < mac.shape[0]:
+        raise ValueError("fewer damped modes than undamped modes to match")
+    rows, cols = linear_sum_assignment(mac, maximize=True)
+    match = np.empty(mac.shape[0], dtype=int)
+    match[rows] = cols
+    return match, mac[np.arange(mac.shape[0]), match]

@@ -92,9 +92,12 @@ def test_repeated_frequencies_give_orthogonal_stable_shapes():
     np.testing.assert_array_equal(shapes, np.array([m.shape for m in second.modes]).T)
 
 
-def test_overdamped_bounce_is_reported_as_one_overdamped_mode():
+def test_overdamped_bounce_is_two_real_roots_named_partners():
     # Bounce decoupled (symmetric, CoG in the mount plane) with proportional damping ζ = 2:
-    # its roots are −ω(ζ ± √(ζ²−1)); as a pair √(λ₁λ₂) = ω and −(λ₁+λ₂)/(2ω) = ζ exactly.
+    # its roots are λ = −ω(ζ ± √(ζ²−1)) (closed form of the single-coordinate overdamped
+    # oscillator), with one shape. DESIGN §5: each real root is an entry of its own
+    # (overdamped, ζ = 1); the extension names the partner and gives √(λ₁λ₂) = ω and
+    # −(λ₁+λ₂)/(2ω) = ζ. 1e-9: an eigenvalue solve of a well-conditioned 12×12 pencil.
     k_y = 5e5
     omega = np.sqrt(4 * k_y / MASS)
     b_y = 2.0 * 2 * np.sqrt(4 * k_y * MASS) / 4  # per mount, so that ζ = Σb/(2√(Σk m)) = 2
@@ -103,13 +106,61 @@ def test_overdamped_bounce_is_reported_as_one_overdamped_mode():
         for i, (sx, sz) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])
     ]
     result = analyze(_box(mounts))
-    over = [m for m in result.damped_modes if m.overdamped]
-    bounce = min(over, key=lambda m: abs(m.natural_frequency_hz - omega / (2 * np.pi)))
-    assert bounce.natural_frequency_hz == pytest.approx(omega / (2 * np.pi), rel=1e-9)
-    assert bounce.damping_ratio == pytest.approx(2.0, rel=1e-9)
-    assert bounce.damped_frequency_hz == 0.0
-    # one entry per overdamped mode: 2n roots give exactly 6 entries in all
-    assert len(result.damped_modes) == 6
+    entries = result.damped_modes
+    target = omega / (2 * np.pi)
+    over = [
+        (p, m)
+        for p, m in enumerate(entries)
+        if m.overdamped and m.pair_natural_frequency_hz == pytest.approx(target, rel=1e-6)
+    ]
+    expected = sorted(omega * (2.0 + np.array([-1.0, 1.0]) * np.sqrt(3.0)) / (2 * np.pi))
+    np.testing.assert_allclose([m.natural_frequency_hz for _, m in over], expected, rtol=1e-9)
+    (p1, slow), (p2, fast) = over
+    assert (slow.partner, fast.partner) == (p2, p1)
+    for m in (slow, fast):
+        assert m.damping_ratio == 1.0 and m.damped_frequency_hz == 0.0
+        assert m.pair_damping_ratio == pytest.approx(2.0, rel=1e-9)
+    # b_y also overdamps the two rocking modes (rx, rz): 3 complex pairs + 6 real roots = 12
+    real = sum(m.overdamped for m in entries)
+    assert real == 6 and 2 * (len(entries) - real) + real == 12
+    # every real root here has a partner, and partners name each other
+    assert all(entries[m.partner].partner == p for p, m in enumerate(entries) if m.overdamped)
+    # the undamped bounce is matched to one of its two roots, the others one-to-one
+    matched = [m.damped_mode for m in result.modes]
+    assert len(set(matched)) == 6
+    bounce = min(result.modes, key=lambda m: abs(m.frequency_hz - target))
+    assert bounce.damped_mode in (p1, p2) and bounce.damping_ratio == 1.0
+
+
+def test_real_roots_of_different_shapes_are_not_paired():
+    # Two overdamped coordinates at different frequencies (x and y bounce of a box with
+    # CoG in the mount plane, rotational inertia tiny so that rotations are decoupled): four
+    # real roots, each pair has its own shape; no root may be paired across coordinates.
+    mounts = [
+        _mount(f"M{i}", (sx * 0.4, 0.0, sz * 0.3), k=(2e5, 5e5, 3e5), b=(2e4, 3e4, 10.0))
+        for i, (sx, sz) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])
+    ]
+    result = analyze(_box(mounts))
+    entries = result.damped_modes
+    over = [p for p, m in enumerate(entries) if m.overdamped]
+    assert len(over) >= 4
+    study = build_study(_box(mounts))
+    matrices = assemble(study.model)
+    from mountopt.dynamics import damped_modes, modal_assurance
+
+    modes = damped_modes(matrices.mass, matrices.damping, matrices.stiffness)
+    real = modes.overdamped()
+    lam = np.abs(modes.eigenvalues[real])
+    for p in over:
+        partner = entries[p].partner
+        if partner is None:
+            continue
+        # independent check: the partners' shapes (found by their |λ|) agree to MAC ≥ 0.99
+        i = real[np.argmin(np.abs(lam - 2 * np.pi * entries[p].natural_frequency_hz))]
+        j = real[np.argmin(np.abs(lam - 2 * np.pi * entries[partner].natural_frequency_hz))]
+        u = modes.displacement_vectors
+        assert modal_assurance(matrices.mass, u[:, [i]], u[:, [j]])[0, 0] >= 0.99
+        assert entries[partner].partner == p
 
 
 def test_critically_damped_mode_falls_back_to_the_direct_solve():
