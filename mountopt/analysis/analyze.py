@@ -25,7 +25,14 @@ from ..dynamics import (
     response_modal,
     undamped_modes,
 )
-from ..dynamics.decoupling import elastic_centre, ked_by_coordinate, torque_roll_axis
+from ..dynamics.decoupling import (
+    elastic_centre,
+    ked_by_coordinate,
+    machine_ked,
+    suspension_count,
+    torque_roll_axis,
+    worst_decoupling,
+)
 from ..dynamics.frequency_dependent import (
     PropertyTable,
     dynamic_stiffness_stack,
@@ -135,20 +142,18 @@ def mount_forces(
 
 
 def _dominant(mass: np.ndarray, modes: UndampedModes, model: Model) -> list[tuple]:
-    """Per mode: dominant coordinate, its share and the KED by coordinate name."""
-    by_name = ked_by_coordinate(model, kinetic_energy_shares(mass, modes.shapes))
+    """Per mode: dominant machine coordinate, its share, the machine-level KED, the per-body
+    KED summed by coordinate name and the rigid fit (:func:`machine_ked`)."""
+    machine = machine_ked(model, mass, modes.shapes)
+    by_name = machine.by_name()
+    bodies = ked_by_coordinate(model, kinetic_energy_shares(mass, modes.shapes))
     result = []
     for r in range(modes.shapes.shape[1]):
         ked = {c: float(by_name[c][r]) for c in COORDINATES if c in by_name}
+        per_body = {c: float(bodies[c][r]) for c in COORDINATES if c in bodies}
         best = max(ked, key=ked.__getitem__)
-        result.append((best, ked[best], ked))
+        result.append((best, ked[best], ked, per_body, float(machine.rigid_fit[r])))
     return result
-
-
-def suspension_count(model: Model) -> int:
-    """Number of suspension modes: the kept coordinates of the bodies standing on mounts."""
-    carrying = {e.first_body for e in model.elements if e.is_mount}
-    return len(carrying) * len(model.dofs)
 
 
 def _damped_results(modes: DampedModes, mass: np.ndarray) -> tuple[list[DampedModeResult], list]:
@@ -261,20 +266,23 @@ def floor_responses(study: Study, model: Model, matrices: SystemMatrices) -> lis
     return out
 
 
-def _decoupling(study: Study, model: Model, energy: list) -> DecouplingResult:
+def _decoupling(
+    study: Study, model: Model, mass: np.ndarray, modes: UndampedModes, energy: list
+) -> DecouplingResult:
     centre = elastic_centre(model)
     roll = None
     if study.torque_axis is not None:
         roll = tuple(float(v) for v in torque_roll_axis(model, study.torque_axis)[0])
     n_susp = min(suspension_count(model), len(energy))
-    worst = min((share for _, share, _ in energy[:n_susp]), default=float("nan"))
+    worst_bodies = min((max(e[3].values()) for e in energy[:n_susp]), default=float("nan"))
     return DecouplingResult(
         tuple(float(v) for v in centre.point),
         centre.residual_coupling,
         tuple(tuple(float(v) for v in row) for row in centre.axes),
         tuple(float(v) for v in centre.stiffness),
         roll,
-        float(worst),
+        float(worst_decoupling(model, mass, modes.shapes)) if n_susp else float("nan"),
+        float(worst_bodies),
     )
 
 
@@ -332,7 +340,7 @@ def analyze_study(study: Study) -> AnalysisResult:
             f"under-supported: the mounts do not restrain {motion} of body {body!r} "
             f"(a free motion, reported as 0 Hz); add or move mounts"
         )
-    for r, (dominant, share, ked) in enumerate(energy):
+    for r, (dominant, share, ked, per_body, fit) in enumerate(energy):
         modes.append(
             ModeResult(
                 0.0 if r in free else float(undamped.frequency_hz[r]),
@@ -345,6 +353,8 @@ def analyze_study(study: Study) -> AnalysisResult:
                 r in free,
                 int(matched[r]),
                 float(correlation[r]),
+                per_body,
+                fit,
             )
         )
 
@@ -472,7 +482,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         responses=tuple(responses),
         warnings=tuple(warnings),
         floor_responses=tuple(floor_responses(study, model, matrices)),
-        decoupling=_decoupling(study, model, energy),
+        decoupling=_decoupling(study, model, matrices.mass, undamped, energy),
     )
 
 

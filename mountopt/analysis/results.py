@@ -40,12 +40,14 @@ class ModeResult:
     damping_ratio : float
         Damping ratio of the matching complex mode [-].
     dominant : str
-        Coordinate (x, y, z, rx, ry, rz) holding the largest share of the kinetic energy,
-        summed over bodies.
+        Machine coordinate (x, y, z, rx, ry, rz at the machine's CoG) holding the largest
+        share of the machine-level kinetic energy.
     dominant_share : float
         That share [-].
     kinetic_energy : dict
-        Share of the kinetic energy per coordinate name, summed over bodies (the KED) [-].
+        Machine-level KED: the mode projected in the mass metric onto the best-fitting rigid
+        motion of the whole machine about its CoG, and that motion's kinetic energy shared per
+        machine coordinate [-] (:func:`mountopt.dynamics.decoupling.machine_ked`).
     free : bool
         True for a free motion (the mounts do not restrain it): ``frequency_hz`` is then 0.
     damped_mode : int or None
@@ -55,6 +57,13 @@ class ModeResult:
     shape_correlation : float or None
         The MAC of the matched pair, |φᵀMu|² / ((φᵀMφ)(uᴴMu)) [-]: near 1 when damping hardly
         changes the shape.
+    kinetic_energy_bodies : dict or None
+        Per-body KED: each body's shares about its own centre of mass, summed per coordinate
+        name over the bodies [-] (equal to ``kinetic_energy`` for a single body).
+    rigid_fit : float or None
+        Kinetic energy of the fitted rigid motion over the mode's [-]: 1 when the machine
+        moves as one rigid body, small for an internal (joint) mode, whose machine-level KED
+        then says little.
     """
 
     frequency_hz: float
@@ -67,6 +76,8 @@ class ModeResult:
     free: bool = False
     damped_mode: int | None = None
     shape_correlation: float | None = None
+    kinetic_energy_bodies: dict[str, float] | None = None
+    rigid_fit: float | None = None
 
 
 @dataclass(frozen=True)
@@ -245,7 +256,10 @@ class DecouplingResult:
     torque_roll_axis : tuple of float or None
         Direction about which a torque about ``analysis.torque_axis`` turns the machine [-].
     worst_decoupling : float
-        Smallest dominant kinetic-energy share among the suspension modes [-].
+        Smallest dominant machine-level kinetic-energy share among the suspension modes [-]
+        (what ``min_decoupling`` and the ``decoupling`` objective read).
+    worst_decoupling_bodies : float or None
+        The same from the per-body KED [-] (extension).
     """
 
     elastic_centre_m: tuple[float, float, float]
@@ -254,6 +268,7 @@ class DecouplingResult:
     elastic_stiffness_n_per_m: tuple[float, float, float]
     torque_roll_axis: tuple[float, float, float] | None
     worst_decoupling: float
+    worst_decoupling_bodies: float | None = None
 
 
 @dataclass(frozen=True)

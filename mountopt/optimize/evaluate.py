@@ -17,6 +17,7 @@ import scipy.linalg
 
 from ..analysis.build import build_study
 from ..dynamics import assemble
+from ..dynamics.decoupling import worst_decoupling
 from ..dynamics.nonlinear import ForceDeflectionCurve
 from .space import DesignSpace
 
@@ -46,7 +47,8 @@ class Evaluation:
     isolation_ratio : numpy.ndarray
         speed_range[0] / highest natural frequency below it (nan if none), (D,) [-].
     decoupling : numpy.ndarray
-        Smallest dominant kinetic-energy share of the suspension modes (nan unless asked for
+        Smallest dominant machine-level kinetic-energy share of the suspension modes
+        (:func:`mountopt.dynamics.decoupling.worst_decoupling`; nan unless asked for
         by ``min_decoupling`` or the ``decoupling`` objective), (D,) [-].
     decoupling_ok : numpy.ndarray
         ``min_decoupling`` met, (D,).
@@ -302,22 +304,12 @@ class LayoutEvaluator:
         )
 
     def _worst_decoupling(self, vectors: np.ndarray) -> np.ndarray:
-        """Smallest dominant kinetic-energy share over the suspension modes, per design.
+        """Smallest dominant machine-level KED share over the suspension modes, per design.
 
-        With Ĉ = L⁻¹CL⁻ᵀ and Ĉv = ω²v, the mode is φ = L⁻ᵀv and Mφ = Lv, so the share of
-        coordinate j is (L⁻ᵀv)_j (Lv)_j (vᵀv = 1), summed per coordinate name over bodies.
+        With Ĉ = L⁻¹CL⁻ᵀ and Ĉv = ω²v the mode is φ = L⁻ᵀv
+        (:func:`mountopt.dynamics.decoupling.worst_decoupling` reads the shapes).
         """
-        shape = self._whiten.T @ vectors  # L⁻ᵀ v, (D, n, n)
-        momentum = np.linalg.inv(self._whiten) @ vectors  # L v
-        shares = shape * momentum  # (D, n coordinates, n modes)
-        names = [label.rsplit(".", 1)[1] for label in self.model.coordinate_labels]
-        groups = {}
-        for j, name in enumerate(names):
-            groups.setdefault(name, []).append(j)
-        by_name = np.stack([shares[:, idx].sum(axis=1) for idx in groups.values()], axis=1)
-        carrying = {e.first_body for e in self.model.elements if e.is_mount}
-        n_susp = min(len(carrying) * len(self.model.dofs), shares.shape[-1])
-        return by_name[:, :, :n_susp].max(axis=1).min(axis=1)
+        return worst_decoupling(self.model, self.mass, self._whiten.T @ vectors)
 
     # -- objective --------------------------------------------------------------------------
     def _dynamic_stiffness(self, part: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, ...]:

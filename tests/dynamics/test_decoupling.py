@@ -63,3 +63,74 @@ def test_torque_roll_axis_is_the_inertia_weighted_axis():
     model = box_on_four_mounts()
     direction, _ = torque_roll_axis(model, [1.0, 0.0, 0.0])
     np.testing.assert_allclose(direction, [1.0, 0.0, 0.0], atol=1e-14)
+
+
+# -- machine-level KED (issue 14.4) -----------------------------------------------------------
+
+
+def _machine_vs_merged(joint_stiffness):
+    from dataclasses import replace
+
+    from mountopt.dynamics import Model, combine_bodies
+    from mountopt.dynamics.decoupling import machine_ked
+
+    from .reference_models import two_bodies_on_mounts
+
+    joined = two_bodies_on_mounts(joint_stiffness=joint_stiffness)
+    # soft mounts (1e5 N/m largest axis): k_mount / k_joint = 1e-7, the modes' distance from
+    # rigid motion of the merged body
+    soft = tuple(
+        replace(e, stiffness=e.stiffness * 1e5 / e.stiffness.max()) if e.is_mount else e
+        for e in joined.elements
+    )
+    joined = replace(joined, elements=soft)
+    merged = Model((combine_bodies("m", list(joined.bodies)),), joined.mounts)
+    a, b = assemble(joined), assemble(merged)
+    modes_j = undamped_modes(a.mass, a.stiffness)
+    modes_m = undamped_modes(b.mass, b.stiffness)
+    machine = machine_ked(joined, a.mass, modes_j.shapes[:, :6])
+    reference = kinetic_energy_shares(b.mass, modes_m.shapes)  # one body: plain KED
+    per_body = ked_by_coordinate(joined, kinetic_energy_shares(a.mass, modes_j.shapes[:, :6]))
+    return machine, reference, np.array([per_body[c] for c in machine.names])
+
+
+def test_machine_ked_with_rigid_joints_equals_the_merged_body():
+    # Issue 14.4: joints at 1e12 N/m make the two bodies one rigid machine; its KED about the
+    # machine CoG is the plain KED of the merged body (parallel-axis theorem), 1e-6 (the
+    # shapes differ from rigid motion by about k_mount/k_joint = 1e-7).
+    machine, reference, per_body = _machine_vs_merged(1e12)
+    np.testing.assert_allclose(machine.shares, reference, atol=1e-6)
+    np.testing.assert_allclose(machine.rigid_fit, 1.0, atol=1e-6)
+    np.testing.assert_allclose(machine.shares.sum(axis=0), 1.0, atol=1e-12)
+    # The per-body sum reads the same modes differently (the bug the issue reports).
+    assert np.max(np.abs(per_body - reference)) > 0.05
+
+
+def test_machine_ked_of_a_single_body_is_the_plain_ked():
+    # One body, its CoG is the machine's: T = identity, the two figures coincide (1e-12).
+    from mountopt.dynamics.decoupling import machine_ked
+
+    model = box_on_four_mounts(height=0.5)
+    modes, ked = _ked(model)
+    machine = machine_ked(model, assemble(model).mass, modes.shapes)
+    for j, name in enumerate(machine.names):
+        np.testing.assert_allclose(machine.shares[j], ked[name], atol=1e-12)
+
+
+def test_batched_worst_decoupling_equals_the_per_design_figure():
+    # The optimiser's screen passes a stack of designs; each must equal its own evaluation.
+    from mountopt.dynamics.decoupling import machine_ked, worst_decoupling
+
+    from .reference_models import two_bodies_on_mounts
+
+    model = two_bodies_on_mounts(1e9)
+    m = assemble(model)
+    rng = np.random.default_rng(5)
+    stacks, singles = [], []
+    for _ in range(5):
+        c = m.stiffness + np.diag(rng.uniform(0, 1e5, m.stiffness.shape[0]))
+        shapes = undamped_modes(m.mass, c).shapes
+        stacks.append(shapes)
+        single = machine_ked(model, m.mass, shapes[:, :6]).shares
+        singles.append(single.max(axis=0).min())
+    np.testing.assert_allclose(worst_decoupling(model, m.mass, np.array(stacks)), singles)
