@@ -44,8 +44,9 @@ class Design(BaseModel):
         Upper bound on the largest displacement amplitude of `point` under the floor
         excitations [m] (passive isolation; needs `point`).
     min_decoupling : float or None
-        Every suspension mode must have at least this share of its kinetic energy in one
-        coordinate (summed over bodies), in (0, 1] [-].
+        Every suspension mode must have at least this share of its machine-level kinetic
+        energy (its best-fitting rigid motion of the whole machine about the CoG) in one
+        coordinate, in (0, 1] [-].
     """
 
     model_config = STRICT
