@@ -21,7 +21,11 @@ __all__ = ["floor_load", "floor_response", "mount_phase_lags"]
 def mount_phase_lags(
     model: Model, wave_direction: np.ndarray | None, wave_speed: float | None
 ) -> np.ndarray:
-    """Travel time of a floor wave to each mount, τ_s = (P_s · n) / c [s] (0 without a wave)."""
+    """Travel time of a floor wave to each mount, τ_s = (P_s · n) / c [s] (0 without a wave).
+
+    n is the wave's horizontal direction of travel (the problem loader refuses a direction
+    with a vertical component); it is normalised here.
+    """
     positions = np.array([e.position for e in model.mounts]).reshape(-1, 3)
     if wave_direction is None or wave_speed is None:
         return np.zeros(len(positions))

@@ -12,7 +12,15 @@ from mountopt.model.errors import FieldValueError
 from mountopt.model.fields import STRICT, Direction, Name, Point, array_of
 from mountopt.model.units import Acceleration, Frequency, Length, Velocity
 
-__all__ = ["FloorExcitation", "FloorSpectrum", "Location", "RelativeMotion"]
+__all__ = [
+    "FloorExcitation",
+    "FloorSpectrum",
+    "Location",
+    "RelativeMotion",
+    "check_wave_directions",
+]
+
+HORIZONTAL_ATOL = 1e-9  # a unit wave direction's vertical component must be below this
 
 _NamePair = Annotated[tuple[Name, Name], BeforeValidator(array_of(2))]
 
@@ -77,7 +85,8 @@ class FloorExcitation(BaseModel):
         Speed of a travelling floor wave [m/s]: mount s then moves with the phase lag
         Ω (P_s · wave_direction) / wave_speed. None: the floor moves as one.
     wave_direction : tuple of 3 float or None
-        Direction the wave travels in (horizontal), normalised [-].
+        Direction the wave travels in along the floor, normalised [-]; it must be horizontal
+        (checked against the problem's vertical by :func:`check_wave_directions`).
     """
 
     model_config = STRICT
@@ -147,3 +156,33 @@ class RelativeMotion(BaseModel):
 
     name: Name
     between: _NamePair
+
+
+def check_wave_directions(excitations: tuple[FloorExcitation, ...], vertical: str) -> None:
+    """Refuse a travelling wave whose direction is not horizontal.
+
+    A floor wave travels along the floor; a vertical component in ``wave_direction`` would
+    change every mount's delay (P_s · n)/c by a term in the mount heights that has no physical
+    meaning, so it is an input error, not silently used or projected away.
+
+    Parameters
+    ----------
+    excitations : tuple of FloorExcitation
+        The problem's floor excitations (directions already normalised).
+    vertical : {"x", "y", "z"}
+        The problem's vertical axis.
+
+    Raises
+    ------
+    FieldValueError
+        At ``floor_excitations[i].wave_direction``.
+    """
+    axis = "xyz".index(vertical)
+    for i, e in enumerate(excitations):
+        if e.wave_direction is not None and abs(e.wave_direction[axis]) > HORIZONTAL_ATOL:
+            raise FieldValueError(
+                f"a floor wave travels along the floor: wave_direction must be horizontal, but "
+                f"its vertical ({vertical}) component is {e.wave_direction[axis]:.4g} of its "
+                f"length; set the {vertical} entry to 0",
+                ("floor_excitations", i, "wave_direction"),
+            )

@@ -47,7 +47,12 @@ from mountopt.model.fields import (
     array_of,
     check_unique,
 )
-from mountopt.model.passive import FloorExcitation, Location, RelativeMotion
+from mountopt.model.passive import (
+    FloorExcitation,
+    Location,
+    RelativeMotion,
+    check_wave_directions,
+)
 from mountopt.model.units import (
     Density,
     Force,
@@ -561,6 +566,7 @@ class Problem(BaseModel):
             ],
             "relative motion name",
         )
+        check_wave_directions(self.floor_excitations, self.vertical)
         locations = [loc.name for loc in self.locations]
         for i, rel in enumerate(self.relative_motions):
             for k, name in enumerate(rel.between):
