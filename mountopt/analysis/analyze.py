@@ -16,13 +16,21 @@ from ..dynamics import (
     floor_response,
     isolation_verdict,
     kinetic_energy_shares,
+    match_to_damped,
     mount_damping_ratio,
     mount_phase_lags,
-    overdamped_pairs,
+    overdamped_partners,
     response_direct,
     response_modal,
 )
-from ..dynamics.decoupling import elastic_centre, ked_by_coordinate, torque_roll_axis
+from ..dynamics.decoupling import (
+    elastic_centre,
+    ked_by_coordinate,
+    machine_ked,
+    suspension_count,
+    torque_roll_axis,
+    worst_decoupling,
+)
 from ..dynamics.frequency_dependent import (
     PropertyTable,
     dynamic_stiffness_stack,
@@ -156,42 +164,54 @@ def _scatter(values: np.ndarray, defined: np.ndarray) -> np.ndarray:
 
 
 def _dominant(mass: np.ndarray, modes: UndampedModes, model: Model) -> list[tuple]:
-    """Per mode: dominant coordinate, its share and the KED by coordinate name."""
-    by_name = ked_by_coordinate(model, kinetic_energy_shares(mass, modes.shapes))
+    """Per mode: dominant machine coordinate, its share, the machine-level KED, the per-body
+    KED summed by coordinate name and the rigid fit (:func:`machine_ked`)."""
+    machine = machine_ked(model, mass, modes.shapes)
+    by_name = machine.by_name()
+    bodies = ked_by_coordinate(model, kinetic_energy_shares(mass, modes.shapes))
     result = []
     for r in range(modes.shapes.shape[1]):
         ked = {c: float(by_name[c][r]) for c in COORDINATES if c in by_name}
+        per_body = {c: float(bodies[c][r]) for c in COORDINATES if c in bodies}
         best = max(ked, key=ked.__getitem__)
-        result.append((best, ked[best], ked))
+        result.append((best, ked[best], ked, per_body, float(machine.rigid_fit[r])))
     return result
 
 
-def suspension_count(model: Model) -> int:
-    """Number of suspension modes: the kept coordinates of the bodies standing on mounts."""
-    carrying = {e.first_body for e in model.elements if e.is_mount}
-    return len(carrying) * len(model.dofs)
+def _damped_results(modes: DampedModes, mass: np.ndarray) -> tuple[list[DampedModeResult], list]:
+    """One entry per complex pair and one per real root (DESIGN §5), ascending by |λ|.
 
-
-def _damped_results(modes: DampedModes) -> tuple[list[DampedModeResult], np.ndarray]:
+    Returns the entries and, per entry, the eigenvalue index it stands for.
+    """
     lam = modes.eigenvalues
-    entries = [
-        (
-            abs(lam[i]),
-            DampedModeResult(
-                abs(lam[i]) / (2 * np.pi), lam[i].imag / (2 * np.pi), float(modes.damping_ratio[i])
-            ),
-        )
-        for i in modes.oscillating()
-    ]
-    for group in overdamped_pairs(modes):
-        roots = np.abs(lam[list(group)].real)
-        natural = float(np.sqrt(np.prod(roots))) if len(group) == 2 else float(roots[0])
-        zeta = float(roots.sum() / (2 * natural)) if len(group) == 2 and natural > 0 else 1.0
-        entries.append(
-            (natural, DampedModeResult(natural / (2 * np.pi), 0.0, zeta, overdamped=True))
-        )
-    entries.sort(key=lambda item: item[0])
-    return [e for _, e in entries], np.array([w for w, _ in entries])
+    real = {int(i) for i in modes.overdamped()}
+    roots = sorted([int(i) for i in modes.oscillating()] + sorted(real), key=lambda i: abs(lam[i]))
+    position = {i: p for p, i in enumerate(roots)}
+    partners = overdamped_partners(modes, mass)
+    entries = []
+    for i in roots:
+        natural = abs(lam[i]) / (2 * np.pi)
+        if i in partners:
+            j = partners[i]
+            pair = float(np.sqrt(lam[i].real * lam[j].real))
+            entries.append(
+                DampedModeResult(
+                    natural,
+                    0.0,
+                    1.0,
+                    overdamped=True,
+                    partner=position[j],
+                    pair_natural_frequency_hz=pair / (2 * np.pi),
+                    pair_damping_ratio=float(-(lam[i].real + lam[j].real) / (2 * pair)),
+                )
+            )
+        elif i in real:
+            entries.append(DampedModeResult(natural, 0.0, 1.0, overdamped=True))
+        else:
+            entries.append(
+                DampedModeResult(natural, lam[i].imag / (2 * np.pi), float(modes.damping_ratio[i]))
+            )
+    return entries, roots
 
 
 def _components(u: np.ndarray) -> dict[str, tuple[float, ...]]:
@@ -279,20 +299,23 @@ def floor_responses(
     return out
 
 
-def _decoupling(study: Study, model: Model, energy: list) -> DecouplingResult:
+def _decoupling(
+    study: Study, model: Model, mass: np.ndarray, modes: UndampedModes, energy: list
+) -> DecouplingResult:
     centre = elastic_centre(model)
     roll = None
     if study.torque_axis is not None:
         roll = tuple(float(v) for v in torque_roll_axis(model, study.torque_axis)[0])
     n_susp = min(suspension_count(model), len(energy))
-    worst = min((share for _, share, _ in energy[:n_susp]), default=float("nan"))
+    worst_bodies = min((max(e[3].values()) for e in energy[:n_susp]), default=float("nan"))
     return DecouplingResult(
         tuple(float(v) for v in centre.point),
         centre.residual_coupling,
         tuple(tuple(float(v) for v in row) for row in centre.axes),
         tuple(float(v) for v in centre.stiffness),
         roll,
-        float(worst),
+        float(worst_decoupling(model, mass, modes.shapes)) if n_susp else float("nan"),
+        float(worst_bodies),
     )
 
 
@@ -330,7 +353,10 @@ def analyze_study(study: Study) -> AnalysisResult:
         modal = None
         warnings.append("state matrix (nearly) defective: responses by direct solve, not eq. 28")
 
-    damped, damped_omega = _damped_results(complex_modes)
+    damped, roots = _damped_results(complex_modes, matrices.mass)
+    matched, correlation = match_to_damped(
+        matrices.mass, undamped.shapes, complex_modes.displacement_vectors[:, roots]
+    )
     modes = []
     energy = _dominant(matrices.mass, undamped, model)
     free = set(range(support.count))  # the k lowest modes span the free motions
@@ -339,20 +365,21 @@ def analyze_study(study: Study) -> AnalysisResult:
         "0 Hz; responses at 0 Hz are undefined and left null); add or move mounts"
         for motion in support.descriptions
     )
-    for r, (dominant, share, ked) in enumerate(energy):
-        omega_r = undamped.omega[r]
-        nearest = int(np.argmin(np.abs(damped_omega - omega_r))) if len(damped_omega) else None
-        zeta = damped[nearest].damping_ratio if nearest is not None else float("nan")
+    for r, (dominant, share, ked, per_body, fit) in enumerate(energy):
         modes.append(
             ModeResult(
                 0.0 if r in free else float(undamped.frequency_hz[r]),
                 float("inf") if r in free else float(undamped.eigenvalue_paper[r]),
                 tuple(undamped.shapes[:, r]),
-                zeta,
+                damped[matched[r]].damping_ratio,
                 dominant,
                 share,
                 ked,
                 r in free,
+                int(matched[r]),
+                float(correlation[r]),
+                per_body,
+                fit,
             )
         )
 
@@ -480,7 +507,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         responses=tuple(responses),
         warnings=tuple(warnings),
         floor_responses=tuple(floor_responses(study, model, matrices, bool(free))),
-        decoupling=_decoupling(study, model, energy),
+        decoupling=_decoupling(study, model, matrices.mass, undamped, energy),
     )
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..dynamics.decoupling import worst_decoupling as dynamics_worst_decoupling
 from .candidates import CandidateTables
 from .layout import WhitenedLayout
 
@@ -133,20 +134,9 @@ def _own_frequency(layout, tables, choice, k, factor, omega2, vectors):
 
 
 def worst_decoupling(layout: WhitenedLayout, vectors: np.ndarray) -> np.ndarray:
-    """Smallest dominant kinetic-energy share over the suspension modes, per design [-].
+    """Smallest dominant machine-level kinetic-energy share over the suspension modes [-].
 
-    With Ĉv = ω²v the mode is φ = L⁻ᵀv and Mφ = Lv, so the share of coordinate j is
-    (L⁻ᵀv)_j (Lv)_j (vᵀv = 1), summed per coordinate name over bodies.
+    With Ĉv = ω²v the mode is φ = L⁻ᵀv; the shares are those of
+    :func:`mountopt.dynamics.decoupling.worst_decoupling` (one implementation).
     """
-    model = layout.model
-    shape = layout.whiten.T @ vectors  # L⁻ᵀ v, (D, n, n)
-    momentum = np.linalg.inv(layout.whiten) @ vectors  # L v
-    shares = shape * momentum  # (D, n coordinates, n modes)
-    names = [label.rsplit(".", 1)[1] for label in model.coordinate_labels]
-    groups: dict[str, list[int]] = {}
-    for j, name in enumerate(names):
-        groups.setdefault(name, []).append(j)
-    by_name = np.stack([shares[:, idx].sum(axis=1) for idx in groups.values()], axis=1)
-    carrying = {e.first_body for e in model.elements if e.is_mount}
-    n_susp = min(len(carrying) * len(model.dofs), shares.shape[-1])
-    return by_name[:, :, :n_susp].max(axis=1).min(axis=1)
+    return dynamics_worst_decoupling(layout.model, layout.mass, layout.whiten.T @ vectors)
