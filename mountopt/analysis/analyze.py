@@ -456,6 +456,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         warnings=tuple(warnings),
         floor_responses=tuple(floor_responses(study, model, matrices)),
         decoupling=_decoupling(study, model, energy),
+        study=study,
     )
 
 

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, fields, is_dataclass
-from typing import Any
+from dataclasses import dataclass, field, fields, is_dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .build import Study
 
 __all__ = [
     "AnalysisResult",
@@ -302,6 +305,8 @@ class AnalysisResult:
     warnings: tuple[str, ...]
     floor_responses: tuple[FloorResponseResult, ...] = ()
     decoupling: DecouplingResult | None = None
+    #: The kernel model analysed (geometry for the figures); not part of the JSON.
+    study: Study | None = field(default=None, repr=False, compare=False, metadata={"json": False})
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of DESIGN §5 as plain Python objects (NaN → None)."""
@@ -315,7 +320,11 @@ class AnalysisResult:
 def to_jsonable(value: Any) -> Any:
     """Convert results (dataclasses, tuples, numpy scalars) to JSON-ready objects."""
     if is_dataclass(value) and not isinstance(value, type):
-        return {f.name: to_jsonable(getattr(value, f.name)) for f in fields(value)}
+        return {
+            f.name: to_jsonable(getattr(value, f.name))
+            for f in fields(value)
+            if f.metadata.get("json", True)
+        }
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple | np.ndarray):

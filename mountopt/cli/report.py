@@ -224,7 +224,7 @@ def _write_comparison(out, problem, study, result, data, table, exc, display) ->
         else:
             overlays.append(ChannelOverlay(mount, axis, None, None, None, frequency, amplitude))
     index = [e.name for e in study.excitations].index(exc.name)
-    case = ReportCase("model", result, study)
+    case = ReportCase("model", result)
     figure = render(
         comparison_figure(case, overlays, display, index),
         "comparison",

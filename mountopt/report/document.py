@@ -78,7 +78,7 @@ def report_cases(
     from .plots import ReportCase
 
     study = build_study(problem)
-    cases = [ReportCase("as written", analyze_study(study), study)]
+    cases = [ReportCase("as written", analyze_study(study))]
     if not solve:
         return cases, None
     from ..optimize import solve as run_solve
@@ -103,7 +103,7 @@ def report_cases(
         types = {m.name: problem.catalog.lookup(m.type) for m in solution.mounts}
         positions = {m.name: np.asarray(m.at, dtype=float) for m in solution.mounts}
         best = build_study(problem, types=types, positions=positions)
-        cases.append(ReportCase("optimised", analyze_study(best), best))
+        cases.append(ReportCase("optimised", analyze_study(best)))
         written = {m.name: m.type or "explicit" for m in cases[0].result.mounts}
         units = units or DisplayUnits()
         for m in solution.mounts:
@@ -153,9 +153,26 @@ def _figures(
                 f"Floor-force ratio per mount and total{what}",
             )
         )
+    for f, floor in enumerate(first.floor_responses):
+        tag = f"-{f + 1}" if len(first.floor_responses) > 1 else ""
+        out.append(
+            render(
+                plots.floor_response_figure(cases, units, f),
+                f"floor-response{tag}",
+                f"Passive isolation: transmissibility and motion of every location "
+                f"({floor.excitation})",
+            )
+        )
     for c, case in enumerate(cases):
         prefix = "" if c == 0 else "optimised-"
-        for r in plots.suspension_modes(case.result, case.study):
+        out.append(
+            render(
+                plots.ked_figure(case),
+                f"{prefix}ked",
+                f"Kinetic-energy distribution of the suspension modes ({case.label})",
+            )
+        )
+        for r in plots.suspension_modes(case.result):
             mode = case.result.modes[r]
             out.append(
                 render(
