@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -32,6 +33,7 @@ from ..dynamics.frequency_dependent import (
 )
 from ..dynamics.modes import DampedModes, UndampedModes
 from .build import Excitation, Study, build_study
+from .checks import design_checks
 from .results import (
     AnalysisResult,
     DampedModeResult,
@@ -216,18 +218,37 @@ def _mount_values(model: Model, tables: dict, omega: np.ndarray) -> tuple[np.nda
     return k, b
 
 
+def floor_coordinates(
+    study: Study, model: Model, matrices: SystemMatrices, case, omega: np.ndarray
+) -> np.ndarray:
+    """Coordinates per unit floor displacement under one floor excitation, (nf, n) complex."""
+    delays = mount_phase_lags(model, case.wave_direction, case.wave_speed)
+    if study.tables:
+        k, b = _mount_values(model, study.tables, omega)
+        load = floor_load(model, case.direction, omega, delays, k, b)
+        return _solve_stack(dynamic_stiffness_stack(model, study.tables, omega), load)
+    return floor_response(model, matrices, case.direction, omega, delays)
+
+
+def forced_coordinates(
+    study: Study,
+    model: Model,
+    matrices: SystemMatrices,
+    modal: DampedModes | None,
+    excitation: Excitation,
+    omega: np.ndarray,
+) -> np.ndarray:
+    """Coordinates under one harmonic force, (nf, n) complex (eq. 28, or a direct solve)."""
+    load = model.point_load(excitation.body, excitation.point, excitation.force)
+    return _coordinates(model, matrices, modal, study.tables, load, omega)
+
+
 def floor_responses(study: Study, model: Model, matrices: SystemMatrices) -> list:
     """Passive isolation: motion of the locations under each floor excitation (direct solve)."""
     omega = 2 * np.pi * study.frequency_hz
     out = []
     for case in study.floor_excitations:
-        delays = mount_phase_lags(model, case.wave_direction, case.wave_speed)
-        if study.tables:
-            k, b = _mount_values(model, study.tables, omega)
-            load = floor_load(model, case.direction, omega, delays, k, b)
-            delta = _solve_stack(dynamic_stiffness_stack(model, study.tables, omega), load)
-        else:
-            delta = floor_response(model, matrices, case.direction, omega, delays)
+        delta = floor_coordinates(study, model, matrices, case, omega)
         floor = case.displacement(study.frequency_hz)
         motion, relative = _location_motion(model, study, delta)
         locations = tuple(
@@ -375,8 +396,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         total = np.linalg.norm(mf.force.sum(axis=1), axis=1) / amplitude
         location_motion = ()
         if study.locations:
-            load = model.point_load(excitation.body, excitation.point, excitation.force)
-            delta = _coordinates(model, matrices, modal, tables, load, omega)
+            delta = forced_coordinates(study, model, matrices, modal, excitation, omega)
             motion, relative = _location_motion(model, study, delta)
             location_motion = tuple(
                 LocationMotion(name, _components(u))
@@ -439,7 +459,7 @@ def analyze_study(study: Study) -> AnalysisResult:
 
     masses = np.array([b.mass for b in model.bodies])
     cog = (masses[:, None] * model.cogs).sum(axis=0) / masses.sum()
-    return AnalysisResult(
+    result = AnalysisResult(
         name=study.name,
         vertical=_AXES[vertical],
         dofs=tuple(c for c in COORDINATES if c in model.dofs),
@@ -458,6 +478,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         decoupling=_decoupling(study, model, energy),
         study=study,
     )
+    return replace(result, design_checks=design_checks(result, study, model, matrices, modal))
 
 
 def analyze(problem: Problem) -> AnalysisResult:

@@ -18,6 +18,7 @@ from ..dynamics.nonlinear import ForceDeflectionCurve
 
 if TYPE_CHECKING:
     from ..model import Problem, ResolvedMountType
+    from ..model.design import Design
 
 __all__ = ["Excitation", "FloorCase", "Location", "MountInfo", "Study", "build_study"]
 
@@ -105,6 +106,19 @@ class FloorCase:
                 values = np.where(omega > 0, values / omega**2, np.nan)
         return values
 
+    def judging_grid(self, band_hz: tuple[float, float], points: int = 101) -> np.ndarray:
+        """Frequencies [Hz] over which this floor excitation is judged (``max_floor_motion``).
+
+        The spectrum's table range, or the analysis band without one; ``points`` evenly
+        spaced, without 0 Hz for a velocity or acceleration amplitude (undefined there).
+        """
+        if self.spectrum is not None:
+            lo, hi = self.spectrum[0][0], self.spectrum[0][-1]
+        else:
+            lo, hi = band_hz
+        grid = np.linspace(lo, hi, points)
+        return grid[grid > 0] if self.quantity != "displacement" else grid
+
 
 @dataclass(frozen=True)
 class Location:
@@ -174,6 +188,7 @@ class Study:
     torque_axis: np.ndarray | None = None
     locations: tuple[Location, ...] = ()
     relative_motions: tuple[tuple[str, int, int], ...] = ()
+    design: Design | None = None
 
 
 def _body(spec) -> RigidBody:
@@ -335,4 +350,5 @@ def build_study(
         relative_motions=relative,
         tables=tables,
         torque_axis=None if analysis.torque_axis is None else np.asarray(analysis.torque_axis),
+        design=problem.design,
     )

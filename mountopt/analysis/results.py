@@ -11,6 +11,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from .build import Study
+    from .checks import DesignCheck
 
 __all__ = [
     "AnalysisResult",
@@ -305,6 +306,7 @@ class AnalysisResult:
     warnings: tuple[str, ...]
     floor_responses: tuple[FloorResponseResult, ...] = ()
     decoupling: DecouplingResult | None = None
+    design_checks: tuple[DesignCheck, ...] = ()
     #: The kernel model analysed (geometry for the figures); not part of the JSON.
     study: Study | None = field(default=None, repr=False, compare=False, metadata={"json": False})
 

@@ -407,12 +407,8 @@ class LayoutEvaluator:
     def floor_grid(self, case) -> np.ndarray:
         """Frequencies [Hz] over which a floor excitation is judged: its spectrum's table, or
         the analysis band (without 0 Hz for velocity and acceleration amplitudes)."""
-        if case.spectrum is not None:
-            lo, hi = case.spectrum[0][0], case.spectrum[0][-1]
-        else:
-            lo, hi = self.study.frequency_hz[0], self.study.frequency_hz[-1]
-        grid = np.linspace(lo, hi, SPEED_POINTS)
-        return grid[grid > 0] if case.quantity != "displacement" else grid
+        band = (self.study.frequency_hz[0], self.study.frequency_hz[-1])
+        return case.judging_grid(band, SPEED_POINTS)
 
     def floor_responses(
         self, group_choice: np.ndarray, chunk: int = 16

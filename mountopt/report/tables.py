@@ -153,8 +153,24 @@ def render_analysis(result: AnalysisResult, console: Console) -> None:
             f"largest total floor-force ratio over the running speeds: "
             f"{result.transmissibility:.4f}"
         )
+    _render_checks(result, console)
     for warning in result.warnings:
         console.print(f"[yellow]warning:[/yellow] {warning}")
+
+
+def _render_checks(result: AnalysisResult, console: Console) -> None:
+    """Every broken design check, one line each with the amount; or that all are met."""
+    checks = result.design_checks
+    broken = [c for c in checks if c.ok is False]
+    unknown = [c for c in checks if c.ok is None]
+    if not checks:
+        return
+    if not broken:
+        console.print(f"design checks: all {len(checks) - len(unknown)} met", markup=False)
+    for check in broken:
+        console.print(f"[red]design check BROKEN:[/red] {escape(check.text())}")
+    for check in unknown:
+        console.print(escape(f"design check {check.text()}"))
 
 
 def _peak(values, freq) -> tuple[float, float]:
