@@ -5,13 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .atomic import write_bytes_atomic, write_text_atomic
 from .html import Section, Table, analysis_tables, render_html, render_markdown
 from .units import DisplayUnits
+from .verdict import build_verdict, verdict_html, verdict_markdown
 
 if TYPE_CHECKING:
     from ..model import Problem
@@ -65,14 +66,14 @@ def parse_formats(text: str | Iterable[str] | None) -> tuple[str, ...]:
 
 def report_cases(
     problem: Problem, solve: bool = False, units: DisplayUnits | None = None
-) -> tuple[list[ReportCase], Table | None]:
+) -> tuple[list[ReportCase], Table | None, Any]:
     """The design as written and, with ``solve``, the optimised design, analysed.
 
     Returns
     -------
     tuple
-        (cases, solve summary table or None). An infeasible optimisation gives one case and
-        a table saying why.
+        (cases, solve summary table or None, SolveResult or None). An infeasible
+        optimisation gives one case and a table saying why.
     """
     from ..analysis import analyze_study, build_study
     from .plots import ReportCase
@@ -80,7 +81,7 @@ def report_cases(
     study = build_study(problem)
     cases = [ReportCase("as written", analyze_study(study))]
     if not solve:
-        return cases, None
+        return cases, None, None
     from ..optimize import solve as run_solve
 
     solution = run_solve(problem)
@@ -114,7 +115,7 @@ def report_cases(
                     f"{written.get(m.name, '–')} → {m.type} at ({at}) {units.length_label}",
                 ]
             )
-    return cases, Table("Optimisation (mountopt solve)", ["item", "value"], rows)
+    return cases, Table("Optimisation (mountopt solve)", ["item", "value"], rows), solution
 
 
 def _figures(
@@ -230,7 +231,13 @@ def build_report(
     formats = tuple(formats)
     say = progress or (lambda message: None)
     say("analysing" + (" and optimising" if solve else ""))
-    cases, solve_table = report_cases(problem, solve, units)
+    cases, solve_table, solution = report_cases(problem, solve, units)
+    verdict = build_verdict(
+        cases[0].result,
+        units,
+        solution,
+        cases[1].result if len(cases) > 1 else None,
+    )
     say("drawing")
     figures = _figures(cases, units, formats)
     columns = [(case.label, analysis_tables(case.result, units)) for case in cases]
@@ -243,10 +250,12 @@ def build_report(
     directory = Path(out)
     written: list[Path] = []
     if "html" in formats:
-        page = render_html(title, sections, figures, images)
+        page = render_html(title, sections, figures, images, verdict_html(verdict))
         written.append(write_text_atomic(directory / "report.html", page))
     if "md" in formats:
-        page = render_markdown(title, sections, figures, images[0] if images else None)
+        page = render_markdown(
+            title, sections, figures, images[0] if images else None, verdict_markdown(verdict)
+        )
         written.append(write_text_atomic(directory / "report.md", page))
     for fig in figures:
         if "svg" in formats:

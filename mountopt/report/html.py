@@ -249,7 +249,13 @@ table { border-collapse: collapse; margin: 0.6em 0 1.2em; font-size: 0.9em; }
 caption { text-align: left; font-weight: bold; padding-bottom: 0.3em; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; }
 th { background: #f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
-.columns { display: flex; gap: 2em; flex-wrap: wrap; } .columns > div { flex: 1 1 0; }
+.columns { display: flex; gap: 2em; overflow-x: auto; } .columns > div { flex: 1 0 0; }
+body.wide { max-width: 2000px; }
+.verdict { border: 2px solid #888; border-radius: 6px; padding: 0.4em 1.2em 0.8em; }
+.verdict.ok { border-color: #2a8a2a; background: #f1faf1; }
+.verdict.bad { border-color: #c0392b; background: #fdf2f1; }
+.verdict .headline { font-size: 1.15em; font-weight: bold; }
+.verdict h3 { font-size: 1em; margin: 0.8em 0 0.2em; } .verdict ul { margin: 0.2em 0; }
 figure { margin: 1.2em 0; } figure svg { max-width: 100%; height: auto; }
 figcaption { font-size: 0.9em; color: #444; } .warn { color: #a60; }
 """
@@ -266,8 +272,9 @@ def render_html(
     sections: Sequence[Section],
     figures: Sequence[RenderedFigure],
     files: Sequence[str] = (),
+    verdict: str = "",
 ) -> str:
-    """One self-contained HTML page: the sections' tables, then every figure inline.
+    """One self-contained HTML page: the verdict, the sections' tables, every figure inline.
 
     Parameters
     ----------
@@ -279,14 +286,19 @@ def render_html(
         Figures, embedded as inline SVG, each in ``<figure id="fig-NAME">``.
     files : sequence of str
         Formats written beside the page (``svg``, ``png``), linked under each figure.
+    verdict : str
+        HTML of the verdict (``<section id="verdict">``), placed first, before any figure.
     """
     esc = html.escape
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{esc(title)}</title><style>{_CSS}</style></head><body>",
+        f"<title>{esc(title)}</title><style>{_CSS}</style></head>",
+        '<body class="wide">' if any(len(s.columns) > 1 for s in sections) else "<body>",
         f"<h1>{esc(title)}</h1>",
     ]
+    if verdict:
+        parts.append(verdict)
     if figures:
         links = ", ".join(f'<a href="#fig-{esc(f.name)}">{esc(f.title)}</a>' for f in figures)
         parts.append(f"<p>Figures: {links}.</p>")
@@ -320,6 +332,7 @@ def render_markdown(
     sections: Sequence[Section],
     figures: Sequence[RenderedFigure],
     image_format: str | None = "svg",
+    verdict: str = "",
 ) -> str:
     """The same report as Markdown: tables, then figures linked as image files.
 
@@ -333,8 +346,12 @@ def render_markdown(
         Figures, linked as ``NAME.<image_format>``.
     image_format : str or None
         The image file format written beside the page; None lists the figures by title.
+    verdict : str
+        Markdown of the verdict, placed first.
     """
     lines = [f"# {title}", ""]
+    if verdict:
+        lines += [verdict, ""]
     for section in sections:
         lines += [f"## {section.title}", ""]
         for heading, tables in section.columns:
