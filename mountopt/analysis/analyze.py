@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -39,6 +40,7 @@ from ..dynamics.frequency_dependent import (
 from ..dynamics.modes import DampedModes, UndampedModes
 from ..dynamics.support import free_motions_of, undamped_modes_with_free
 from .build import Excitation, Study, build_study
+from .checks import design_checks
 from .results import (
     AnalysisResult,
     DampedModeResult,
@@ -262,6 +264,44 @@ def _mount_values(model: Model, tables: dict, omega: np.ndarray) -> tuple[np.nda
     return k, b
 
 
+def floor_coordinates(
+    study: Study,
+    model: Model,
+    matrices: SystemMatrices,
+    case,
+    omega: np.ndarray,
+    free_motions: bool = False,
+) -> np.ndarray:
+    """Coordinates per unit floor displacement under one floor excitation, (nf, n) complex.
+
+    With free motions the response at 0 Hz is undefined and reported as nan.
+    """
+    defined = _defined(omega / (2 * np.pi), free_motions)
+    delays = mount_phase_lags(model, case.wave_direction, case.wave_speed)
+    om = omega[defined]
+    if study.tables:
+        k, b = _mount_values(model, study.tables, om)
+        load = floor_load(model, case.direction, om, delays, k, b)
+        delta = _solve_stack(dynamic_stiffness_stack(model, study.tables, om), load)
+    else:
+        delta = floor_response(model, matrices, case.direction, om, delays)
+    return _scatter(delta, defined)
+
+
+def forced_coordinates(
+    study: Study,
+    model: Model,
+    matrices: SystemMatrices,
+    modal: DampedModes | None,
+    excitation: Excitation,
+    omega: np.ndarray,
+    free_motions: bool = False,
+) -> np.ndarray:
+    """Coordinates under one harmonic force, (nf, n) complex (eq. 28, or a direct solve)."""
+    load = model.point_load(excitation.body, excitation.point, excitation.force)
+    return _coordinates(model, matrices, modal, study.tables, load, omega, free_motions)
+
+
 def floor_responses(
     study: Study, model: Model, matrices: SystemMatrices, free_motions: bool = False
 ) -> list:
@@ -269,18 +309,10 @@ def floor_responses(
 
     With free motions the response at 0 Hz is undefined and reported as nan.
     """
-    defined = _defined(study.frequency_hz, free_motions)
-    omega = 2 * np.pi * study.frequency_hz[defined]
+    omega = 2 * np.pi * study.frequency_hz
     out = []
     for case in study.floor_excitations:
-        delays = mount_phase_lags(model, case.wave_direction, case.wave_speed)
-        if study.tables:
-            k, b = _mount_values(model, study.tables, omega)
-            load = floor_load(model, case.direction, omega, delays, k, b)
-            delta = _solve_stack(dynamic_stiffness_stack(model, study.tables, omega), load)
-        else:
-            delta = floor_response(model, matrices, case.direction, omega, delays)
-        delta = _scatter(delta, defined)
+        delta = floor_coordinates(study, model, matrices, case, omega, free_motions)
         floor = case.displacement(study.frequency_hz)
         motion, relative = _location_motion(model, study, delta)
         locations = tuple(
@@ -427,8 +459,9 @@ def analyze_study(study: Study) -> AnalysisResult:
         total = np.linalg.norm(mf.force.sum(axis=1), axis=1) / amplitude
         location_motion = ()
         if study.locations:
-            load = model.point_load(excitation.body, excitation.point, excitation.force)
-            delta = _coordinates(model, matrices, modal, tables, load, omega, bool(free))
+            delta = forced_coordinates(
+                study, model, matrices, modal, excitation, omega, bool(free)
+            )
             motion, relative = _location_motion(model, study, delta)
             location_motion = tuple(
                 LocationMotion(name, _components(u))
@@ -491,7 +524,7 @@ def analyze_study(study: Study) -> AnalysisResult:
 
     masses = np.array([b.mass for b in model.bodies])
     cog = (masses[:, None] * model.cogs).sum(axis=0) / masses.sum()
-    return AnalysisResult(
+    result = AnalysisResult(
         name=study.name,
         vertical=_AXES[vertical],
         dofs=tuple(c for c in COORDINATES if c in model.dofs),
@@ -508,7 +541,9 @@ def analyze_study(study: Study) -> AnalysisResult:
         warnings=tuple(warnings),
         floor_responses=tuple(floor_responses(study, model, matrices, bool(free))),
         decoupling=_decoupling(study, model, matrices.mass, undamped, energy),
+        study=study,
     )
+    return replace(result, design_checks=design_checks(result, study, model, matrices, modal))
 
 
 def analyze(problem: Problem) -> AnalysisResult:

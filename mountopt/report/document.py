@@ -5,13 +5,14 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .atomic import write_bytes_atomic, write_text_atomic
 from .html import Section, Table, analysis_tables, render_html, render_markdown
 from .units import DisplayUnits
+from .verdict import build_verdict, verdict_html, verdict_markdown
 
 if TYPE_CHECKING:
     from ..model import Problem
@@ -65,22 +66,22 @@ def parse_formats(text: str | Iterable[str] | None) -> tuple[str, ...]:
 
 def report_cases(
     problem: Problem, solve: bool = False, units: DisplayUnits | None = None
-) -> tuple[list[ReportCase], Table | None]:
+) -> tuple[list[ReportCase], Table | None, Any]:
     """The design as written and, with ``solve``, the optimised design, analysed.
 
     Returns
     -------
     tuple
-        (cases, solve summary table or None). An infeasible optimisation gives one case and
-        a table saying why.
+        (cases, solve summary table or None, SolveResult or None). An infeasible
+        optimisation gives one case and a table saying why.
     """
     from ..analysis import analyze_study, build_study
     from .plots import ReportCase
 
     study = build_study(problem)
-    cases = [ReportCase("as written", analyze_study(study), study)]
+    cases = [ReportCase("as written", analyze_study(study))]
     if not solve:
-        return cases, None
+        return cases, None, None
     from ..optimize import solve as run_solve
 
     solution = run_solve(problem)
@@ -103,7 +104,7 @@ def report_cases(
         types = {m.name: problem.catalog.lookup(m.type) for m in solution.mounts}
         positions = {m.name: np.asarray(m.at, dtype=float) for m in solution.mounts}
         best = build_study(problem, types=types, positions=positions)
-        cases.append(ReportCase("optimised", analyze_study(best), best))
+        cases.append(ReportCase("optimised", analyze_study(best)))
         written = {m.name: m.type or "explicit" for m in cases[0].result.mounts}
         units = units or DisplayUnits()
         for m in solution.mounts:
@@ -114,7 +115,7 @@ def report_cases(
                     f"{written.get(m.name, '–')} → {m.type} at ({at}) {units.length_label}",
                 ]
             )
-    return cases, Table("Optimisation (mountopt solve)", ["item", "value"], rows)
+    return cases, Table("Optimisation (mountopt solve)", ["item", "value"], rows), solution
 
 
 def _figures(
@@ -153,9 +154,26 @@ def _figures(
                 f"Floor-force ratio per mount and total{what}",
             )
         )
+    for f, floor in enumerate(first.floor_responses):
+        tag = f"-{f + 1}" if len(first.floor_responses) > 1 else ""
+        out.append(
+            render(
+                plots.floor_response_figure(cases, units, f),
+                f"floor-response{tag}",
+                f"Passive isolation: transmissibility and motion of every location "
+                f"({floor.excitation})",
+            )
+        )
     for c, case in enumerate(cases):
         prefix = "" if c == 0 else "optimised-"
-        for r in plots.suspension_modes(case.result, case.study):
+        out.append(
+            render(
+                plots.ked_figure(case),
+                f"{prefix}ked",
+                f"Kinetic-energy distribution of the suspension modes ({case.label})",
+            )
+        )
+        for r in plots.suspension_modes(case.result):
             mode = case.result.modes[r]
             out.append(
                 render(
@@ -213,7 +231,13 @@ def build_report(
     formats = tuple(formats)
     say = progress or (lambda message: None)
     say("analysing" + (" and optimising" if solve else ""))
-    cases, solve_table = report_cases(problem, solve, units)
+    cases, solve_table, solution = report_cases(problem, solve, units)
+    verdict = build_verdict(
+        cases[0].result,
+        units,
+        solution,
+        cases[1].result if len(cases) > 1 else None,
+    )
     say("drawing")
     figures = _figures(cases, units, formats)
     columns = [(case.label, analysis_tables(case.result, units)) for case in cases]
@@ -226,10 +250,12 @@ def build_report(
     directory = Path(out)
     written: list[Path] = []
     if "html" in formats:
-        page = render_html(title, sections, figures, images)
+        page = render_html(title, sections, figures, images, verdict_html(verdict))
         written.append(write_text_atomic(directory / "report.html", page))
     if "md" in formats:
-        page = render_markdown(title, sections, figures, images[0] if images else None)
+        page = render_markdown(
+            title, sections, figures, images[0] if images else None, verdict_markdown(verdict)
+        )
         written.append(write_text_atomic(directory / "report.md", page))
     for fig in figures:
         if "svg" in formats:
