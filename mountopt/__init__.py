@@ -10,7 +10,7 @@ Library entry points::
 
 from .analysis import AnalysisResult, analyze
 from .model import InputError, load_problem
-from .sweep import sweep
+from .sweep import pareto_front, sweep
 
-__all__ = ["AnalysisResult", "InputError", "analyze", "load_problem", "sweep"]
+__all__ = ["AnalysisResult", "InputError", "analyze", "load_problem", "pareto_front", "sweep"]
 __version__ = "0.1.0"
