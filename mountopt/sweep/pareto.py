@@ -296,7 +296,7 @@ def pareto_front(
     Examples
     --------
     >>> table = mountopt.sweep(problem)  # doctest: +SKIP
-    >>> front = mountopt.pareto_front(table, ["transmissibility", "deflection_max_m"])  # doctest: +SKIP
+    >>> mountopt.pareto_front(table, ["transmissibility", "cost"])  # doctest: +SKIP
     """
     import pandas as pd
 
