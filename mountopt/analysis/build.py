@@ -253,9 +253,10 @@ def build_study(
             rot_damping = mount_type.rotational_damping
             loss = mount_type.loss_factor
             load_range = mount_type.load_range
-        else:
-            stiffness, damping = mount.stiffness, mount.damping
-            rot_stiffness, rot_damping = mount.rotational_stiffness, mount.rotational_damping
+        else:  # explicit values, times the mount's stiffness_scale
+            explicit = problem.mount_properties(mount)
+            stiffness, damping = explicit.stiffness, explicit.damping
+            rot_stiffness, rot_damping = explicit.rotational_stiffness, explicit.rotational_damping
             loss, load_range = None, None
         elements.append(
             ElasticElement(

@@ -19,9 +19,10 @@ from pydantic import ValidationError
 
 from mountopt.model.catalog import Catalog
 from mountopt.model.errors import InputError, from_validation_error, printable, show
-from mountopt.model.problem import Problem, bind_catalog
+from mountopt.model.problem import LOADER_CONTEXT, Problem, bind_catalog
+from mountopt.model.shipped import is_catalog_name, shipped_catalogs
 
-__all__ = ["load_catalogs", "load_problem", "load_problem_dict", "read_toml"]
+__all__ = ["load_catalog", "load_catalogs", "load_problem", "load_problem_dict", "read_toml"]
 
 PathLike = str | os.PathLike[str]
 
@@ -244,7 +245,7 @@ def load_catalogs(paths: Iterable[PathLike]) -> Catalog:
     Parameters
     ----------
     paths : iterable of str or os.PathLike
-        Catalogue files.
+        Catalogue files, or names of shipped catalogues (``"es"``).
 
     Returns
     -------
@@ -258,7 +259,37 @@ def load_catalogs(paths: Iterable[PathLike]) -> Catalog:
     """
     if isinstance(paths, str | os.PathLike):
         paths = [paths]
-    return Catalog.from_data((str(p), read_toml(p)) for p in paths)
+    files = [_shipped_or_path(p) for p in paths]
+    return Catalog.from_data((str(p), read_toml(p)) for p in files)
+
+
+def load_catalog(path: PathLike) -> Catalog:
+    """Load one catalogue: a file, or a shipped catalogue by name (``"es"``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A catalogue file (TOML, DESIGN §4), or the name of a shipped catalogue (see
+        :func:`mountopt.model.shipped.shipped_catalogs`).
+
+    Returns
+    -------
+    Catalog
+        Its types; pass it in a problem's ``catalogs`` list (``Problem.from_dict``).
+
+    Raises
+    ------
+    InputError
+        Naming the catalogue file and the field at fault.
+    """
+    return load_catalogs([path])
+
+
+def _shipped_or_path(entry: PathLike) -> PathLike:
+    """The shipped catalogue file for a name such as ``"es"``, else `entry` itself."""
+    if isinstance(entry, str) and is_catalog_name(entry):
+        return shipped_catalogs()[entry]
+    return entry
 
 
 def load_problem(path: PathLike) -> Problem:
@@ -317,6 +348,13 @@ def load_problem_dict(
     return _load(data, Path(base_dir), file_label, None, catalog)
 
 
+def load_problem_from_data(
+    data: Mapping[str, Any], base_dir: Path, label: str, path: Path | None
+) -> Problem:
+    """Validate problem data and bind its catalogues (see :func:`load_problem_dict`)."""
+    return _load(data, base_dir, label, path, None)
+
+
 def _path(path: str, limit: int = 160) -> str:
     """A path for a message: printable, and cut in the middle if longer than `limit`."""
     path = printable(path)
@@ -362,18 +400,68 @@ def _load(
     path: Path | None,
     extra: Catalog | None,
 ) -> Problem:
+    data, objects, where = _catalog_objects(data)
     try:
-        problem = Problem.model_validate(dict(data))
+        problem = Problem.model_validate(data, context=LOADER_CONTEXT)
     except ValidationError as exc:
         raise from_validation_error(exc, label, Problem) from None
+    return bind_sources(problem, base_dir, label, path, objects, where, extra)
+
+
+def bind_sources(
+    problem: Problem,
+    base_dir: Path,
+    label: str,
+    path: Path | None,
+    objects: list[tuple[int, Catalog]] | None = None,
+    where: list[int] | None = None,
+    extra: Catalog | None = None,
+) -> Problem:
+    """Load the catalogues and spectrum files a validated problem names, and bind them.
+
+    Parameters
+    ----------
+    problem : Problem
+        Validated, not yet bound.
+    base_dir : pathlib.Path
+        The folder relative paths are read from.
+    label : str
+        How errors name the problem.
+    path : pathlib.Path or None
+        The problem file.
+    objects : list of (int, Catalog), optional
+        Catalogue objects and their positions in the ``catalogs`` list as given.
+    where : list of int, optional
+        Position in the list as given of each entry of ``problem.catalogs``.
+    extra : Catalog, optional
+        Further types (``load_problem_dict(catalog=...)``).
+
+    Returns
+    -------
+    Problem
+        `problem`, bound.
+
+    Raises
+    ------
+    InputError
+        Naming `label` and the ``catalogs`` entry (or the file) at fault.
+    """
+    objects = objects or []
+    problem_file = None if path is None else str(path)
     files: list[str] = []
+    sources: dict[int, str | Catalog] = dict(objects)
     for i, rel in enumerate(problem.catalogs):
-        file = os.path.normpath(base_dir / rel)
-        field = f"catalogs[{i}]"
+        at = where[i] if where else i
+        field = f"catalogs[{at}]"
+        if is_catalog_name(rel):
+            file = str(shipped_catalogs()[rel])
+            sources[at] = rel
+        else:
+            file = os.path.normpath(base_dir / rel)
+            _check_referenced(label, field, "catalogue", rel, file, problem_file)
+            sources[at] = os.path.abspath(file)
         if file in files:
             raise InputError(label, field, f"catalogue {_path(rel)!r} is listed twice")
-        problem_file = None if path is None else str(path)
-        _check_referenced(label, field, "catalogue", rel, file, problem_file)
         files.append(file)
     for i, floor in enumerate(problem.floor_excitations):
         if floor.spectrum_file is not None:
@@ -383,9 +471,31 @@ def _load(
             freq, amp = read_spectrum_csv(file)
             problem._floor_spectra[floor.name] = (freq, amp, floor.quantity)
     catalog = load_catalogs(files)
-    if extra is not None:
+    given = [obj for _, obj in objects] + ([] if extra is None else [extra])
+    if given:
         try:
-            catalog = Catalog([*catalog, *extra])
+            catalog = Catalog([*catalog, *(t for obj in given for t in obj)])
         except ValueError as exc:
             raise InputError(label, "catalogs", str(exc)) from None
+    problem._catalog_sources = tuple(sources[i] for i in sorted(sources))
+    problem._base_dir = Path(os.path.abspath(base_dir))
     return bind_catalog(problem, catalog, file=label, path=path)
+
+
+def _catalog_objects(
+    data: Mapping[str, Any],
+) -> tuple[dict[str, Any], list[tuple[int, Catalog]], list[int]]:
+    """Split the catalogue objects of ``data["catalogs"]`` from its paths and names.
+
+    Returns the data with paths and names only, the objects with their positions, and the
+    position in the original list of each remaining entry (for error messages).
+    """
+    data = dict(data)
+    entries = data.get("catalogs")
+    if not isinstance(entries, list | tuple):
+        return data, [], []
+    objects = [(i, e) for i, e in enumerate(entries) if isinstance(e, Catalog)]
+    where = [i for i, e in enumerate(entries) if not isinstance(e, Catalog)]
+    if objects:
+        data["catalogs"] = [entries[i] for i in where]
+    return data, objects, where

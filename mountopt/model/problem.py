@@ -9,6 +9,8 @@ own names and references; mount types are checked against the catalogues by
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -24,6 +26,7 @@ from pydantic import (
 
 from mountopt.model.catalog import Catalog, ResolvedMountType
 from mountopt.model.design import Design
+from mountopt.model.edit import check_factor, scaled_type
 from mountopt.model.errors import (
     FieldValueError,
     InputError,
@@ -50,6 +53,7 @@ from mountopt.model.fields import (
 from mountopt.model.passive import FloorExcitation, Location, RelativeMotion
 from mountopt.model.units import (
     Density,
+    Dimensionless,
     Force,
     Frequency,
     Mass,
@@ -65,11 +69,15 @@ __all__ = [
     "Joint",
     "Mount",
     "Operation",
+    "LOADER_CONTEXT",
     "Problem",
     "Region",
     "bind_catalog",
     "default_axes",
 ]
+
+LOADER_CONTEXT = {"mountopt_loader": True}
+"""Validation context of the loaders: they resolve and bind the catalogues themselves."""
 
 MAX_POINTS = 100_000
 """Largest response grid: responses of every mount and location are held in memory."""
@@ -318,6 +326,9 @@ class Mount(BaseModel):
         Candidate catalogue types for ``solve`` and ``sweep``; non-empty, unique.
     region : Region or None
         Where ``solve`` may move the mount.
+    stiffness_scale : float
+        Factor on the stiffness of whichever type the mount takes (or of its explicit
+        stiffness), > 0 [-]; default 1. See :func:`mountopt.model.edit.scaled_type`.
     """
 
     model_config = STRICT
@@ -333,6 +344,7 @@ class Mount(BaseModel):
     axes: Axes = _IDENTITY
     types: Annotated[tuple[Name, ...], Field(min_length=1)] | None = None
     region: Region | None = None
+    stiffness_scale: Annotated[Dimensionless, AfterValidator(check_factor)] = 1.0
 
     @model_validator(mode="after")
     def _check_definition(self) -> Mount:
@@ -508,6 +520,8 @@ class Problem(BaseModel):
     _path: Path | None = PrivateAttr(default=None)
     _floor_spectra: dict = PrivateAttr(default_factory=dict)
     _catalog: Catalog = PrivateAttr(default_factory=Catalog)
+    _catalog_sources: tuple = PrivateAttr(default=())
+    _base_dir: Path | None = PrivateAttr(default=None)
 
     @model_validator(mode="before")
     @classmethod
@@ -669,13 +683,15 @@ class Problem(BaseModel):
         Returns
         -------
         ResolvedMountType or None
-            The type named by `type`, else by the first of `types`; None for a mount with
-            explicit stiffness.
+            The type named by `type`, else by the first of `types`, its stiffness times the
+            mount's ``stiffness_scale``; None for a mount with explicit stiffness.
         """
         if isinstance(mount, str):
             mount = self.mount(mount)
         name = mount.design_type
-        return None if name is None else self._catalog.lookup(name)
+        if name is None:
+            return None
+        return scaled_type(self._catalog.lookup(name), mount.stiffness_scale)
 
     def mount_properties(self, mount: Mount | str) -> ResolvedMountType:
         """Return a mount's element properties in the design as written.
@@ -698,12 +714,13 @@ class Problem(BaseModel):
         if found is not None:
             return found
         assert mount.stiffness is not None  # guaranteed by Mount._check_definition
+        scale = mount.stiffness_scale
         return ResolvedMountType(
             name=mount.name,
-            stiffness=mount.stiffness,
+            stiffness=_times(mount.stiffness, scale),
             damping=mount.damping or _ZERO3,
             loss_factor=_ZERO3,
-            rotational_stiffness=mount.rotational_stiffness or _ZERO3,
+            rotational_stiffness=_times(mount.rotational_stiffness or _ZERO3, scale),
             rotational_damping=mount.rotational_damping or _ZERO3,
             load_range=None,
             force_deflection=None,
@@ -714,6 +731,155 @@ class Problem(BaseModel):
             family="",
             catalog_file=str(self._path or ""),
         )
+
+    # ------------------------------------------------------------------------------------
+    # Library API for design studies (DESIGN §8). The work is done in mountopt.model.edit
+    # (and mountopt.model.loading); these methods are its front door.
+    # ------------------------------------------------------------------------------------
+
+    def model_post_init(self, context: Any, /) -> None:
+        """Bind the catalogues of a problem built directly, ``Problem(name=..., ...)``.
+
+        The loaders bind catalogues themselves (they pass :data:`LOADER_CONTEXT`); a problem
+        built directly or with ``model_validate`` gets its ``catalogs`` loaded here, paths
+        relative to the current folder, errors as :class:`InputError` labelled
+        ``<problem>``. Prefer :meth:`from_dict`, which takes the folder of the paths.
+        """
+        if context is LOADER_CONTEXT or not self.catalogs:
+            return
+        from mountopt.model.loading import bind_sources
+
+        bind_sources(self, Path("."), "<problem>", None)
+
+    @classmethod
+    def from_dict(
+        cls, data: Mapping[str, Any], base_dir: str | os.PathLike[str] = "."
+    ) -> Problem:
+        """Build a validated problem from the data of a problem file.
+
+        Parameters
+        ----------
+        data : mapping
+            The keys of a problem file (DESIGN §3), SI units or unit strings. ``catalogs``
+            may mix file paths (relative to `base_dir`), names of shipped catalogues
+            (``"es"``, ``"es-hardness"``) and :class:`~mountopt.model.catalog.Catalog`
+            objects (:func:`mountopt.load_catalog`, or built in code).
+        base_dir : str or os.PathLike
+            The folder relative paths are read from (default: the current folder).
+
+        Returns
+        -------
+        Problem
+            The problem with its catalogue bound; ``path`` is None.
+
+        Raises
+        ------
+        InputError
+            Labelled ``<problem>``, naming the field, as for a file.
+
+        Examples
+        --------
+        >>> p = mountopt.Problem.from_dict(data, base_dir="problems")  # doctest: +SKIP
+        """
+        from mountopt.model.edit import problem_from_dict
+
+        return problem_from_dict(data, base_dir)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The data of a problem file that gives this problem again.
+
+        ``Problem.from_dict(p.to_dict()) == p`` from any folder: catalogue and spectrum
+        paths are absolute, shipped catalogues stay names, catalogue objects stay objects.
+
+        Returns
+        -------
+        dict
+            Plain lists, dicts, floats and strings (SI units); absent values left out.
+        """
+        from mountopt.model.edit import problem_to_dict
+
+        return problem_to_dict(self)
+
+    def with_types(self, types: Mapping[str, str]) -> Problem:
+        """A new validated problem in which the named mounts take the given types.
+
+        Parameters
+        ----------
+        types : mapping of str to str
+            Mount name → catalogue type, e.g. ``{"M1": "ES 4x50"}``.
+
+        Returns
+        -------
+        Problem
+            The edited copy (see :func:`mountopt.model.edit.with_types`).
+
+        Raises
+        ------
+        InputError
+            Naming the field (``mounts[0].type``) as the edited file would.
+        """
+        from mountopt.model.edit import with_types
+
+        return with_types(self, types)
+
+    def with_positions(self, positions: Mapping[str, Sequence[float]]) -> Problem:
+        """A new validated problem in which the named mounts stand at new points.
+
+        Parameters
+        ----------
+        positions : mapping of str to (float, float, float)
+            Mount name → ``at`` [m].
+
+        Returns
+        -------
+        Problem
+            The edited copy.
+
+        Raises
+        ------
+        InputError
+            Naming the field (``mounts[0].at[1]``) as the edited file would.
+        """
+        from mountopt.model.edit import with_positions
+
+        return with_positions(self, positions)
+
+    def with_stiffness_scale(self, factors: Mapping[str, float]) -> Problem:
+        """A new validated problem in which the named mounts are stiffer or softer.
+
+        Parameters
+        ----------
+        factors : mapping of str to float
+            Mount name → ``stiffness_scale``, finite and > 0 [-] (1.1: 10 % stiffer).
+
+        Returns
+        -------
+        Problem
+            The edited copy (see :func:`mountopt.model.edit.with_stiffness_scale`).
+
+        Raises
+        ------
+        InputError
+            Naming the field (``mounts[0].stiffness_scale``) as the edited file would.
+        """
+        from mountopt.model.edit import with_stiffness_scale
+
+        return with_stiffness_scale(self, factors)
+
+    def __eq__(self, other: object) -> bool:
+        """Same model: equal data (paths resolved) and equal catalogues."""
+        if not isinstance(other, Problem):
+            return NotImplemented
+        from mountopt.model.edit import same_problem
+
+        return same_problem(self, other)
+
+    def __hash__(self) -> int:
+        return hash((self.name, len(self.bodies), len(self.mounts)))
+
+
+def _times(v: tuple[float, float, float], factor: float) -> tuple[float, float, float]:
+    return (v[0] * factor, v[1] * factor, v[2] * factor)
 
 
 def bind_catalog(problem: Problem, catalog: Catalog, *, file: str, path: Path | None) -> Problem:

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model import InputError
+from ..model.edit import scaled_type
 
 if TYPE_CHECKING:
     from ..model import Problem, ResolvedMountType
@@ -103,7 +104,10 @@ def design_space(problem: Problem) -> DesignSpace:
     mounts = []
     for mount in problem.mounts:
         if mount.types:
-            candidates = tuple(problem.catalog.lookup(name) for name in mount.types)
+            candidates = tuple(
+                scaled_type(problem.catalog.lookup(name), mount.stiffness_scale)
+                for name in mount.types
+            )
         else:
             candidates = (problem.mount_properties(mount),)
         region = None
