@@ -143,7 +143,8 @@ def _mount_index(problem: Problem, name: object, kind: str) -> int:
 
 def _check_mapping(problem: Problem, changes: object, what: str) -> Mapping[Any, Any]:
     if not isinstance(changes, Mapping):
-        raise TypeError(f"{what} takes a mapping {{mount name: value}}, got {type(changes).__name__}")
+        kind = type(changes).__name__
+        raise TypeError(f"{what} takes a mapping {{mount name: value}}, got {kind}")
     return changes
 
 

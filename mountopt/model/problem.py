@@ -61,6 +61,7 @@ from mountopt.model.units import (
 
 __all__ = [
     "DOF_NAMES",
+    "LOADER_CONTEXT",
     "Analysis",
     "Body",
     "Box",
@@ -69,7 +70,6 @@ __all__ = [
     "Joint",
     "Mount",
     "Operation",
-    "LOADER_CONTEXT",
     "Problem",
     "Region",
     "bind_catalog",
