@@ -10,6 +10,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from .build import Study
     from .checks import DesignCheck
 
@@ -317,6 +319,42 @@ class AnalysisResult:
     def to_json(self, indent: int | None = None) -> str:
         """The JSON document of DESIGN §5."""
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+
+    def plot(self, kind: str = "bode", **options: Any) -> Figure:
+        """Draw one figure of this analysis (the report's figure of that kind).
+
+        Parameters
+        ----------
+        kind : str
+            ``bode`` (displacement amplitude and phase at the mounts), ``spectra``
+            (displacement spectra), ``force_ratio`` (force ratio per mount and in total),
+            ``modes`` (a mode shape; option ``mode``, 0-based, default the first suspension
+            mode), ``frequencies`` (natural frequencies against the running range),
+            ``floor_response`` (passive isolation; option ``floor``), ``ked`` (kinetic
+            energy distribution).
+        **options
+            ``units`` (display length unit, e.g. ``"mm"``), ``excitation`` (index),
+            ``mode``, ``floor``: see :func:`mountopt.report.plots.figure`.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            A new figure (not shown; ``fig.savefig(...)`` writes it).
+
+        Raises
+        ------
+        ValueError
+            For an unknown kind (the message lists the kinds).
+        """
+        from mountopt.report.plots import figure
+
+        return figure(self, kind, **options)
+
+    def _repr_html_(self) -> str:
+        """Summary tables for notebooks: verdict, modes, mounts, broken checks."""
+        from mountopt.report.notebook import analysis_html
+
+        return analysis_html(self)
 
 
 def to_jsonable(value: Any) -> Any:

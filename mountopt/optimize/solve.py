@@ -117,6 +117,12 @@ class SolveResult:
 
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
 
+    def _repr_html_(self) -> str:
+        """Status, objective and the chosen mounts as HTML, for notebooks."""
+        from ..report.notebook import solve_html
+
+        return solve_html(self)
+
 
 def _margins(result: AnalysisResult, problem: Problem) -> dict[str, Any]:
     iso = result.isolation
