@@ -61,7 +61,8 @@ def design_ids(problem: Problem, designs: Any) -> list[int]:
         if isinstance(d, bool) or not isinstance(d, int | np.integer):
             raise ValueError(f"a design is a sweep row id or a {{mount: type}} mapping, not {d!r}")
         if not 0 <= int(d) < space.size:
-            raise ValueError(f"design id {int(d)} is outside the design space (0 to {space.size - 1})")
+            last = space.size - 1
+            raise ValueError(f"design id {int(d)} is outside the design space (0 to {last})")
         ids.append(int(d))
     return ids
 
