@@ -2,7 +2,8 @@
 
 ``mountopt catalog list [FILE...]`` prints a table of every type; ``mountopt catalog show TYPE``
 prints all properties of one type, its full source and its force-deflection points. Without
-files, every ``*.toml`` of the ``catalogs/`` folder of the repository is read. ``--json``
+files, every shipped catalogue is read (``catalogs/*.toml``); a file argument may also be a
+shipped catalogue's name (``es``). ``--json``
 writes exactly one JSON document (SI units) to stdout. A bad catalogue or an unknown type name
 exits with code 2 and one ``error: ...`` line on stderr. Rendering only: no physics here.
 """
@@ -20,15 +21,16 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-import mountopt
 from mountopt.model import Catalog, InputError, ResolvedMountType, UnknownTypeError, load_catalogs
+from mountopt.model.shipped import shipped_catalog_dir, shipped_catalogs
 
 __all__ = ["DEFAULT_CATALOG_DIR", "catalog_app", "default_catalog_files", "type_to_dict"]
 
 EXIT_BAD_INPUT = 2
 
-DEFAULT_CATALOG_DIR = Path(mountopt.__file__).resolve().parents[1] / "catalogs"
-"""The repository's ``catalogs/`` folder, read when no catalogue file is given."""
+DEFAULT_CATALOG_DIR = shipped_catalog_dir()
+"""The shipped catalogues' folder (``catalogs/`` of the source tree, or the installed package
+data), read when no catalogue file is given."""
 
 SOURCE_WIDTH = 40
 """Characters of a type's source shown in the ``list`` table."""
@@ -66,7 +68,7 @@ def default_catalog_files() -> list[Path]:
         Every ``*.toml`` in :data:`DEFAULT_CATALOG_DIR`, sorted by name without the suffix
         (``es.toml`` before ``es-hardness.toml``).
     """
-    return sorted(DEFAULT_CATALOG_DIR.glob("*.toml"), key=lambda p: (p.stem, p.name))
+    return list(shipped_catalogs().values())
 
 
 def _load(files: list[Path]) -> Catalog:

@@ -287,8 +287,9 @@ def load_catalog(path: PathLike) -> Catalog:
 
 def _shipped_or_path(entry: PathLike) -> PathLike:
     """The shipped catalogue file for a name such as ``"es"``, else `entry` itself."""
-    if isinstance(entry, str) and is_catalog_name(entry):
-        return shipped_catalogs()[entry]
+    name = os.fspath(entry)
+    if isinstance(name, str) and is_catalog_name(name):
+        return shipped_catalogs()[name]
     return entry
 
 

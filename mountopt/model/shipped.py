@@ -37,10 +37,11 @@ def shipped_catalogs() -> dict[str, Path]:
     Returns
     -------
     dict of str to pathlib.Path
-        For example ``{"es": .../es.toml, "es-hardness": .../es-hardness.toml}``, sorted.
+        For example ``{"es": .../es.toml, "es-hardness": .../es-hardness.toml}``, sorted by
+        name.
     """
     folder = shipped_catalog_dir()
-    files = sorted(folder.glob("*.toml")) if folder.is_dir() else []
+    files = sorted(folder.glob("*.toml"), key=lambda f: f.stem) if folder.is_dir() else []
     return {f.stem: f for f in files}
 
 
@@ -48,7 +49,8 @@ def is_catalog_name(entry: str) -> bool:
     """Whether a ``catalogs`` entry is the name of a shipped catalogue rather than a path.
 
     A name has no folder separator and no ``.toml`` suffix, and a shipped catalogue of that
-    name exists; anything else is a path relative to the problem file.
+    name exists (it is used even if a file of that name exists too); anything else is a
+    path relative to the problem file.
 
     Parameters
     ----------

@@ -534,15 +534,17 @@ def sweep(
     modes : int, optional
         Natural frequencies per row (default: all of the model).
     pareto : str or list of str, optional
-        Objectives (e.g. ``"transmissibility,cost"``): with ``out``, the front is written to
-        ``<stem>.pareto<suffix>``.
+        Objectives (e.g. ``"transmissibility,cost"``): the design ids of the Pareto front
+        are in the returned table's ``attrs["pareto"]``; with ``out``, the front's rows are
+        also written to ``<stem>.pareto<suffix>``. :func:`mountopt.pareto_front` gives the
+        front's rows of any table.
     load : bool
         Return the table (False: return None, keeping memory bounded for huge sweeps).
 
     Returns
     -------
     pandas.DataFrame or None
-        One row per design, ordered by ``design``.
+        One row per design, ordered by ``design`` (columns: :mod:`mountopt.sweep.table`).
 
     Raises
     ------
@@ -571,4 +573,7 @@ def sweep(
         write_table(run.summary.pareto, sidecar_path(run.out, "pareto"))
     if run.table is None:
         return None
-    return run.table.to_pandas()
+    frame = run.table.to_pandas()
+    if run.summary.pareto is not None:
+        frame.attrs["pareto"] = [int(d) for d in run.summary.pareto["design"]]
+    return frame
