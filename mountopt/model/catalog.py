@@ -544,6 +544,30 @@ class Catalog:
 
         return cls(resolve(name, ()) for name in specs)
 
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], label: str = "<catalog>") -> Catalog:
+        """Build a catalogue in code from the data of one catalogue file (DESIGN §4).
+
+        Parameters
+        ----------
+        data : mapping
+            ``{"family": ..., "types": [{"name": ..., "stiffness": [...], "source": ...}]}``
+            with the keys of a catalogue file; SI units or unit strings.
+        label : str
+            How errors name the data.
+
+        Returns
+        -------
+        Catalog
+            Its types; it may stand in a problem's ``catalogs`` list.
+
+        Raises
+        ------
+        InputError
+            Naming `label` and the field at fault.
+        """
+        return cls.from_data([(label, data)])
+
     def lookup(self, name: str) -> ResolvedMountType:
         """Return the type called `name`.
 
