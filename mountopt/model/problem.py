@@ -31,6 +31,13 @@ from mountopt.model.errors import (
     show,
     unknown_name_message,
 )
+from mountopt.model.excitation import (
+    Excitation,
+    Operation,
+    check_operations,
+    named_operations,
+    validate_operation,
+)
 from mountopt.model.fields import (
     STRICT,
     Axes,
@@ -50,7 +57,6 @@ from mountopt.model.fields import (
 from mountopt.model.passive import FloorExcitation, Location, RelativeMotion
 from mountopt.model.units import (
     Density,
-    Force,
     Frequency,
     Mass,
 )
@@ -107,7 +113,6 @@ def default_axes(vertical: str) -> Matrix3:
 _PositiveMass = Annotated[Mass, Field(gt=0.0)]
 _PositiveDensity = Annotated[Density, Field(gt=0.0)]
 _NonNegFrequency = Annotated[Frequency, Field(ge=0.0)]
-_PositiveFrequency = Annotated[Frequency, Field(gt=0.0)]
 _NamePair = Annotated[tuple[Name, Name], BeforeValidator(array_of(2))]
 
 
@@ -373,12 +378,6 @@ def _check_band(value: tuple[float, float]) -> tuple[float, float]:
     return value
 
 
-def _check_speed_range(value: tuple[float, float]) -> tuple[float, float]:
-    if value[0] > value[1]:
-        raise ValueError(f"speed_range must be [lo, hi] with lo <= hi (got {list(value)} Hz)")
-    return value
-
-
 class Analysis(BaseModel):
     """What ``analyze`` computes.
 
@@ -411,50 +410,6 @@ class Analysis(BaseModel):
         return self
 
 
-class Excitation(BaseModel):
-    """A harmonic force on the machine.
-
-    Attributes
-    ----------
-    name : str
-        Unique among the excitations.
-    body : str
-        The body the force acts on.
-    at : tuple of 3 float
-        Point of application [m].
-    direction : tuple of 3 float
-        Unit vector (normalised from the file's non-zero vector) [-].
-    amplitude : float
-        Magnitude of the force, > 0 [N].
-    """
-
-    model_config = STRICT
-
-    name: Name
-    body: Name
-    at: Point
-    direction: Direction
-    amplitude: Annotated[Force, Field(gt=0.0)]
-
-
-class Operation(BaseModel):
-    """How the machine runs.
-
-    Attributes
-    ----------
-    speed_range : tuple of 2 float
-        Excitation band of the running machine, 0 < lo <= hi [Hz].
-    """
-
-    model_config = STRICT
-
-    speed_range: Annotated[
-        tuple[_PositiveFrequency, _PositiveFrequency],
-        BeforeValidator(array_of(2)),
-        AfterValidator(_check_speed_range),
-    ]
-
-
 class Problem(BaseModel):
     """A whole problem file (DESIGN §3).
 
@@ -479,8 +434,9 @@ class Problem(BaseModel):
         What ``analyze`` computes.
     excitations : tuple of Excitation
         Harmonic forces; names unique.
-    operation : Operation or None
-        Running speeds, if the file has an ``[operation]`` table.
+    operation : Operation or tuple of Operation or None
+        Running speeds as written: one ``[operation]`` table or a ``[[operation]]`` list;
+        :attr:`operations` gives both forms as a list.
     design : Design
         Objective and constraints of ``solve``.
     path : pathlib.Path or None
@@ -502,7 +458,7 @@ class Problem(BaseModel):
     floor_excitations: tuple[FloorExcitation, ...] = ()
     locations: tuple[Location, ...] = ()
     relative_motions: tuple[RelativeMotion, ...] = ()
-    operation: Operation | None = None
+    operation: Operation | tuple[Operation, ...] | None = None
     design: Design = Field(default_factory=Design)
 
     _path: Path | None = PrivateAttr(default=None)
@@ -518,6 +474,11 @@ class Problem(BaseModel):
             return data  # the field validators report a bad vertical
         axes = _DEFAULT_AXES[data.get("vertical", "y")]
         data = dict(data)
+        if "operation" in data:
+            try:
+                data["operation"] = validate_operation(data["operation"])
+            except FieldValueError as error:
+                raise FieldValueError(str(error), ("operation", *error.loc)) from None
         for key in ("joints", "mounts"):
             items = data.get(key)
             if isinstance(items, list | tuple):
@@ -586,6 +547,7 @@ class Problem(BaseModel):
         for name, loc in refs:
             if name not in bodies:
                 raise FieldValueError(unknown_name_message("body", name, bodies), loc)
+        check_operations(self.operation, self.excitations)
         mounts = [m.name for m in self.mounts]
         for i, pair in enumerate(self.design.pairs):
             for k, name in enumerate(pair):
@@ -594,6 +556,11 @@ class Problem(BaseModel):
                         unknown_name_message("mount", name, mounts), ("design", "pairs", i, k)
                     )
         return self
+
+    @property
+    def operations(self) -> tuple[Operation, ...]:
+        """The operating ranges as a list, each named (``"operation"`` for a single table)."""
+        return named_operations(self.operation)
 
     @property
     def path(self) -> Path | None:
