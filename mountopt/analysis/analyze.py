@@ -15,7 +15,6 @@ from ..dynamics import (
     floor_load,
     floor_response,
     free_motions,
-    isolation_verdict,
     kinetic_energy_shares,
     mount_damping_ratio,
     mount_phase_lags,
@@ -25,6 +24,7 @@ from ..dynamics import (
     undamped_modes,
 )
 from ..dynamics.decoupling import elastic_centre, ked_by_coordinate, torque_roll_axis
+from ..dynamics.excitation import HarmonicExcitation, peak_force
 from ..dynamics.frequency_dependent import (
     PropertyTable,
     dynamic_stiffness_stack,
@@ -37,13 +37,17 @@ from .results import (
     DampedModeResult,
     DecouplingResult,
     FloorResponseResult,
-    IsolationResult,
     LevellingResult,
     LocationMotion,
     ModeResult,
-    MountResponse,
     MountStatic,
     ResponseResult,
+)
+from .speed import (
+    excitation_grid,
+    isolation_result,
+    mount_response,
+    running_figures,
 )
 from .statics import static_summary
 
@@ -53,7 +57,6 @@ if TYPE_CHECKING:
 __all__ = ["MountForces", "analyze", "analyze_study", "mount_forces"]
 
 _AXES = ("x", "y", "z")
-SPEED_GRID_POINTS = 101  # DESIGN §5: the solve objective is evaluated on 101 running speeds
 
 
 class MountForces:
@@ -79,7 +82,7 @@ def mount_forces(
     model: Model,
     matrices: SystemMatrices,
     modes: DampedModes | None,
-    excitation: Excitation,
+    excitation: Excitation | HarmonicExcitation | np.ndarray,
     omega: np.ndarray,
     tables: dict[int, PropertyTable] | None = None,
 ) -> MountForces:
@@ -96,8 +99,9 @@ def mount_forces(
         Its matrices.
     modes : DampedModes or None
         Complex modes for the modal sum; None (or a defective set) uses the direct solve.
-    excitation : Excitation
-        The harmonic force.
+    excitation : Excitation or HarmonicExcitation or numpy.ndarray
+        The harmonic force; a :class:`HarmonicExcitation` per unit amplitude (its unit load
+        q); or a generalised load (n,), real or complex [N, N m].
     omega : numpy.ndarray
         Angular frequencies, shape (nf,) [rad/s].
     tables : dict, optional
@@ -108,7 +112,7 @@ def mount_forces(
     mounts = [model.elements[s] for s in mount_index]
     # e_s = G_s δ along the mount's local axes (the floor end does not move)
     output = model.element_jacobians[mount_index, :3].reshape(-1, model.n_dofs)
-    load = model.point_load(excitation.body, excitation.point, excitation.force)
+    load = _load_of(model, excitation)
     if tables:
         local = _solve_stack(dynamic_stiffness_stack(model, tables, omega), load) @ output.T
         method = "direct (frequency-dependent mounts)"
@@ -131,6 +135,15 @@ def mount_forces(
     displacement = np.stack([local[:, s] @ axes[s] for s in range(len(mounts))], axis=1)
     force = np.stack([(dynamic[:, s] * local[:, s]) @ axes[s] for s in range(len(mounts))], axis=1)
     return MountForces(displacement, force, method)
+
+
+def _load_of(model: Model, excitation) -> np.ndarray:
+    """Generalised load (n,) of an excitation (per unit amplitude for a HarmonicExcitation)."""
+    if isinstance(excitation, HarmonicExcitation):
+        return excitation.unit_load(model)
+    if isinstance(excitation, np.ndarray):
+        return excitation
+    return model.point_load(excitation.body, excitation.point, excitation.force)
 
 
 def _dominant(mass: np.ndarray, modes: UndampedModes, model: Model) -> list[tuple]:
@@ -263,6 +276,51 @@ def _decoupling(study: Study, model: Model, energy: list) -> DecouplingResult:
     )
 
 
+def _excitation_response(study, model, matrices, modal, excitation, forces_at) -> ResponseResult:
+    """Responses of one excitation on its grid (band, or running speed), for its amplitude."""
+    speed, frequency = excitation_grid(study, excitation)
+    omega = 2 * np.pi * frequency
+    amplitude = excitation.amplitude_at(frequency if speed is None else speed)
+    mf = forces_at(excitation, omega)
+    reference = amplitude * excitation.reference_norm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(reference > 0, 1.0 / reference, np.nan)
+    force = mf.force * amplitude[:, None, None]
+    displacement = mf.displacement * amplitude[:, None, None]
+    per_mount = tuple(
+        mount_response(info.name, displacement[:, s], force[:, s], scale)
+        for s, info in enumerate(study.mounts)
+    )
+    total = force.sum(axis=1)
+    location_motion = ()
+    if study.locations:
+        delta = _coordinates(
+            model, matrices, modal, study.tables, excitation.unit_load(model), omega
+        )
+        motion, relative = _location_motion(model, study, delta * amplitude[:, None])
+        location_motion = tuple(
+            LocationMotion(name, _components(u))
+            for name, u in zip(
+                [loc.name for loc in study.locations] + [r[0] for r in study.relative_motions],
+                motion + relative,
+                strict=True,
+            )
+        )
+    return ResponseResult(
+        excitation.name,
+        tuple(frequency),
+        per_mount,
+        tuple(np.linalg.norm(total, axis=1) * scale),
+        mf.method,
+        location_motion,
+        excitation.kind,
+        float(excitation.order),
+        None if speed is None else tuple(speed),
+        tuple(amplitude),
+        tuple(peak_force(total)),
+    )
+
+
 def analyze_study(study: Study) -> AnalysisResult:
     """Analyse a study (see :func:`analyze`)."""
     statics = static_summary(study)
@@ -331,86 +389,18 @@ def analyze_study(study: Study) -> AnalysisResult:
             )
         )
 
-    # Isolation verdict.
-    if study.speed_range_hz is not None:
-        verdict = isolation_verdict(
-            undamped.frequency_hz, study.speed_range_hz, study.isolation_ratio
-        )
-        isolation = IsolationResult(
-            verdict.ratio,
-            verdict.required,
-            verdict.ok,
-            verdict.window_hz,
-            tuple(float(undamped.frequency_hz[i]) for i in verdict.offending),
-        )
-        if not verdict.ok:
-            lo, hi = verdict.window_hz
-            listed = ", ".join(f"{f:.2f}" for f in isolation.offending_hz)
-            warnings.append(
-                f"not isolated: natural frequencies {listed} Hz lie in [{lo:.2f}, {hi:.2f}] Hz "
-                f"(running speeds {study.speed_range_hz[0]:g}–{study.speed_range_hz[1]:g} Hz, "
-                f"required ratio {study.isolation_ratio:.4g})"
-            )
-    else:
-        isolation = IsolationResult(None, study.isolation_ratio, None, None, ())
+    isolation, broken = isolation_result(undamped.frequency_hz, study)
+    warnings += broken
 
-    # Responses on the analysis grid.
-    omega = 2 * np.pi * study.frequency_hz
-    responses = []
-    vertical = model.vertical
-    for excitation in study.excitations:
-        mf = mount_forces(model, matrices, modal, excitation, omega, tables)
-        amplitude = excitation.amplitude
-        per_mount = []
-        for s, info in enumerate(study.mounts):
-            disp = mf.displacement[:, s]
-            per_mount.append(
-                MountResponse(
-                    info.name,
-                    {a: tuple(np.abs(disp[:, k])) for k, a in enumerate(_AXES)},
-                    {a: tuple(np.angle(disp[:, k], deg=True)) for k, a in enumerate(_AXES)},
-                    {a: tuple(np.abs(mf.force[:, s, k]) / amplitude) for k, a in enumerate(_AXES)},
-                )
-            )
-        total = np.linalg.norm(mf.force.sum(axis=1), axis=1) / amplitude
-        location_motion = ()
-        if study.locations:
-            load = model.point_load(excitation.body, excitation.point, excitation.force)
-            delta = _coordinates(model, matrices, modal, tables, load, omega)
-            motion, relative = _location_motion(model, study, delta)
-            location_motion = tuple(
-                LocationMotion(name, _components(u))
-                for name, u in zip(
-                    [loc.name for loc in study.locations] + [r[0] for r in study.relative_motions],
-                    motion + relative,
-                    strict=True,
-                )
-            )
-        responses.append(
-            ResponseResult(
-                excitation.name,
-                tuple(study.frequency_hz),
-                tuple(per_mount),
-                tuple(total),
-                mf.method,
-                location_motion,
-            )
-        )
+    def forces_at(excitation: HarmonicExcitation, omega: np.ndarray) -> MountForces:
+        return mount_forces(model, matrices, modal, excitation, omega, tables)
 
-    # Running-band figures: per-mount peak K_py (eq. 31) and the floor-force objective T.
+    responses = [
+        _excitation_response(study, model, matrices, modal, h, forces_at) for h in study.harmonics
+    ]
+    running = running_figures(study, len(study.mounts), model.vertical, forces_at)
+    peak_kpy = running.peak_kpy
     mount_index = [i for i, e in enumerate(model.elements) if e.is_mount]
-    peak_kpy = np.full(len(mount_index), np.nan)
-    transmissibility = None
-    if study.speed_range_hz is not None and study.excitations:
-        speeds = 2 * np.pi * np.linspace(*study.speed_range_hz, SPEED_GRID_POINTS)
-        t_max = 0.0
-        for excitation in study.excitations:
-            mf = mount_forces(model, matrices, modal, excitation, speeds, tables)
-            kpy = np.abs(mf.force[:, :, vertical]).max(axis=0) / excitation.amplitude
-            peak_kpy = np.fmax(peak_kpy, kpy)
-            total = np.linalg.norm(mf.force.sum(axis=1), axis=1) / excitation.amplitude
-            t_max = max(t_max, float(total.max()))
-        transmissibility = t_max
 
     mounts = []
     for s, (info, e) in enumerate(zip(study.mounts, model.mounts, strict=True)):
@@ -441,7 +431,7 @@ def analyze_study(study: Study) -> AnalysisResult:
     cog = (masses[:, None] * model.cogs).sum(axis=0) / masses.sum()
     return AnalysisResult(
         name=study.name,
-        vertical=_AXES[vertical],
+        vertical=_AXES[model.vertical],
         dofs=tuple(c for c in COORDINATES if c in model.dofs),
         coordinates=model.coordinate_labels,
         mass_kg=float(masses.sum()),
@@ -451,11 +441,13 @@ def analyze_study(study: Study) -> AnalysisResult:
         mounts=tuple(mounts),
         isolation=isolation,
         levelling=LevellingResult(statics.tilt_rad, statics.cog_inside_footprint),
-        transmissibility=transmissibility,
+        transmissibility=running.transmissibility,
         responses=tuple(responses),
         warnings=tuple(warnings),
         floor_responses=tuple(floor_responses(study, model, matrices)),
         decoupling=_decoupling(study, model, energy),
+        floor_force_n=running.floor_force_n,
+        operations=running.per_range,
     )
 
 

@@ -13,8 +13,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..dynamics import ElasticElement, Model, RigidBody, box_body
+from ..dynamics.excitation import HarmonicExcitation, rotating_force_vector
 from ..dynamics.frequency_dependent import PropertyTable
+from ..dynamics.isolation import ForcingRange
 from ..dynamics.nonlinear import ForceDeflectionCurve
+from ..model.excitation import operation_orders
 
 if TYPE_CHECKING:
     from ..model import Problem, ResolvedMountType
@@ -147,7 +150,8 @@ class Study:
     mounts : tuple of MountInfo
         Per mount of ``model.mounts``, in the same order.
     excitations : tuple of Excitation
-        Harmonic forces.
+        The constant-amplitude forces at order 1 (what every consumer of a single force
+        vector understands); ``harmonics`` holds every excitation.
     frequency_hz : numpy.ndarray
         Response grid ``linspace(band[0], band[1], points)`` [Hz].
     speed_range_hz : tuple of float or None
@@ -156,6 +160,13 @@ class Study:
         Required Ω_min/ω [-].
     curves : dict
         Element index → force–deflection curve of the mount's type on its load axis.
+    harmonics : tuple of HarmonicExcitation
+        Every excitation of the problem (forces, unbalances, torques), in file order.
+    forcing_ranges : tuple of ForcingRange
+        Per operation and order present in it: the forcing-frequency range.
+    speeds_hz : tuple of float or None
+        ``analysis.speeds``: running speeds of the responses of speed-dependent
+        excitations [Hz]; None for the default (the operations' speeds).
     dynamic_ratios : dict
         Element index → dynamic-to-static stiffness ratio of that type [-].
     """
@@ -174,6 +185,29 @@ class Study:
     torque_axis: np.ndarray | None = None
     locations: tuple[Location, ...] = ()
     relative_motions: tuple[tuple[str, int, int], ...] = ()
+    harmonics: tuple[HarmonicExcitation, ...] = ()
+    forcing_ranges: tuple[ForcingRange, ...] = ()
+    speeds_hz: tuple[float, float] | None = None
+
+    @property
+    def beyond_constant_forces(self) -> list[str]:
+        """What of this study goes beyond one speed range of constant forces at order 1.
+
+        Consumers that read only ``excitations`` and ``speed_range_hz`` (the optimiser and
+        the batch sweep) must refuse a study for which this list is not empty.
+        """
+        out = [
+            f"excitation {h.name!r} ({h.kind}"
+            + (", amplitude over speed" if h.table is not None else "")
+            + (f", order {h.order:g}" if h.order != 1.0 else "")
+            + ")"
+            for h in self.harmonics
+            if h.kind != "force" or h.speed_dependent
+        ]
+        if len(self.forcing_ranges) > 1:
+            listed = ", ".join(f"{r.operation} × {r.order:g}" for r in self.forcing_ranges)
+            out.append(f"several forcing ranges ({listed})")
+        return out
 
 
 def _body(spec) -> RigidBody:
@@ -278,16 +312,19 @@ def build_study(
     model = Model(
         bodies, tuple(elements), dofs=tuple(analysis.dofs), vertical=_AXIS[problem.vertical]
     )
+    harmonics = tuple(_harmonic(e, index[e.body], problem) for e in problem.excitations)
     excitations = tuple(
-        Excitation(
-            e.name,
-            index[e.body],
-            np.asarray(e.at, dtype=float),
-            np.asarray(e.direction, dtype=float) / np.linalg.norm(e.direction) * e.amplitude,
-        )
-        for e in problem.excitations
+        Excitation(h.name, h.body, h.point, h.vector.real * h.amplitude)
+        for h in harmonics
+        if h.kind == "force" and not h.speed_dependent
     )
-    speed = None if problem.operation is None else tuple(problem.operation.speed_range)
+    operations = problem.operations
+    speed = tuple(operations[0].speed_range) if len(operations) == 1 else None
+    forcing = tuple(
+        ForcingRange(op.name or "operation", k, tuple(op.speed_range))
+        for op in operations
+        for k in operation_orders(op, problem.excitations)
+    )
     floors = []
     for f in problem.floor_excitations:
         table = problem.floor_spectrum(f)
@@ -335,4 +372,39 @@ def build_study(
         relative_motions=relative,
         tables=tables,
         torque_axis=None if analysis.torque_axis is None else np.asarray(analysis.torque_axis),
+        harmonics=harmonics,
+        forcing_ranges=forcing,
+        speeds_hz=None if analysis.speeds is None else tuple(analysis.speeds),
+    )
+
+
+def _harmonic(spec, body: int, problem: Problem) -> HarmonicExcitation:
+    """One ``[[excitations]]`` entry as the kernel's excitation."""
+    point = np.asarray(spec.at, dtype=float)
+    table = None
+    if spec.amplitude_table is not None:
+        t = spec.amplitude_table
+        table = (np.asarray(t.speed_hz, dtype=float), np.asarray(t.amplitude, dtype=float))
+    common = dict(order=float(spec.order), speed_dependent=spec.speed_dependent)
+    if spec.kind == "unbalance":
+        top = max((op.speed_range[1] for op in problem.operations), default=None)
+        return HarmonicExcitation(
+            spec.name,
+            "unbalance",
+            body,
+            point,
+            rotating_force_vector(np.asarray(spec.axis)),
+            mass_radius=spec.unbalance(top),
+            **common,
+        )
+    direction = spec.direction if spec.kind == "force" else spec.axis
+    return HarmonicExcitation(
+        spec.name,
+        spec.kind,
+        body,
+        point,
+        np.asarray(direction, dtype=complex),
+        amplitude=spec.amplitude,
+        table=table,
+        **common,
     )

@@ -20,6 +20,8 @@ __all__ = [
     "ModeResult",
     "MountResponse",
     "MountStatic",
+    "OperationFigures",
+    "RangeIsolation",
     "ResponseResult",
     "to_jsonable",
 ]
@@ -127,6 +129,71 @@ class MountStatic:
 
 
 @dataclass(frozen=True)
+class RangeIsolation:
+    """The isolation rule for one order in one operating range.
+
+    Attributes
+    ----------
+    operation : str
+        Operating range.
+    order : float
+        Harmonic of the running speed [-].
+    speed_range_hz : tuple of float
+        Running speeds [Hz].
+    forcing_hz : tuple of float
+        Forcing frequencies order × speed [Hz].
+    window_hz : tuple of float
+        [forcing_lo / required, forcing_hi · required] [Hz].
+    ratio : float or None
+        forcing_lo / highest natural frequency below it [-].
+    ok : bool
+        No natural frequency in the window.
+    offending_hz : tuple of float
+        Natural frequencies in the window [Hz].
+    """
+
+    operation: str
+    order: float
+    speed_range_hz: tuple[float, float]
+    forcing_hz: tuple[float, float]
+    window_hz: tuple[float, float]
+    ratio: float | None
+    ok: bool
+    offending_hz: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class OperationFigures:
+    """Floor forces of one excitation in one operating range at its order.
+
+    Attributes
+    ----------
+    operation : str
+        Operating range.
+    excitation : str
+        Excitation.
+    order : float
+        Its order [-].
+    speed_range_hz : tuple of float
+        Running speeds [Hz].
+    transmissibility : float or None
+        Largest |Σ_s f_s| / (a·|v|) over the range's 101 speeds [-]; None for a torque.
+    floor_force_n : float
+        Largest total floor force over a cycle, over the range's 101 speeds [N].
+    at_speed_hz : float
+        The running speed of that largest floor force [Hz].
+    """
+
+    operation: str
+    excitation: str
+    order: float
+    speed_range_hz: tuple[float, float]
+    transmissibility: float | None
+    floor_force_n: float
+    at_speed_hz: float
+
+
+@dataclass(frozen=True)
 class IsolationResult:
     """The isolation verdict (DESIGN §5).
 
@@ -141,7 +208,12 @@ class IsolationResult:
     window_hz : tuple of float or None
         [speed_range[0]/required, speed_range[1]·required] [Hz].
     offending_hz : tuple of float
-        Natural frequencies inside the window [Hz].
+        Natural frequencies inside the window [Hz] (of every range's window).
+    ranges : tuple of RangeIsolation
+        The rule per operating range and order; with one range at order 1 the fields above
+        are its own.
+    breaking : tuple of RangeIsolation
+        The ranges whose window holds a natural frequency.
     """
 
     ratio: float | None
@@ -149,6 +221,8 @@ class IsolationResult:
     ok: bool | None
     window_hz: tuple[float, float] | None
     offending_hz: tuple[float, ...]
+    ranges: tuple[RangeIsolation, ...] = ()
+    breaking: tuple[RangeIsolation, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -172,13 +246,17 @@ class MountResponse:
     """Frequency response at one mount point for one excitation.
 
     Dictionaries are keyed by global axis ``x``, ``y``, ``z``; each value has one entry per
-    frequency of the grid.
+    point of the grid. ``displacement_m`` [m] and ``force_n`` [N] are amplitudes for the
+    excitation's amplitude at that point; ``force_ratio`` is |f_s component| / (a · |v|), a the
+    excitation's amplitude and |v| the Euclidean norm of its complex unit vector (1, or √2 for
+    a rotating unbalance) [-], per N m for a torque [1/m].
     """
 
     name: str
     displacement_m: dict[str, tuple[float, ...]]
     phase_deg: dict[str, tuple[float, ...]]
     force_ratio: dict[str, tuple[float, ...]]
+    force_n: dict[str, tuple[float, ...]] | None = None
 
 
 @dataclass(frozen=True)
@@ -194,9 +272,25 @@ class ResponseResult:
     mounts : tuple of MountResponse
         One per mount.
     total_force_ratio : tuple of float
-        |Σ_s f_s| / amplitude, the Euclidean norm of the total force to the floor [-].
+        |Σ_s f_s| / (a · |v|), the Euclidean norm of the total complex force to the floor over
+        that of the excitation [-] (per N m for a torque [1/m]).
     method : str
         ``"modal"`` (eq. 28) or ``"direct"``.
+    locations : tuple of LocationMotion
+        Motion of the named locations.
+    kind : {"force", "unbalance", "torque"}
+        What acts.
+    order : float
+        Harmonic of the running speed [-].
+    speed_hz : tuple of float or None
+        Running speed of each grid point [Hz] for a speed-dependent excitation (then
+        ``frequency_hz`` = order × ``speed_hz``); None for a constant amplitude on the
+        analysis band.
+    amplitude : tuple of float
+        The excitation's amplitude at each grid point [N, N m for a torque].
+    floor_force_n : tuple of float
+        Largest magnitude over a cycle of the total force on the floor, max_t |Re(Σ_s f_s
+        e^{iωt})| [N].
     """
 
     excitation: str
@@ -205,6 +299,11 @@ class ResponseResult:
     total_force_ratio: tuple[float, ...]
     method: str
     locations: tuple[LocationMotion, ...] = ()
+    kind: str = "force"
+    order: float = 1.0
+    speed_hz: tuple[float, ...] | None = None
+    amplitude: tuple[float, ...] = ()
+    floor_force_n: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -302,6 +401,8 @@ class AnalysisResult:
     warnings: tuple[str, ...]
     floor_responses: tuple[FloorResponseResult, ...] = ()
     decoupling: DecouplingResult | None = None
+    floor_force_n: float | None = None
+    operations: tuple[OperationFigures, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of DESIGN §5 as plain Python objects (NaN → None)."""

@@ -6,7 +6,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["IsolationVerdict", "isolation_verdict", "mount_damping_ratio", "transmissibility_sdof"]
+__all__ = [
+    "ForcingRange",
+    "IsolationVerdict",
+    "isolation_over_ranges",
+    "isolation_verdict",
+    "mount_damping_ratio",
+    "transmissibility_sdof",
+]
 
 
 def transmissibility_sdof(ratio: np.ndarray, damping_ratio: float) -> np.ndarray:
@@ -95,3 +102,53 @@ def isolation_verdict(
     window = (low / required, high * required)
     offending = tuple(int(i) for i in np.flatnonzero((freqs >= window[0]) & (freqs <= window[1])))
     return IsolationVerdict(ratio, float(required), not offending, window, offending)
+
+
+@dataclass(frozen=True)
+class ForcingRange:
+    """The forcing frequencies of one order in one operating range.
+
+    Attributes
+    ----------
+    operation : str
+        Name of the operating range.
+    order : float
+        Harmonic of the running speed [-].
+    speed_range_hz : tuple of float
+        Running speeds (lowest, highest) [Hz].
+    """
+
+    operation: str
+    order: float
+    speed_range_hz: tuple[float, float]
+
+    @property
+    def frequency_range_hz(self) -> tuple[float, float]:
+        """Forcing frequencies order × speed (lowest, highest) [Hz]."""
+        lo, hi = self.speed_range_hz
+        return (self.order * lo, self.order * hi)
+
+
+def isolation_over_ranges(
+    frequency_hz: np.ndarray, ranges: tuple[ForcingRange, ...], required: float = np.sqrt(2.0)
+) -> tuple[IsolationVerdict, ...]:
+    """The isolation rule for every forcing range: no natural frequency in any window.
+
+    The window of a range with forcing frequencies [f_lo, f_hi] is [f_lo/required,
+    f_hi·required] (:func:`isolation_verdict`); the design is isolated when every verdict is.
+
+    Parameters
+    ----------
+    frequency_hz : numpy.ndarray
+        Natural frequencies [Hz].
+    ranges : tuple of ForcingRange
+        Every operation's orders.
+    required : float
+        Required ratio [-].
+
+    Returns
+    -------
+    tuple of IsolationVerdict
+        One per range, in the order given.
+    """
+    return tuple(isolation_verdict(frequency_hz, r.frequency_range_hz, required) for r in ranges)

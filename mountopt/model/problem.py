@@ -372,6 +372,12 @@ class Mount(BaseModel):
         return None
 
 
+def _check_speeds(value: tuple[float, float]) -> tuple[float, float]:
+    if not value[0] < value[1]:
+        raise ValueError(f"speeds must be [lo, hi] with lo < hi (got {list(value)} Hz)")
+    return value
+
+
 def _check_band(value: tuple[float, float]) -> tuple[float, float]:
     if not value[0] < value[1]:
         raise ValueError(f"band must be [f_lo, f_hi] with f_lo < f_hi (got {list(value)} Hz)")
@@ -391,6 +397,10 @@ class Analysis(BaseModel):
         Number of grid points in `band`, 2 to 100 000.
     torque_axis : tuple of 3 float or None
         Axis of the machine's driving torque (spindle, crank), for the torque-roll axis [-].
+    speeds : tuple of 2 float or None
+        Running speeds over which the responses to speed-dependent excitations (unbalance,
+        amplitude tables, orders other than 1) are computed, 0 <= lo < hi [Hz]; by default the
+        lowest to highest speed of the operations the excitation acts in, else `band`.
     """
 
     model_config = STRICT
@@ -403,6 +413,14 @@ class Analysis(BaseModel):
     ] = (0.0, 50.0)
     points: Annotated[StrictInt, Field(ge=2, le=MAX_POINTS)] = 501
     torque_axis: Direction | None = None
+    speeds: (
+        Annotated[
+            tuple[_NonNegFrequency, _NonNegFrequency],
+            BeforeValidator(array_of(2)),
+            AfterValidator(_check_speeds),
+        ]
+        | None
+    ) = None
 
     @model_validator(mode="after")
     def _check_dofs(self) -> Analysis:
