@@ -100,6 +100,7 @@ def design_space(problem: Problem) -> DesignSpace:
         When mirror-paired mounts do not offer the same candidate types.
     """
     label = str(problem.path) if problem.path is not None else "<problem>"
+    _check_excitations(problem)
     mounts = []
     for mount in problem.mounts:
         if mount.types:
@@ -135,3 +136,20 @@ def design_space(problem: Problem) -> DesignSpace:
         groups.setdefault(root(i), []).append(i)
     ordered = tuple(tuple(g) for g in sorted(groups.values(), key=lambda g: g[0]))
     return DesignSpace(problem, tuple(mounts), ordered)
+
+
+def _check_excitations(problem: Problem) -> None:
+    """Refuse what the optimiser's objectives and isolation bounds do not model yet.
+
+    They read constant forces at order 1 over one speed range; a rotating unbalance, a
+    torque, an amplitude over speed, another order or several operating ranges would be
+    ignored or misread, so ``solve`` and ``sweep`` say so instead (``analyze`` handles them).
+    """
+    from ..analysis import build_study
+
+    beyond = build_study(problem).beyond_constant_forces
+    if beyond:
+        raise NotImplementedError(
+            "solve and sweep handle constant forces at order 1 over one speed "
+            f"range; this problem has {'; '.join(beyond)}. analyze handles them"
+        )

@@ -204,3 +204,21 @@ def test_amplitude_table_must_cover_the_operations():
         sdof([spec], {"speed_range": [4.0, 30.0]})
     assert info.value.field == "excitations[0].amplitude_table.speed_hz"
     assert "4–30 Hz" in info.value.message
+
+
+def test_solve_refuses_what_its_objectives_do_not_model():
+    # solve reads constant forces at order 1 over one range: anything else is refused with the
+    # reason, never silently ignored.
+    from mountopt.optimize import solve
+
+    cases = [
+        ([_f(name="3x", order=3.0)], {"speed_range": [20.0, 30.0]}, "order 3"),
+        (
+            [_f()],
+            [{"name": "a", "speed_range": [20, 30]}, {"name": "b", "speed_range": [40, 50]}],
+            "several forcing ranges",
+        ),
+    ]
+    for excitations, operation, reason in cases:
+        with pytest.raises(NotImplementedError, match=reason):
+            solve(sdof(excitations, operation))
