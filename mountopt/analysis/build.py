@@ -15,6 +15,7 @@ import numpy as np
 from ..dynamics import ElasticElement, Model, RigidBody, box_body
 from ..dynamics.excitation import HarmonicExcitation, rotating_force_vector
 from ..dynamics.frequency_dependent import PropertyTable
+from ..dynamics.inclination import tilted_axes
 from ..dynamics.isolation import ForcingRange
 from ..dynamics.nonlinear import ForceDeflectionCurve
 from ..model.excitation import operation_orders
@@ -216,8 +217,13 @@ def _body(spec) -> RigidBody:
     return RigidBody(spec.name, spec.mass, np.asarray(spec.cog), np.asarray(spec.inertia))
 
 
-def _axes(spec) -> np.ndarray:
-    return np.eye(3) if spec.axes is None else np.asarray(spec.axes, dtype=float)
+def _axes(spec, angle: float | None = None) -> np.ndarray:
+    """Local axes of a joint or mount; a mount's tilt (or `angle` instead of its own) applied."""
+    axes = np.eye(3) if spec.axes is None else np.asarray(spec.axes, dtype=float)
+    tilt = getattr(spec, "tilt", None)
+    if tilt is None:
+        return axes
+    return tilted_axes(axes, np.asarray(tilt.axis), tilt.design_angle if angle is None else angle)
 
 
 def _zeros_if_none(value) -> np.ndarray:
@@ -228,6 +234,7 @@ def build_study(
     problem: Problem,
     types: Mapping[str, ResolvedMountType] | None = None,
     positions: Mapping[str, np.ndarray] | None = None,
+    angles: Mapping[str, float] | None = None,
 ) -> Study:
     """Translate a validated problem into the kernel's model and load cases.
 
@@ -239,6 +246,8 @@ def build_study(
         Mount name → catalogue type replacing the design as written (a design to evaluate).
     positions : mapping, optional
         Mount name → position [m] replacing the file's ``at``.
+    angles : mapping, optional
+        Mount name → tilt angle [rad] replacing the design angle of the mount's ``tilt``.
 
     Returns
     -------
@@ -247,6 +256,10 @@ def build_study(
     """
     types = types or {}
     positions = positions or {}
+    angles = angles or {}
+    for name in angles:
+        if problem.mount(name).tilt is None:
+            raise ValueError(f"mount {name!r} has no tilt: an angle for it means nothing")
     bodies = tuple(_body(b) for b in problem.bodies)
     index = {b.name: i for i, b in enumerate(bodies)}
     elements: list[ElasticElement] = []
@@ -297,7 +310,7 @@ def build_study(
                 index[mount.body],
                 None,
                 np.asarray(positions.get(mount.name, mount.at), dtype=float),
-                _axes(mount),
+                _axes(mount, angles.get(mount.name)),
                 _zeros_if_none(stiffness),
                 _zeros_if_none(damping),
                 _zeros_if_none(rot_stiffness),

@@ -55,6 +55,7 @@ from mountopt.model.fields import (
     check_unique,
 )
 from mountopt.model.passive import FloorExcitation, Location, RelativeMotion
+from mountopt.model.tilt import Tilt, check_tilts
 from mountopt.model.units import (
     Density,
     Frequency,
@@ -323,6 +324,8 @@ class Mount(BaseModel):
         Candidate catalogue types for ``solve`` and ``sweep``; non-empty, unique.
     region : Region or None
         Where ``solve`` may move the mount.
+    tilt : Tilt or None
+        Inclination of the local axes about a horizontal axis (:mod:`mountopt.model.tilt`).
     """
 
     model_config = STRICT
@@ -338,6 +341,7 @@ class Mount(BaseModel):
     axes: Axes = _IDENTITY
     types: Annotated[tuple[Name, ...], Field(min_length=1)] | None = None
     region: Region | None = None
+    tilt: Tilt | None = None
 
     @model_validator(mode="after")
     def _check_definition(self) -> Mount:
@@ -566,6 +570,7 @@ class Problem(BaseModel):
             if name not in bodies:
                 raise FieldValueError(unknown_name_message("body", name, bodies), loc)
         check_operations(self.operation, self.excitations)
+        check_tilts(self.mounts, self.vertical)
         mounts = [m.name for m in self.mounts]
         for i, pair in enumerate(self.design.pairs):
             for k, name in enumerate(pair):
