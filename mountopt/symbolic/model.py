@@ -70,7 +70,14 @@ class SymbolicMounts:
         The kernel model; its values are the constants (and the nominal design).
     free : sequence of int
         Indices into ``model.elements`` of the mounts (``second_body is None``) whose position,
-        local stiffness and local damping are variables. Their local axes stay fixed.
+        local stiffness and local damping are variables. Their local axes stay fixed unless
+        `tilt_axes` is given.
+    tilt_axes : sequence of (numpy.ndarray or None), optional
+        Per free mount, the axis its local axes may turn about (None: fixed axes). Then every
+        function below takes the tilt angles t (one per free mount, relative to the model's
+        axes, [rad]) as a last input, and the free mounts' axes are R_s(t_s) = R_s Rot(a_s,
+        t_s)ᵀ (:func:`mountopt.dynamics.inclination.tilted_axes`, Rodrigues' formula). The
+        floor-force functions do not take angles yet and refuse a tilted model.
 
     Attributes
     ----------
@@ -93,7 +100,12 @@ class SymbolicMounts:
     every element are taken from the model; a free mount's hysteretic stiffness is η_s k_s.
     """
 
-    def __init__(self, model: Model, free: Sequence[int]):
+    def __init__(
+        self,
+        model: Model,
+        free: Sequence[int],
+        tilt_axes: Sequence[np.ndarray | None] | None = None,
+    ):
         free = tuple(int(s) for s in free)
         if not free:
             raise ValueError("free must name at least one mount")
@@ -147,6 +159,13 @@ class SymbolicMounts:
         self.p = ca.SX.sym("p", 3 * m)
         self.k = ca.SX.sym("k", 3 * m)
         self.b = ca.SX.sym("b", 3 * m)
+        self.t = ca.SX.sym("t", m)
+        if tilt_axes is not None and len(tilt_axes) != m:
+            raise ValueError(f"tilt_axes needs one entry per free mount ({m})")
+        self.tilt_axes = None if tilt_axes is None else tuple(tilt_axes)
+        #: Inputs after (p, k) or (p, b): the angles t when the model is tilted.
+        self._angle_inputs = [] if self.tilt_axes is None else [self.t]
+        self._angle_names = [] if self.tilt_axes is None else ["t"]
         position_in_d = {int(c): a for a, c in enumerate(d_idx)}
         self._g_free: list[ca.SX] = []
         for j, s in enumerate(free):
@@ -154,7 +173,7 @@ class SymbolicMounts:
             body = element.first_body
             r = self.p[3 * j : 3 * j + 3] - ca.DM(model.bodies[body].cog)
             jac6 = ca.horzcat(ca.DM.eye(3), -_skew(r))
-            g_body = ca.mtimes(ca.DM(element.axes), jac6)
+            g_body = ca.mtimes(self._free_axes(j), jac6)
             g = ca.SX.zeros(3, n_d)
             for col in range(6):
                 index = np.flatnonzero(kept == 6 * body + col)
@@ -168,11 +187,41 @@ class SymbolicMounts:
         scatter = _selection(n, d_idx)
         c_full = ca.DM(self._c0) + ca.mtimes([scatter, self._kf, scatter.T])
         b_full = ca.DM(self._b0) + ca.mtimes([scatter, self._bf, scatter.T])
-        self.stiffness = ca.Function("stiffness", [self.p, self.k], [c_full], ["p", "k"], ["C"])
-        self.damping = ca.Function("damping", [self.p, self.b], [b_full], ["p", "b"], ["B"])
+        extra, names = self._angle_inputs, self._angle_names
+        self.stiffness = ca.Function(
+            "stiffness", [self.p, self.k, *extra], [c_full], ["p", "k", *names], ["C"]
+        )
+        self.damping = ca.Function(
+            "damping", [self.p, self.b, *extra], [b_full], ["p", "b", *names], ["B"]
+        )
         self._build_static(scatter)
 
     # ----------------------------------------------------------------------------- helpers
+    def _free_axes(self, j: int) -> ca.SX:
+        """Local axes of free mount j: fixed, or R Rot(a, t_j)ᵀ when it may tilt."""
+        axes = ca.DM(self.model.elements[self.free[j]].axes)
+        axis = None if self.tilt_axes is None else self.tilt_axes[j]
+        if axis is None:
+            return ca.SX(axes)
+        a = np.asarray(axis, dtype=float)
+        a = a / np.linalg.norm(a)
+        angle = self.t[j]
+        rotation = (
+            ca.cos(angle) * ca.DM.eye(3)
+            + ca.sin(angle) * _skew(ca.SX(ca.DM(a)))
+            + (1 - ca.cos(angle)) * ca.DM(np.outer(a, a))
+        )
+        return ca.mtimes(axes, rotation.T)
+
+    @property
+    def tilted(self) -> bool:
+        """True when the free mounts' angles are variables (``tilt_axes`` given)."""
+        return self.tilt_axes is not None
+
+    def _refuse_tilt(self, what: str) -> None:
+        if self.tilted:
+            raise NotImplementedError(f"{what} does not take tilt angles yet")
+
     @property
     def n_free(self) -> int:
         """Number of free mounts m."""
@@ -246,11 +295,20 @@ class SymbolicMounts:
             free_compression[s] if s in free_compression else -ca.mtimes(ca.DM(jac[s, 1]).T, delta)
             for s in self._mount_rows
         ]
+        extra, names = self._angle_inputs, self._angle_names
         self.static = ca.Function(
-            "static", [self.p, self.k], [delta, ca.vertcat(*loads)], ["p", "k"], ["delta", "load"]
+            "static",
+            [self.p, self.k, *extra],
+            [delta, ca.vertcat(*loads)],
+            ["p", "k", *names],
+            ["delta", "load"],
         )
         self.compression = ca.Function(
-            "compression", [self.p, self.k], [ca.vertcat(*compression)], ["p", "k"], ["c"]
+            "compression",
+            [self.p, self.k, *extra],
+            [ca.vertcat(*compression)],
+            ["p", "k", *names],
+            ["c"],
         )
 
     # --------------------------------------------------------------------------- frequency
@@ -317,9 +375,15 @@ class SymbolicMounts:
                 np.linalg.cholesky(self._mass), np.eye(n), lower=True
             ).T
             w = ca.DM(whitening)
-            c_full = self.stiffness(self.p, self.k)
+            c_full = self.stiffness(self.p, self.k, *self._angle_inputs)
             slack = ca.DM.eye(n) - ca.mtimes([w.T, c_full, w]) / lam
-        return ca.Function("frequency_slack", [self.p, self.k], [slack], ["p", "k"], ["A"])
+        return ca.Function(
+            "frequency_slack",
+            [self.p, self.k, *self._angle_inputs],
+            [slack],
+            ["p", "k", *self._angle_names],
+            ["A"],
+        )
 
     # -------------------------------------------------------------------------- floor force
     def floor_force_ratio(
@@ -363,6 +427,7 @@ class SymbolicMounts:
         """
         if method not in ("ldl", "qr"):
             raise ValueError(f"method must be 'ldl' or 'qr', got {method!r}")
+        self._refuse_tilt("floor_force_ratio")
         packed = self.floor_force_data(load, amplitude, omega)
         groups: dict[tuple[int, ...], list[int]] = {}
         for index in range(packed.shape[1]):
@@ -519,6 +584,7 @@ class SymbolicMounts:
         """
         if self._terms is not None:
             return self._terms
+        self._refuse_tilt("the floor-force terms")
         eta = ca.DM(self._eta_free.ravel())
         sums = []
         for values in (self.k, self.k * eta, self.b):

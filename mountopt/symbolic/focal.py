@@ -1,0 +1,375 @@
+"""Decoupling roll about the torque-roll axis with the mounts' inclination free (IPOPT).
+
+The program chooses the tilt angles of the mounts that declare ``tilt = {min, max}`` and the
+positions of those with a ``region``, for the catalogue types as written, to minimise the roll
+coupling of :func:`mountopt.dynamics.inclination.roll_coupling` (``"focal"``: the elastic
+centre on the TRA; ``"roll"``: the TRA roll a mode), subject to
+
+- every mount's static load inside its type's load range (:meth:`SymbolicMounts.static`);
+- optionally every suspension mode ≤ ω_max, by the whitened slack A(p, k, t) = L Lᵀ with an
+  auxiliary lower-triangular L (OPTIMISATION-NOTES: the formulation that works);
+- mirror-paired mounts (``design.pairs``) at the same angle (a mirror image: give the pair
+  mirrored tilt axes).
+
+The derivatives are CasADi's exact ones. The problem is not convex: the answer is a local
+optimum, said so, and re-checked with the numpy kernel before it is returned.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..dynamics.assembly import assemble
+from ..dynamics.inclination import roll_coupling, roll_motion, translational_rows
+from ..dynamics.modes import undamped_modes
+from .model import SymbolicMounts
+
+__all__ = ["RollProgram", "RollResult", "decouple_roll"]
+
+
+@dataclass(frozen=True)
+class RollResult:
+    """Outcome of :func:`decouple_roll`, re-checked with the numpy kernel.
+
+    Attributes
+    ----------
+    status : {"locally optimal", "not converged", "rejected"}
+        IPOPT's verdict; ``rejected`` when the kernel's re-check fails a constraint.
+    kind : str
+        ``"focal"`` or ``"roll"``.
+    coupling : float
+        The kernel's :func:`roll_coupling` at the answer [-].
+    coupling_start : float
+        The same for the design as written [-].
+    angles_rad : dict
+        Mount name → absolute tilt angle [rad], for the mounts with a tilt.
+    positions_m : dict
+        Mount name → position [m], for the free mounts.
+    frequency_hz : tuple of float
+        Natural frequencies of the answer (kernel) [Hz].
+    message : str
+        IPOPT's return status and what the re-check found.
+    iterations : int
+        IPOPT iterations.
+    seconds : float
+        Wall time [s].
+    """
+
+    status: str
+    kind: str
+    coupling: float
+    coupling_start: float
+    angles_rad: dict[str, float]
+    positions_m: dict[str, tuple[float, float, float]]
+    frequency_hz: tuple[float, ...]
+    message: str
+    iterations: int
+    seconds: float
+
+
+class RollProgram:
+    """The NLP in angles and positions; see the module notes.
+
+    Parameters
+    ----------
+    model : Model
+        The kernel model of the design as written.
+    free : sequence of int
+        Element indices of the mounts whose angle or position may change.
+    tilt_axes : sequence of (numpy.ndarray or None)
+        Per free mount, its tilt axis (None: fixed axes).
+    angle_bounds : numpy.ndarray
+        (m, 2) bounds of each free mount's angle relative to the model's axes [rad]
+        (0, 0 for a fixed one).
+    position_bounds : numpy.ndarray
+        (m, 3, 2) bounds of each free mount's position [m] (equal for a fixed one).
+    torque_axis : numpy.ndarray
+        Axis of the driving torque [-].
+    kind : {"focal", "roll"}
+        The coupling minimised.
+    load_ranges : sequence of (tuple or None)
+        Per free mount, its static-load range [N].
+    same_angle : sequence of (int, int)
+        Pairs of free-mount indices whose absolute angles must be equal.
+    angle_offsets : numpy.ndarray
+        (m,) each free mount's angle in the model [rad] (absolute = offset + t).
+    omega_max : float or None
+        Highest allowed suspension frequency [rad/s].
+    """
+
+    def __init__(
+        self,
+        model,
+        free: Sequence[int],
+        tilt_axes: Sequence[np.ndarray | None],
+        angle_bounds: np.ndarray,
+        position_bounds: np.ndarray,
+        torque_axis: np.ndarray,
+        kind: str,
+        load_ranges: Sequence[tuple[float, float] | None],
+        same_angle: Sequence[tuple[int, int]] = (),
+        angle_offsets: np.ndarray | None = None,
+        omega_max: float | None = None,
+    ) -> None:
+        self.mounts = SymbolicMounts(model, free, tilt_axes)
+        m = self.mounts.n_free
+        self.kind = kind
+        stiffness = ca.DM(self.mounts.stiffness0.ravel())
+        p, t = ca.SX.sym("p", 3 * m), ca.SX.sym("t", m)
+        c = self.mounts.stiffness(p, stiffness, t)
+        psi = roll_motion(model, torque_axis)
+        rows = translational_rows(model)
+        mass = model.mass_matrix()
+        self.objective = ca.Function("coupling", [p, t], [_coupling(c, mass, psi, rows, kind)])
+        g, lbg, ubg = [], [], []
+        loads = self.mounts.static(p, stiffness, t)[1]
+        for j, rng in enumerate(load_ranges):
+            if rng is not None:
+                scale = max(abs(rng[0]), abs(rng[1]), 1.0)
+                g.append(loads[j] / scale)
+                lbg.append(rng[0] / scale)
+                ubg.append(rng[1] / scale)
+        offsets = np.zeros(m) if angle_offsets is None else np.asarray(angle_offsets, float)
+        for a, b in same_angle:
+            g.append(t[a] - t[b])
+            lbg.append(offsets[b] - offsets[a])
+            ubg.append(offsets[b] - offsets[a])
+        x = ca.vertcat(t, p)
+        lbx = [np.asarray(angle_bounds, float)[:, 0], np.asarray(position_bounds)[..., 0].ravel()]
+        ubx = [np.asarray(angle_bounds, float)[:, 1], np.asarray(position_bounds)[..., 1].ravel()]
+        self._tril = None
+        if omega_max is not None:
+            slack = self.mounts.frequency_slack(omega_max)(p, stiffness, t)
+            n_a = slack.shape[0]
+            rows_l, cols_l = np.tril_indices(n_a)
+            lvec = ca.SX.sym("L", len(rows_l))
+            lower = ca.SX.zeros(n_a, n_a)
+            for i, (r, q) in enumerate(zip(rows_l, cols_l, strict=True)):
+                lower[int(r), int(q)] = lvec[i]
+            product = ca.mtimes(lower, lower.T)
+            for r, q in zip(rows_l, cols_l, strict=True):
+                g.append(slack[int(r), int(q)] - product[int(r), int(q)])
+                lbg.append(0.0)
+                ubg.append(0.0)
+            x = ca.vertcat(x, lvec)
+            lbx.append(np.where(rows_l == cols_l, 0.0, -np.inf))
+            ubx.append(np.full(len(rows_l), np.inf))
+            self._tril = (rows_l, cols_l)
+            self._slack = ca.Function("slack", [p, t], [slack])
+        self.n_t, self.n_p = m, 3 * m
+        self._lbx, self._ubx = np.concatenate(lbx), np.concatenate(ubx)
+        self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+        f = self.objective(p, t)
+        self.nlp = {"x": x, "f": f, "g": ca.vertcat(*g) if g else ca.SX(0, 1)}
+        opts = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": 500,
+            "ipopt.tol": 1e-12,
+        }
+        self._solver = ca.nlpsol("roll", "ipopt", self.nlp, opts)
+        #: Gradient of the objective in (t, p), for derivative checks.
+        self.gradient = ca.Function("gradient", [p, t], [ca.gradient(f, ca.vertcat(t, p))])
+
+    def initial_point(self, positions: np.ndarray, angles: np.ndarray) -> np.ndarray:
+        """Variables at given positions (m, 3) and relative angles (m,); L from the slack."""
+        p = np.asarray(positions, float).ravel()
+        t = np.asarray(angles, float)
+        x = [t, p]
+        if self._tril is not None:
+            slack = np.array(self._slack(p, t))
+            values, vectors = np.linalg.eigh(0.5 * (slack + slack.T))
+            lower = np.linalg.cholesky((vectors * np.maximum(values, 1e-6)) @ vectors.T)
+            x.append(lower[self._tril])
+        return np.concatenate(x)
+
+    def solve(self, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool, str, int]:
+        """Run IPOPT: (relative angles, positions (m, 3), success, status, iterations)."""
+        result = self._solver(x0=x0, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+        stats = self._solver.stats()
+        x = np.array(result["x"]).ravel()
+        t = x[: self.n_t]
+        p = x[self.n_t : self.n_t + self.n_p].reshape(-1, 3)
+        return (
+            t,
+            p,
+            bool(stats.get("success", False)),
+            str(stats.get("return_status", "unknown")),
+            int(stats.get("iter_count", 0)),
+        )
+
+
+def _coupling(c, mass: np.ndarray, psi: np.ndarray, rows: np.ndarray, kind: str):
+    """:func:`roll_coupling` in CasADi (the same formula, symbolic C)."""
+    psi_dm = ca.DM(psi)
+    c_psi = ca.mtimes(c, psi_dm)
+    energy = ca.dot(psi_dm, c_psi)
+    if kind == "focal":
+        force = c_psi[[int(r) for r in rows]]
+        trace = sum(c[int(r), int(r)] for r in rows)
+        return ca.dot(force, force) / (energy * trace)
+    if kind == "roll":
+        m_psi = mass @ psi
+        lam = energy / float(psi @ m_psi)
+        r = c_psi - lam * ca.DM(m_psi)
+        return ca.dot(r, ca.mtimes(ca.DM(np.linalg.inv(mass)), r)) / (lam**2 * float(psi @ m_psi))
+    raise ValueError(f"kind must be 'focal' or 'roll', got {kind!r}")
+
+
+def decouple_roll(problem, kind: str = "focal", omega_max: float | None = None) -> RollResult:
+    """Choose the free tilt angles (and positions in regions) that decouple roll about the TRA.
+
+    Parameters
+    ----------
+    problem : Problem
+        A validated problem with ``analysis.torque_axis`` and at least one mount with
+        ``tilt = {min, max}`` or a ``region``; the catalogue types are those as written.
+    kind : {"focal", "roll"}
+        Elastic centre on the TRA, or the TRA roll a mode.
+    omega_max : float, optional
+        Highest allowed suspension frequency [rad/s]; by default the lowest forcing range's
+        window edge (its f_lo / required ratio), so that every mode lies below every window.
+
+    Returns
+    -------
+    RollResult
+        A locally optimal design re-checked with the numpy kernel.
+
+    Raises
+    ------
+    ValueError
+        Without a torque axis or any free angle or position.
+    """
+    from ..analysis.build import build_study
+
+    start = time.perf_counter()
+    if problem.analysis.torque_axis is None:
+        raise ValueError("decoupling roll needs analysis.torque_axis (the crank or spindle axis)")
+    study = build_study(problem)
+    model = study.model
+    mount_rows = [s for s, e in enumerate(model.elements) if e.is_mount]
+    specs = list(problem.mounts)
+    free_j = [
+        j
+        for j, spec in enumerate(specs)
+        if spec.region is not None or (spec.tilt is not None and spec.tilt.min is not None)
+    ]
+    if not free_j:
+        raise ValueError("no mount has a free tilt (tilt min/max) or a region")
+    free = [mount_rows[j] for j in free_j]
+    axes, bounds, offsets, boxes, ranges = [], [], [], [], []
+    for j in free_j:
+        spec = specs[j]
+        tilt = spec.tilt
+        angle0 = 0.0 if tilt is None else tilt.design_angle
+        offsets.append(angle0)
+        axes.append(None if tilt is None else np.asarray(tilt.axis))
+        if tilt is not None and tilt.min is not None:
+            bounds.append((tilt.min - angle0, tilt.max - angle0))
+        else:
+            bounds.append((0.0, 0.0))
+        at = np.asarray(spec.at, float)
+        if spec.region is not None:
+            boxes.append(np.stack([spec.region.min, spec.region.max], axis=1))
+        else:
+            boxes.append(np.stack([at, at], axis=1))
+        ranges.append(study.mounts[j].load_range)
+    if omega_max is None and study.forcing_ranges:
+        lowest = min(r.frequency_range_hz[0] for r in study.forcing_ranges)
+        omega_max = 2 * np.pi * lowest / study.isolation_ratio
+    index = {specs[j].name: i for i, j in enumerate(free_j)}
+    pairs = [(index[a], index[b]) for a, b in problem.design.pairs if a in index and b in index]
+    program = RollProgram(
+        model,
+        free,
+        axes,
+        np.array(bounds),
+        np.array(boxes),
+        np.asarray(problem.analysis.torque_axis),
+        kind,
+        ranges,
+        pairs,
+        np.array(offsets),
+        omega_max,
+    )
+    positions0 = np.array([model.elements[s].position for s in free])
+    x0 = program.initial_point(positions0, np.zeros(len(free)))
+    t, p, success, status, iterations = program.solve(x0)
+    angles = {
+        specs[j].name: float(offsets[i] + t[i])
+        for i, j in enumerate(free_j)
+        if specs[j].tilt is not None
+    }
+    positions = {specs[j].name: tuple(float(v) for v in p[i]) for i, j in enumerate(free_j)}
+    return _checked(
+        problem,
+        kind,
+        angles,
+        positions,
+        success,
+        status,
+        iterations,
+        omega_max,
+        time.perf_counter() - start,
+    )
+
+
+def _kernel_coupling(model, torque_axis, kind: str) -> tuple[float, np.ndarray]:
+    matrices = assemble(model)
+    psi = roll_motion(model, torque_axis)
+    value = roll_coupling(matrices.stiffness, matrices.mass, psi, translational_rows(model), kind)
+    return value, undamped_modes(matrices.mass, matrices.stiffness).frequency_hz
+
+
+def _checked(problem, kind, angles, positions, success, status, iterations, omega_max, seconds):
+    """Re-check the answer with the numpy kernel: loads, frequencies, the coupling."""
+    from ..analysis.analyze import suspension_count
+    from ..analysis.build import build_study
+    from ..analysis.statics import static_summary
+
+    axis = np.asarray(problem.analysis.torque_axis)
+    start_value, _ = _kernel_coupling(build_study(problem).model, axis, kind)
+    study = build_study(
+        problem, positions={k: np.array(v) for k, v in positions.items()}, angles=angles
+    )
+    value, freqs = _kernel_coupling(study.model, axis, kind)
+    problems = []
+    statics = static_summary(study)
+    for s, info in enumerate(study.mounts):
+        rng = info.load_range
+        load = float(statics.load[s])
+        if rng is not None and not rng[0] * (1 - 1e-6) <= load <= rng[1] * (1 + 1e-6):
+            problems.append(
+                f"mount {info.name} carries {load:.0f} N outside [{rng[0]:.0f}, {rng[1]:.0f}] N"
+            )
+    suspension = np.sort(freqs)[: suspension_count(study.model)]
+    if omega_max is not None and suspension.max() > omega_max / (2 * np.pi) * (1 + 1e-6):
+        problems.append(
+            f"a suspension mode at {suspension.max():.3f} Hz lies above "
+            f"{omega_max / (2 * np.pi):.3f} Hz"
+        )
+    if problems:
+        verdict = "rejected"
+    else:
+        verdict = "locally optimal" if success else "not converged"
+    message = f"IPOPT: {status}" + (
+        "; kernel re-check: " + "; ".join(problems) if problems else "; kernel re-check passed"
+    )
+    return RollResult(
+        verdict,
+        kind,
+        value,
+        start_value,
+        angles,
+        positions,
+        tuple(float(f) for f in freqs),
+        message,
+        iterations,
+        seconds,
+    )
