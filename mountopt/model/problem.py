@@ -34,6 +34,13 @@ from mountopt.model.errors import (
     show,
     unknown_name_message,
 )
+from mountopt.model.excitation import (
+    Excitation,
+    Operation,
+    check_operations,
+    named_operations,
+    validate_operation,
+)
 from mountopt.model.fields import (
     STRICT,
     Axes,
@@ -56,10 +63,10 @@ from mountopt.model.passive import (
     RelativeMotion,
     check_wave_directions,
 )
+from mountopt.model.tilt import Tilt, check_tilts
 from mountopt.model.units import (
     Density,
     Dimensionless,
-    Force,
     Frequency,
     Mass,
 )
@@ -120,7 +127,6 @@ def default_axes(vertical: str) -> Matrix3:
 _PositiveMass = Annotated[Mass, Field(gt=0.0)]
 _PositiveDensity = Annotated[Density, Field(gt=0.0)]
 _NonNegFrequency = Annotated[Frequency, Field(ge=0.0)]
-_PositiveFrequency = Annotated[Frequency, Field(gt=0.0)]
 _NamePair = Annotated[tuple[Name, Name], BeforeValidator(array_of(2))]
 
 
@@ -334,6 +340,8 @@ class Mount(BaseModel):
     stiffness_scale : float
         Factor on the stiffness of whichever type the mount takes (or of its explicit
         stiffness), > 0 [-]; default 1. See :func:`mountopt.model.edit.scaled_type`.
+    tilt : Tilt or None
+        Inclination of the local axes about a horizontal axis (:mod:`mountopt.model.tilt`).
     """
 
     model_config = STRICT
@@ -350,6 +358,7 @@ class Mount(BaseModel):
     types: Annotated[tuple[Name, ...], Field(min_length=1)] | None = None
     region: Region | None = None
     stiffness_scale: Annotated[Dimensionless, AfterValidator(check_factor)] = 1.0
+    tilt: Tilt | None = None
 
     @model_validator(mode="after")
     def _check_definition(self) -> Mount:
@@ -384,15 +393,15 @@ class Mount(BaseModel):
         return None
 
 
-def _check_band(value: tuple[float, float]) -> tuple[float, float]:
+def _check_speeds(value: tuple[float, float]) -> tuple[float, float]:
     if not value[0] < value[1]:
-        raise ValueError(f"band must be [f_lo, f_hi] with f_lo < f_hi (got {list(value)} Hz)")
+        raise ValueError(f"speeds must be [lo, hi] with lo < hi (got {list(value)} Hz)")
     return value
 
 
-def _check_speed_range(value: tuple[float, float]) -> tuple[float, float]:
-    if value[0] > value[1]:
-        raise ValueError(f"speed_range must be [lo, hi] with lo <= hi (got {list(value)} Hz)")
+def _check_band(value: tuple[float, float]) -> tuple[float, float]:
+    if not value[0] < value[1]:
+        raise ValueError(f"band must be [f_lo, f_hi] with f_lo < f_hi (got {list(value)} Hz)")
     return value
 
 
@@ -409,6 +418,10 @@ class Analysis(BaseModel):
         Number of grid points in `band`, 2 to 100 000.
     torque_axis : tuple of 3 float or None
         Axis of the machine's driving torque (spindle, crank), for the torque-roll axis [-].
+    speeds : tuple of 2 float or None
+        Running speeds over which the responses to speed-dependent excitations (unbalance,
+        amplitude tables, orders other than 1) are computed, 0 <= lo < hi [Hz]; by default the
+        lowest to highest speed of the operations the excitation acts in, else `band`.
     """
 
     model_config = STRICT
@@ -421,55 +434,19 @@ class Analysis(BaseModel):
     ] = (0.0, 50.0)
     points: Annotated[StrictInt, Field(ge=2, le=MAX_POINTS)] = 501
     torque_axis: Direction | None = None
+    speeds: (
+        Annotated[
+            tuple[_NonNegFrequency, _NonNegFrequency],
+            BeforeValidator(array_of(2)),
+            AfterValidator(_check_speeds),
+        ]
+        | None
+    ) = None
 
     @model_validator(mode="after")
     def _check_dofs(self) -> Analysis:
         check_unique([(d, ("dofs", i)) for i, d in enumerate(self.dofs)], "coordinate")
         return self
-
-
-class Excitation(BaseModel):
-    """A harmonic force on the machine.
-
-    Attributes
-    ----------
-    name : str
-        Unique among the excitations.
-    body : str
-        The body the force acts on.
-    at : tuple of 3 float
-        Point of application [m].
-    direction : tuple of 3 float
-        Unit vector (normalised from the file's non-zero vector) [-].
-    amplitude : float
-        Magnitude of the force, > 0 [N].
-    """
-
-    model_config = STRICT
-
-    name: Name
-    body: Name
-    at: Point
-    direction: Direction
-    amplitude: Annotated[Force, Field(gt=0.0)]
-
-
-class Operation(BaseModel):
-    """How the machine runs.
-
-    Attributes
-    ----------
-    speed_range : tuple of 2 float
-        Excitation band of the running machine, 0 < lo <= hi [Hz].
-    """
-
-    model_config = STRICT
-
-    speed_range: Annotated[
-        tuple[_PositiveFrequency, _PositiveFrequency],
-        BeforeValidator(array_of(2)),
-        AfterValidator(_check_speed_range),
-    ]
 
 
 class Problem(BaseModel):
@@ -496,8 +473,9 @@ class Problem(BaseModel):
         What ``analyze`` computes.
     excitations : tuple of Excitation
         Harmonic forces; names unique.
-    operation : Operation or None
-        Running speeds, if the file has an ``[operation]`` table.
+    operation : Operation or tuple of Operation or None
+        Running speeds as written: one ``[operation]`` table or a ``[[operation]]`` list;
+        :attr:`operations` gives both forms as a list.
     design : Design
         Objective and constraints of ``solve``.
     path : pathlib.Path or None
@@ -519,7 +497,7 @@ class Problem(BaseModel):
     floor_excitations: tuple[FloorExcitation, ...] = ()
     locations: tuple[Location, ...] = ()
     relative_motions: tuple[RelativeMotion, ...] = ()
-    operation: Operation | None = None
+    operation: Operation | tuple[Operation, ...] | None = None
     design: Design = Field(default_factory=Design)
 
     _path: Path | None = PrivateAttr(default=None)
@@ -537,6 +515,11 @@ class Problem(BaseModel):
             return data  # the field validators report a bad vertical
         axes = _DEFAULT_AXES[data.get("vertical", "y")]
         data = dict(data)
+        if "operation" in data:
+            try:
+                data["operation"] = validate_operation(data["operation"])
+            except FieldValueError as error:
+                raise FieldValueError(str(error), ("operation", *error.loc)) from None
         for key in ("joints", "mounts"):
             items = data.get(key)
             if isinstance(items, list | tuple):
@@ -606,6 +589,8 @@ class Problem(BaseModel):
         for name, loc in refs:
             if name not in bodies:
                 raise FieldValueError(unknown_name_message("body", name, bodies), loc)
+        check_operations(self.operation, self.excitations)
+        check_tilts(self.mounts, self.vertical)
         mounts = [m.name for m in self.mounts]
         for i, pair in enumerate(self.design.pairs):
             for k, name in enumerate(pair):
@@ -614,6 +599,11 @@ class Problem(BaseModel):
                         unknown_name_message("mount", name, mounts), ("design", "pairs", i, k)
                     )
         return self
+
+    @property
+    def operations(self) -> tuple[Operation, ...]:
+        """The operating ranges as a list, each named (``"operation"`` for a single table)."""
+        return named_operations(self.operation)
 
     @property
     def path(self) -> Path | None:
