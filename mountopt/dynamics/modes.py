@@ -298,7 +298,7 @@ def overdamped_partners(
     dict
         Eigenvalue index → its partner's eigenvalue index (both directions).
     """
-    idx = [int(i) for i in modes.overdamped(rtol) if abs(modes.eigenvalues[i]) > 0.0]
+    idx = [int(i) for i in modes.overdamped(rtol) if modes.eigenvalues[i].real < 0.0]
     if len(idx) < 2:
         return {}
     mac = modal_assurance(mass, *(modes.displacement_vectors[:, idx],) * 2)
