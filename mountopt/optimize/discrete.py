@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .evaluate import Evaluation, LayoutEvaluator
+from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
 __all__ = ["DiscreteResult", "search_types"]
@@ -71,8 +72,9 @@ class DiscreteResult:
     closest_isolated: tuple | None = None
     closest_rated: tuple | None = None
     counts: dict = field(default_factory=lambda: {"isolation": 0, "load range": 0, "both": 0})
-    scenarios: int = 1
+    robust_check: RobustCheck | None = None
     timed_out: bool = False
+    blocking: dict = field(default_factory=dict)
 
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
@@ -164,6 +166,7 @@ def search_types(
     progress=None,
     robust: float | None = None,
     time_limit: float | None = None,
+    diagnose: bool = False,
 ) -> DiscreteResult:
     """Find the best type assignment at the evaluator's positions, exactly.
 
@@ -187,8 +190,14 @@ def search_types(
     robust : float, optional
         Stiffness tolerance (e.g. 0.15): a design counts as feasible only when the
         constraints hold for every mount stiffness within ±robust (see
-        :meth:`LayoutEvaluator.robust_screen`). The bounds stay sound: a robustly feasible
+        :func:`mountopt.optimize.robust.robust_screen`). The bounds stay sound: a robustly feasible
         design is feasible at nominal stiffness.
+    diagnose : bool
+        Record in ``blocking``, for every constraint, the best value reached by the designs
+        that meet every other constraint (:func:`_diagnose`). Exact over the space: the
+        frequency bounds cut only designs that fail isolation, so every design meeting
+        isolation and the rest is screened; the isolation entry is exact only with
+        ``use_bounds=False``.
 
     Returns
     -------
@@ -275,11 +284,13 @@ def search_types(
                 leaves = leaves[canonical]
             if len(leaves):
                 if robust:
-                    screen, result.scenarios = evaluator.robust_screen(leaves, robust)
+                    screen, result.robust_check = robust_screen(evaluator, leaves, robust)
                 else:
                     screen = evaluator.screen(leaves)
                 _record(result, screen, leaves)
                 _track_closest(result, screen, leaves, evaluator)
+                if diagnose:
+                    _diagnose(result, screen, leaves, evaluator)
                 ok = screen.feasible
                 if not ok.all():
                     score = _infeasibility(screen, evaluator)
@@ -400,3 +411,81 @@ def _infeasibility(screen: Evaluation, evaluator: LayoutEvaluator) -> np.ndarray
         )
         score += excess.sum(axis=1)
     return score + (~screen.load_ok) + (~screen.deflection_ok) + (~screen.tilt_ok)
+
+
+def isolation_reach(frequency_hz: np.ndarray, speed_hz: tuple[float, float]) -> np.ndarray:
+    """The largest isolation ratio each design meets, min over modes of max(lo/f, f/hi) [-].
+
+    A design meets ``isolation_ratio = r`` exactly when no mode lies in [lo/r, hi·r], i.e. when
+    every mode has lo/f ≥ r or f/hi ≥ r.
+    """
+    lo, hi = speed_hz
+    f = np.maximum(frequency_hz, 1e-300)
+    return np.maximum(lo / f, f / hi).min(axis=1)
+
+
+#: Per constraint of the diagnosis: how its value is read and whether larger is better.
+BLOCKING = {
+    "isolation": True,  # isolation ratio reached
+    "load range": False,  # worst distance outside a rating [N]
+    "static deflection": False,  # largest compression [m]
+    "tilt": False,  # static tilt [rad]
+    "decoupling": True,  # worst kinetic-energy share [-]
+    "max_transmissibility": False,
+    "max_displacement": False,
+    "max_floor_motion": False,
+}
+
+
+def _diagnose(result: DiscreteResult, screen: Evaluation, leaves, evaluator) -> None:
+    """Per constraint, the best value among designs meeting every other constraint."""
+    design = evaluator.space.problem.design
+    speed = evaluator.study.speed_range_hz
+    values: dict[str, np.ndarray] = {}
+    flags: dict[str, np.ndarray] = {}
+    if speed is not None:
+        values["isolation"] = isolation_reach(screen.frequency_hz, speed)
+        flags["isolation"] = screen.isolation_ok
+    values["load range"] = _load_shortfall(screen, leaves, evaluator)
+    flags["load range"] = screen.load_ok
+    if design.max_static_deflection is not None:
+        values["static deflection"] = screen.compression.max(axis=1)
+        flags["static deflection"] = screen.deflection_ok
+    if design.max_tilt is not None:
+        values["tilt"] = screen.tilt_rad
+        flags["tilt"] = screen.tilt_ok
+    if design.min_decoupling is not None and screen.decoupling_ok is not None:
+        values["decoupling"] = screen.decoupling
+        flags["decoupling"] = screen.decoupling_ok
+    failed = sum((~f).astype(int) for f in flags.values())
+    bounds = {
+        "max_transmissibility": design.max_transmissibility,
+        "max_displacement": design.max_displacement,
+        "max_floor_motion": design.max_floor_motion,
+    }
+    if any(v is not None for v in bounds.values()):
+        # Responses of the designs that fail at most one screened constraint (the others
+        # cannot meet "every constraint but one").
+        near = np.flatnonzero(failed <= 1)
+        response = {key: np.full(len(leaves), np.nan) for key in bounds}
+        if near.size:
+            force, disp = evaluator.responses(leaves[near])
+            _, motion = evaluator.floor_responses(leaves[near])
+            response["max_transmissibility"][near] = force
+            response["max_displacement"][near] = disp
+            response["max_floor_motion"][near] = motion
+        for key, limit in bounds.items():
+            if limit is not None:
+                values[key] = response[key]
+                flags[key] = np.where(np.isnan(response[key]), False, response[key] <= limit)
+        failed = sum((~f).astype(int) for f in flags.values())
+    for key, value in values.items():
+        others_ok = failed - (~flags[key]).astype(int) == 0
+        if not others_ok.any():
+            continue
+        larger = BLOCKING[key]
+        score = np.where(others_ok, -value if larger else value, np.inf)
+        i = int(np.argmin(score))
+        best = result.blocking.get(key)
+        if best is None or score[i] < (-best[0] if larger else best[0]):
+            result.blocking[key] = (float(value[i]), leaves[i].copy())

@@ -197,8 +197,10 @@ def _kernel_check(
     positions: np.ndarray,
     centre: np.ndarray,
     half_width: np.ndarray,
+    limits: tuple = (None, (), None, 0.0),
 ) -> _Check:
-    """Re-verify a design with the kernel: frequencies by eigh, loads by static_state."""
+    """Re-verify a design with the kernel: frequencies by eigh, loads by static_state; tilt
+    and the floor-force bound where ``limits`` = (max_tilt, tilt_rows, max_ratio, T) sets them."""
     matrices = assemble(model)
     eigenvalues = scipy.linalg.eigh(matrices.stiffness, matrices.mass, eigvals_only=True)
     omega = np.sqrt(np.maximum(eigenvalues, 0.0))
@@ -219,6 +221,15 @@ def _kernel_check(
         violations["deflection"] = max(
             0.0, float(np.max(compression[mount_rows])) / max_deflection - 1.0
         )
+    max_tilt, tilt_rows, max_ratio, ratio = limits
+    if max_tilt is not None:
+        tilt = max(
+            (float(np.linalg.norm(state.coordinates[list(r)])) for r in tilt_rows if len(r)),
+            default=0.0,
+        )
+        violations["tilt"] = max(0.0, tilt / max_tilt - 1.0)
+    if max_ratio is not None:
+        violations["transmissibility"] = max(0.0, ratio / max_ratio - 1.0)
     excess = np.abs(positions - centre) - half_width
     width = np.where(half_width > 0.0, half_width, 1.0)
     violations["region"] = float(max(0.0, np.max(excess / width)))
@@ -269,6 +280,9 @@ def optimise_positions(
     refine: bool = True,
     starts: int = 1,
     seed: int = 0,
+    max_tilt: float | None = None,
+    tilt_rows: Sequence[Sequence[int]] = (),
+    max_ratio: float | None = None,
 ) -> PositionResult:
     """Move the free mounts inside their regions to minimise the floor-force objective.
 
@@ -323,6 +337,13 @@ def optimise_positions(
         Number of starts (the first is ``start``; the others are uniform in the regions).
     seed : int
         Seed of the random starts.
+    max_tilt : float, optional
+        Largest static tilt [rad] of each body listed in ``tilt_rows``.
+    tilt_rows : sequence of sequence of int
+        Per body on mounts, the kept-coordinate indices of its horizontal rotations.
+    max_ratio : float, optional
+        Largest floor-force ratio T (``max_transmissibility``) [-]; on the grid in the NLP,
+        on the 101 speeds in the kernel check.
 
     Returns
     -------
@@ -408,6 +429,9 @@ def optimise_positions(
             # An expanded (SX) NLP costs ~0.25 s more to build and solves ~5× faster
             # (measured on the 6-DOF test problems): worth it when several starts reuse it.
             casadi_options={"expand": True} if starts > 1 else None,
+            max_tilt=max_tilt,
+            tilt_rows=tilt_rows,
+            max_ratio=None if max_ratio is None else max_ratio * (1.0 - CHECK_TOLERANCE),
         )
 
     results = []
@@ -455,6 +479,7 @@ def optimise_positions(
             outcome.positions,
             centre,
             half,
+            limits=(max_tilt, tilt_rows, max_ratio, objective),
         )
         converged = outcome.status == "Solve_Succeeded"
         passed = check.violation <= CHECK_TOLERANCE

@@ -14,16 +14,32 @@ import numpy as np
 
 from ..analysis import analyze_study, build_study
 from ..analysis.results import AnalysisResult, IsolationResult, ModeResult, to_jsonable
+from .diagnose import Infeasibility, explain
 from .discrete import DiscreteResult, search_types
 from .evaluate import LayoutEvaluator
+from .robust import feasible_share, robust_margins
 from .space import DesignSpace, design_space
+from .symmetry import MIRROR_TOLERANCE, group_symmetries, mirror_mismatch
 
 if TYPE_CHECKING:
     from ..model import Problem
 
-__all__ = ["SolveResult", "solve"]
+__all__ = ["STATUSES", "Infeasibility", "SolveResult", "solve"]
 
 EXPLAIN_LIMIT = 200_000  # screen every design of an infeasible space up to this size
+
+#: DESIGN §8: what each status proves.
+STATUSES = {
+    "optimal": "proven optimal: the search was exhaustive or cut only by sound bounds (with "
+    "regions: every remaining assignment's positions searched, the chosen ones a local "
+    "optimum, said so in the message)",
+    "feasible": "a design verified by the numpy kernel; optimality not proven (time limit, "
+    "sampled robustness, positions not searched for every assignment)",
+    "infeasible": "proven that no design meets the constraints (with regions: by a bound valid "
+    "at every position, unless search.proven is false); infeasibility names the constraint "
+    "and the best value reachable",
+    "time_limit": "the time limit was reached before any design was found; nothing proven",
+}
 
 
 @dataclass(frozen=True)
@@ -38,36 +54,17 @@ class MountDesign:
 
 
 @dataclass(frozen=True)
-class Infeasibility:
-    """Why no design meets the constraints, and what to relax.
-
-    Attributes
-    ----------
-    constraint : str
-        The constraint that cannot be met (``isolation``, ``load range``, ...).
-    message : str
-        What is needed and what the best design reaches, e.g. "isolation needs ...".
-    shortfall : float
-        By how much, in the unit named in the message.
-    relax : tuple of str
-        Changes that would make the problem feasible or closer to it.
-    """
-
-    constraint: str
-    message: str
-    shortfall: float
-    relax: tuple[str, ...]
-
-
-@dataclass(frozen=True)
 class SolveResult:
     """Result of ``mountopt solve`` (DESIGN §5; serialises to its JSON).
 
     Attributes
     ----------
     status : str
-        ``optimal`` (exhaustive or certified discrete search; with regions, positions locally
-        optimal), ``feasible`` (a checked design, optimality not proven) or ``infeasible``.
+        One of :data:`STATUSES` (DESIGN §8): ``optimal`` (proven; with regions the positions
+        locally optimal, said so), ``feasible`` (a design verified by the numpy kernel,
+        optimality not proven), ``infeasible`` (proven that no design meets the constraints)
+        or ``time_limit`` (the limit was reached before any design was found; nothing
+        proven). A design that fails the kernel's re-check is never returned.
     objective : float or None
         Objective of the chosen design.
     objective_name : str
@@ -166,216 +163,6 @@ def _checked(result: AnalysisResult, problem: Problem) -> bool:
     )
 
 
-def _load_text(space: DesignSpace, choice: np.ndarray, row: dict) -> tuple[str, float]:
-    """The mount furthest outside its load rating in one design."""
-    per_mount = space.mount_indices(choice)
-    worst, text = 0.0, ""
-    for s, (m, t) in enumerate(zip(space.mounts, per_mount, strict=True)):
-        rng = m.candidates[t].load_range
-        if rng is None:
-            continue
-        load = row["load"][s]
-        short = max(rng[0] - load, load - rng[1], 0.0)
-        if short > worst:
-            worst = short
-            text = (
-                f"mount {m.name} carries {load:.0f} N, outside the rating "
-                f"[{rng[0]:.0f}, {rng[1]:.0f}] N of {m.candidates[t].name}"
-            )
-    return text, worst
-
-
-def _window_text(evaluator: LayoutEvaluator, row: dict) -> str:
-    study = evaluator.study
-    lo = study.speed_range_hz[0] / study.isolation_ratio
-    hi = study.speed_range_hz[1] * study.isolation_ratio
-    inside = [f for f in row["frequency_hz"] if lo <= f <= hi]
-    return ", ".join(f"{f:.2f}" for f in inside) + f" Hz inside [{lo:.2f}, {hi:.2f}] Hz"
-
-
-def _explain(
-    space: DesignSpace,
-    evaluator: LayoutEvaluator,
-    search: DiscreteResult,
-    robust: float | None = None,
-) -> Infeasibility:
-    """Name the constraint that cannot be met, by how much, and what to relax."""
-    if robust:
-        nominal = search_types(evaluator)
-        if nominal.best is not None:
-            share = evaluator.feasible_share(nominal.best, robust, 1000)
-            names = ", ".join(t.name for t in space.types_of(nominal.best).values())
-            return Infeasibility(
-                "robustness",
-                f"{nominal.feasible} designs meet every constraint at nominal stiffness, but "
-                f"none for every mount stiffness within ±{100 * robust:.0f} %; the nominal "
-                f"optimum ({names}) stays feasible for {100 * share:.1f} % of sampled mount "
-                "sets",
-                float(1.0 - share),
-                (
-                    f"accept a smaller tolerance than ±{100 * robust:.0f} %",
-                    "offer types between the chosen ones (finer stiffness steps)",
-                    "lower isolation_ratio or widen the load ratings",
-                ),
-            )
-    counts = search.counts
-    if counts["isolation"] == 0:
-        return _isolation_explanation(space, evaluator, search)
-    if counts["load range"] == 0:
-        choice, row, _ = search.closest_isolated
-        text, worst = _load_text(space, choice, row)
-        return Infeasibility(
-            "load range",
-            f"no type assignment keeps every mount inside its load rating; the isolated design "
-            f"nearest its ratings: {text} (by {worst:.0f} N)",
-            float(worst),
-            (
-                "offer types with a higher load rating (more elements in parallel) for the "
-                "heavily loaded mounts",
-                "move mounts towards the centre of gravity (regions)",
-            ),
-        )
-    if counts["both"] == 0:
-        choice_i, row_i, _ = search.closest_isolated
-        choice_r, row_r, _ = search.closest_rated
-        text, worst = _load_text(space, choice_i, row_i)
-        names_i = ", ".join(t.name for t in space.types_of(choice_i).values())
-        names_r = ", ".join(t.name for t in space.types_of(choice_r).values())
-        return Infeasibility(
-            "isolation and load range",
-            f"isolation and the load ratings cannot be met together: the {counts['isolation']}"
-            f" isolated designs overload a mount (nearest: {names_i}; {text}, by {worst:.0f} N);"
-            f" the {counts['load range']} designs within their ratings have natural frequencies"
-            f" in the window (nearest: {names_r}; {_window_text(evaluator, row_r)})",
-            float(worst),
-            (
-                "offer softer types with higher load ratings",
-                "lower isolation_ratio or raise the lowest running speed",
-                "move the mounts (regions) to shift the rocking modes and the load split",
-            ),
-        )
-    choice, row = search.closest
-    if not row["deflection_ok"]:
-        limit = space.problem.design.max_static_deflection
-        worst = float(np.max(row["compression"]) - limit)
-        return Infeasibility(
-            "static deflection",
-            f"max_static_deflection = {1e3 * limit:.2f} mm; the closest design compresses "
-            f"{1e3 * np.max(row['compression']):.2f} mm",
-            worst,
-            ("raise max_static_deflection", "offer stiffer types"),
-        )
-    limit = space.problem.design.max_tilt
-    if limit is None or row["tilt_ok"]:
-        return Infeasibility(
-            "combination",
-            "no type assignment meets all constraints together (isolation, load ratings, "
-            "static limits, decoupling and response bounds), though each can be met alone",
-            float("nan"),
-            ("relax the tightest limit in [design]", "offer more candidate types"),
-        )
-    return Infeasibility(
-        "tilt",
-        f"max_tilt = {limit:.3g} rad; the closest design tilts {row['tilt_rad']:.3g} rad",
-        float(row["tilt_rad"] - (limit or 0.0)),
-        ("raise max_tilt", "level with shims"),
-    )
-
-
-def _certified_softest(space: DesignSpace, evaluator: LayoutEvaluator) -> str:
-    """An SDP lower bound on the highest suspension mode over every assignment, as text."""
-    if evaluator._curves:
-        return ""  # operating stiffness depends on the load split: no fixed candidate set
-    try:
-        from .convex import softest_reachable_frequency
-
-        candidates = [np.array([c.stiffness for c in m.candidates]) for m in space.mounts]
-        bound = softest_reachable_frequency(evaluator.model, evaluator.mount_elements, candidates)
-    except (ImportError, ValueError):
-        return ""
-    return (
-        f" (certified by a semidefinite bound: no assignment of these types, not even a "
-        f"continuous blend, brings the highest suspension mode below {bound:.2f} Hz)"
-    )
-
-
-def _isolation_explanation(space, evaluator, search) -> Infeasibility:
-    study = evaluator.study
-    lo_speed, hi_speed = study.speed_range_hz
-    required = study.isolation_ratio
-    f_lo, f_hi = lo_speed / required, hi_speed * required
-    # The softest assignment (each group its softest candidate, Loewner-minimal when the
-    # candidates are ordered) bounds how low the suspension modes can go.
-    from .discrete import _stiffness_ranges
-
-    k_lo, _ = _stiffness_ranges(evaluator)
-    m = len(space.mounts)
-    softest = np.array([k_lo[s, : len(space.mounts[s].candidates)].min(axis=0) for s in range(m)])
-    lam = np.linalg.eigvalsh(evaluator._stiffness(softest[None], whitened=True))[0]
-    freq = np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi)
-    inside = freq[(freq >= f_lo) & (freq <= f_hi)]
-    certificate = _certified_softest(space, evaluator)
-    if inside.size:
-        ratio = lo_speed / inside.max()
-        return Infeasibility(
-            "isolation",
-            f"isolation needs every suspension mode ≤ {f_lo:.2f} Hz (running speeds from "
-            f"{lo_speed:g} Hz, ratio {required:.4g}); even the softest assignment has modes at "
-            + ", ".join(f"{f:.2f}" for f in inside)
-            + " Hz"
-            + certificate,
-            float(inside.max() - f_lo),
-            (
-                f"run the machine from {inside.max() * required:.2f} Hz upwards",
-                f"accept isolation_ratio = {ratio:.3f}"
-                if ratio > 1
-                else "no ratio above 1 is reachable with these types",
-                "offer softer types, or move the mounts (regions) to lower the rocking modes",
-            ),
-        )
-    near = search.closest_rated or search.closest
-    detail = "" if near is None else f"; the nearest design has {_window_text(evaluator, near[1])}"
-    return Infeasibility(
-        "isolation",
-        f"no type assignment keeps every natural frequency outside [{f_lo:.2f}, {f_hi:.2f}] Hz"
-        + detail,
-        float("nan"),
-        ("relax isolation_ratio", "offer softer or stiffer types", "move the mounts (regions)"),
-    )
-
-
-def _robust_margins(
-    evaluator: LayoutEvaluator, choice: np.ndarray, tolerance: float, scenarios: int
-) -> dict[str, Any]:
-    """Guaranteed margins of a design over its stiffness tolerance box."""
-    m = len(evaluator.space.mounts)
-    soft = evaluator.screen(choice[None], np.full((1, m), 1.0 - tolerance))
-    stiff = evaluator.screen(choice[None], np.full((1, m), 1.0 + tolerance))
-    out: dict[str, Any] = {
-        "tolerance": tolerance,
-        "static_scenarios": scenarios,
-        "isolation": "exact (Loewner corners)"
-        if not evaluator._curves
-        else "scenario set (nonlinear mounts)",
-    }
-    speed = evaluator.study.speed_range_hz
-    if speed is not None:
-        lo = speed[0] / evaluator.study.isolation_ratio
-        hi = speed[1] * evaluator.study.isolation_ratio
-        f_soft, f_stiff = soft.frequency_hz[0], stiff.frequency_hz[0]
-        below = f_stiff[f_stiff < lo]
-        above = f_soft[f_soft > hi]
-        out["highest_mode_below_window_hz"] = float(below.max()) if below.size else None
-        out["window_hz"] = [lo, hi]
-        out["guaranteed_margin_hz"] = float(
-            min(
-                lo - below.max() if below.size else np.inf,
-                above.min() - hi if above.size else np.inf,
-            )
-        )
-    return out
-
-
 def _as_written_objective(space: DesignSpace, objective: str) -> float | None:
     """The objective of the design as written in the file (None where it cannot be priced)."""
     from dataclasses import replace
@@ -394,6 +181,125 @@ def _as_written_objective(space: DesignSpace, objective: str) -> float | None:
     return float(1.0 - values[0]) if objective == "decoupling" else float(values[0])
 
 
+@dataclass
+class _Verified:
+    """A design re-analysed with the numpy kernel."""
+
+    ok: bool
+    value: float
+    checked: AnalysisResult
+    responses: dict[str, float]
+
+
+def _verify(space: DesignSpace, choice: np.ndarray, positions: dict | None) -> _Verified:
+    """Every constraint of one design by the kernel's analysis (and the response bounds)."""
+    problem = space.problem
+    types = space.types_of(choice)
+    checked = analyze_study(build_study(problem, types=types, positions=positions or None))
+    final = LayoutEvaluator(space, positions or None)
+    _, disp = final.responses(choice[None])
+    floor_ratio, floor_motion = final.floor_responses(choice[None])
+    design = problem.design
+    limits = [
+        (design.max_transmissibility, checked.transmissibility),
+        (design.max_displacement, disp[0]),
+        (design.max_floor_motion, floor_motion[0]),
+    ]
+    ok = _checked(checked, problem) and all(
+        limit is None or (value is not None and value <= limit) for limit, value in limits
+    )
+    if design.min_decoupling is not None:
+        ok &= checked.decoupling.worst_decoupling >= design.min_decoupling
+    responses = {
+        "transmissibility": checked.transmissibility,
+        "displacement": float(disp[0]),
+        "floor_transmissibility": float(floor_ratio[0]),
+        "floor_motion": float(floor_motion[0]),
+        "decoupling": float(checked.decoupling.worst_decoupling)
+        if checked.decoupling is not None
+        else float("nan"),
+    }
+    objective = design.objective
+    if objective == "cost":
+        value = float(sum(t.price for t in types.values()))
+    else:
+        value = responses[objective]
+        value = 1.0 - value if objective == "decoupling" else value
+    return _Verified(bool(ok), float(value), checked, responses)
+
+
+def _mirror_guard(space, evaluator, search, say) -> DiscreteResult:
+    """Re-run without symmetry if the chosen design and its mirror images disagree."""
+    if search.best is None or not search.orbits_skipped:
+        return search
+    perms = group_symmetries(space, evaluator)
+    worst = max((mirror_mismatch(evaluator, search.best[None], p) for p in perms), default=0.0)
+    if worst <= MIRROR_TOLERANCE:
+        return search
+    say(f"mirror check failed ({worst:.3g} relative): searching again without symmetry")
+    return search_types(evaluator, space.problem.design.objective, use_symmetry=False)
+
+
+def _no_design(status, space, objective, as_written, stats, reason, started) -> SolveResult:
+    stats["seconds"] = time.perf_counter() - started
+    return SolveResult(
+        status,
+        None,
+        objective,
+        _as_written_objective(space, objective) if status == "infeasible" else None,
+        _checked(as_written, space.problem),
+        (),
+        (),
+        as_written.isolation,
+        {},
+        stats,
+        reason if status == "infeasible" else None,
+        reason.message,
+    )
+
+
+def _diagnosis(space, evaluator, search, objective, robust) -> Infeasibility:
+    """The exact explanation of an infeasible fixed-position problem."""
+    exact = space.size <= EXPLAIN_LIMIT
+    diagnosis = search_types(evaluator, objective, use_bounds=not exact, diagnose=True)
+    if not exact:
+        diagnosis.blocking.pop("isolation", None)  # pruned designs were not all screened
+    if robust:
+        nominal = diagnosis if diagnosis.best is not None else None
+        share = None
+        if nominal is not None:
+            share = feasible_share(evaluator, nominal.best, robust, 1000)["feasible_share"]
+        return explain(space, evaluator, diagnosis, robust, nominal, share)
+    return explain(space, evaluator, diagnosis)
+
+
+def _search_fixed(space, evaluator, objective, robust, time_limit, say):
+    """The exact type search at fixed positions, guarded by the mirror check."""
+    search = search_types(evaluator, objective, robust=robust, time_limit=time_limit)
+    if search.timed_out:
+        say(
+            f"time limit of {time_limit:g} s reached after {search.evaluated} designs "
+            f"evaluated and {search.pruned} cut, of {space.size}"
+        )
+    say(
+        f"type search: {search.evaluated} designs evaluated, {search.pruned} cut by bounds, "
+        f"{search.orbits_skipped} mirror images skipped, {search.feasible} feasible "
+        f"({search.seconds:.2f} s)"
+    )
+    return _mirror_guard(space, evaluator, search, say)
+
+
+def _best_verified(space, search, positions, say):
+    """The best of the ranked designs that passes the kernel's re-check (None if none)."""
+    for value, choice in search.ranked:
+        result = _verify(space, choice, positions)
+        if result.ok:
+            return choice, result
+        names = ", ".join(t.name for t in space.types_of(choice).values())
+        say(f"kernel re-check failed for ({names}), search value {value:.4g}: next design")
+    return None, None
+
+
 def solve(
     problem: Problem,
     progress: Callable[[str], None] | None = None,
@@ -402,7 +308,7 @@ def solve(
     seed: int = 0,
     time_limit: float | None = None,
 ) -> SolveResult:
-    """Optimise the design freedom declared in a problem (DESIGN §3, §5).
+    """Optimise the design freedom declared in a problem (DESIGN §3, §5, §8).
 
     Parameters
     ----------
@@ -412,15 +318,17 @@ def solve(
         Receives one-line progress messages (the CLI prints them on stderr).
     robust : float, optional
         Enforce isolation, load and static limits for every mount stiffness within ±robust
-        (each mount independently; rubber of ±5 Shore A varies by about ±15–20 %).
+        (each mount independently; rubber of ±5 Shore A varies by about ±15–20 %); see
+        :mod:`mountopt.optimize.robust` for what is proven.
     yield_samples : int
         When > 0 (or with ``robust``: 1000 by default), estimate the share of manufactured
-        mount sets within ±tolerance that keep the chosen design feasible.
+        mount sets within ±tolerance (uniform draws and the box's corners) that keep the
+        chosen design feasible.
     seed : int
         Seed of the sampling.
     time_limit : float, optional
-        Stop the type search after this many seconds [s] and report the best design found so
-        far with status ``feasible`` (or ``infeasible`` with "time limit" when none was found).
+        Stop the search after this many seconds [s] and report the best verified design
+        found so far (status ``feasible``), or status ``time_limit`` when none was found.
 
     Returns
     -------
@@ -442,151 +350,136 @@ def solve(
         f"design space: {space.size} type assignments over {len(space.groups)} groups "
         f"({len(space.mounts)} mounts)"
     )
-    positions = {}
-    for m in space.mounts:
-        if m.region is not None:
-            positions[m.name] = np.clip(m.at, m.region[0], m.region[1])
-    evaluator = LayoutEvaluator(space, positions or None)
-    search = search_types(evaluator, objective, robust=robust, time_limit=time_limit)
-    if search.timed_out:
-        say(
-            f"time limit of {time_limit:g} s reached after {search.evaluated} designs "
-            f"evaluated and {search.pruned} cut, of {space.size}"
-        )
-    say(
-        f"type search: {search.evaluated} designs evaluated, {search.pruned} cut by bounds, "
-        f"{search.orbits_skipped} mirror images skipped, {search.feasible} feasible "
-        f"({search.seconds:.2f} s)"
-    )
-    as_written = analyze_study(build_study(problem))
-    as_written_ok = _checked(as_written, problem)
-    stats = {
-        "designs": space.size,
-        "evaluated": search.evaluated,
-        "pruned": search.pruned,
-        "mirror_images_skipped": search.orbits_skipped,
-        "feasible": search.feasible,
-        "seconds": None,
-        "positions": "fixed" if not space.has_regions else "nominal (regions not optimised)",
+    positions = {
+        m.name: np.clip(m.at, m.region[0], m.region[1])
+        for m in space.mounts
+        if m.region is not None
     }
-    chosen_positions = dict(positions)
-    status = "feasible" if search.timed_out else "optimal"
-    notes = (
-        ["time limit reached: best design found so far, optimality not proven"]
-        if search.timed_out
-        else []
-    )
-    if space.has_regions and search.best is not None and objective != "transmissibility":
-        status = "feasible"
-        notes.append(
-            f"positions kept at their written values: the position optimiser "
-            f"handles the transmissibility objective only, not {objective!r}"
+    evaluator = LayoutEvaluator(space, positions or None)
+    as_written = analyze_study(build_study(problem))
+    stats: dict[str, Any] = {"designs": space.size, "seconds": None, "proven": True}
+    notes: list[str] = []
+    if space.has_regions and not robust:
+        return _solve_regions(
+            space,
+            evaluator,
+            objective,
+            as_written,
+            stats,
+            started,
+            say,
+            time_limit,
+            yield_samples,
+            seed,
         )
-    elif space.has_regions and search.best is not None:
-        try:
-            from .positions import optimise_positions  # noqa: F401  (needs casadi)
-        except ImportError:
-            status = "feasible"
-            notes.append(
-                "positions kept at their written values: the position optimiser is not available"
-            )
-        else:
-            status, chosen_positions, search = _with_positions(space, evaluator, search, say)
-            stats["positions"] = "locally optimised (IPOPT) for the best type assignments"
-    if search.best is None and search.timed_out:
-        stats["seconds"] = time.perf_counter() - started
+    if space.has_regions:
+        notes.append(
+            "positions kept at their written values (clipped into the regions): "
+            "the robust search does not move mounts"
+        )
+        stats["positions"] = "fixed at the written positions (robust search)"
+    else:
+        stats["positions"] = "fixed"
+    search = _search_fixed(space, evaluator, objective, robust, time_limit, say)
+    stats.update(
+        evaluated=search.evaluated,
+        pruned=search.pruned,
+        mirror_images_skipped=search.orbits_skipped,
+        feasible=search.feasible,
+    )
+    choice, verified = _best_verified(space, search, positions, say)
+    if choice is None and search.timed_out:
         reason = Infeasibility(
             "time limit",
             f"no feasible design found within the time limit of {time_limit:g} s "
             f"({search.evaluated} designs evaluated, {search.pruned} cut, of {space.size}); "
-            "the problem may still be feasible",
+            "nothing is proven: the problem may still be feasible",
             float("nan"),
             ("raise the time limit", "tie mirror mounts with pairs", "offer fewer types"),
         )
-        return SolveResult(
-            "infeasible",
-            None,
-            objective,
-            None,
-            as_written_ok,
-            (),
-            (),
-            as_written.isolation,
-            {},
-            stats,
-            reason,
-            reason.message,
+        stats["proven"] = False
+        return _no_design("time_limit", space, objective, as_written, stats, reason, started)
+    if choice is None:
+        if search.ranked:  # designs found but none passed the kernel's re-check
+            stats["proven"] = False
+            notes.append("the search's designs failed the kernel re-check")
+        reason = _diagnosis(space, evaluator, search, objective, robust)
+        return _no_design("infeasible", space, objective, as_written, stats, reason, started)
+    status = "optimal"
+    if search.timed_out:
+        status = "feasible"
+        notes.append("time limit reached: best design found so far, optimality not proven")
+    if robust and search.robust_check is not None and not search.robust_check.exhaustive:
+        status = "feasible"
+        notes.append(
+            f"robustness sampled at {search.robust_check.vertices} vertices of the tolerance "
+            f"box, not all 2^{len(space.mounts)}: not proven"
         )
-    if search.best is None:
-        diagnosis = search
-        if search.pruned and space.size <= EXPLAIN_LIMIT and not robust:
-            # The bounds cut designs without looking at their loads: screen them all once so
-            # that the explanation can say which constraints conflict.
-            diagnosis = search_types(evaluator, objective, use_bounds=False, robust=robust)
-        infeasibility = _explain(space, evaluator, diagnosis, robust)
-        stats["seconds"] = time.perf_counter() - started
-        return SolveResult(
-            "infeasible",
-            None,
-            objective,
-            _as_written_objective(space, objective),
-            as_written_ok,
-            (),
-            (),
-            as_written.isolation,
-            {},
-            stats,
-            infeasibility,
-            infeasibility.message,
+    if space.has_regions:
+        status = "feasible"
+    margins: dict[str, Any] = {}
+    if robust and search.robust_check is not None:
+        margins["robust"] = robust_margins(
+            LayoutEvaluator(space, positions or None), choice, robust, search.robust_check
         )
-    types = space.types_of(search.best)
-    study = build_study(problem, types=types, positions=chosen_positions)
-    checked = analyze_study(study)
-    final = LayoutEvaluator(space, chosen_positions or None)
-    force, disp = final.responses(search.best[None])
-    floor_ratio, floor_motion = final.floor_responses(search.best[None])
-    design = problem.design
-    limits = [
-        (design.max_transmissibility, force[0]),
-        (design.max_displacement, disp[0]),
-        (design.max_floor_motion, floor_motion[0]),
-    ]
-    bounds_ok = all(limit is None or value <= limit for limit, value in limits)
-    if design.min_decoupling is not None:
-        bounds_ok &= checked.decoupling.worst_decoupling >= design.min_decoupling
-    if not (_checked(checked, problem) and bounds_ok):
-        status = "feasible" if status == "optimal" else status
-        notes.append("the numpy kernel's re-analysis disagrees with the search on a constraint")
-    value = {
-        "transmissibility": checked.transmissibility,
-        "displacement": float(disp[0]),
-        "floor_transmissibility": float(floor_ratio[0]),
-        "floor_motion": float(floor_motion[0]),
-        "decoupling": float(checked.decoupling.worst_decoupling),
-    }.get(objective, search.objective)
+    return _result(
+        space,
+        status,
+        choice,
+        positions,
+        verified,
+        as_written,
+        stats,
+        notes,
+        margins,
+        robust,
+        yield_samples,
+        seed,
+        started,
+    )
+
+
+def _result(
+    space,
+    status,
+    choice,
+    positions,
+    verified,
+    as_written,
+    stats,
+    notes,
+    margins,
+    robust,
+    yield_samples,
+    seed,
+    started,
+) -> SolveResult:
+    """The SolveResult of a verified design."""
+    problem = space.problem
+    objective = problem.design.objective
+    types = space.types_of(choice)
+    checked = verified.checked
     mounts = tuple(
         MountDesign(
             m.name,
             types[m.name].name,
-            tuple(float(v) for v in chosen_positions.get(m.name, m.at)),
+            tuple(float(v) for v in (positions or {}).get(m.name, m.at)),
             r.static_load_n,
             r.load_range_n,
         )
         for m, r in zip(space.mounts, checked.mounts, strict=True)
     )
-    margins = _margins(checked, problem)
-    if robust:
-        margins["robust"] = _robust_margins(final, search.best, robust, search.scenarios)
+    margins = {**_margins(checked, problem), **margins}
     tolerance = robust or 0.15
     samples = yield_samples or (1000 if robust else 0)
     if samples:
-        margins["yield"] = {
-            "tolerance": tolerance,
-            "samples": samples,
-            "feasible_share": final.feasible_share(search.best, tolerance, samples, seed),
-        }
+        margins["yield"] = feasible_share(
+            LayoutEvaluator(space, positions or None), choice, tolerance, samples, seed
+        )
     stats["seconds"] = time.perf_counter() - started
+    value = verified.value if objective != "decoupling" else 1.0 - verified.value
     written = _as_written_objective(space, objective)
+    as_written_ok = _checked(as_written, problem)
     message = f"{objective} = {value:.4g}"
     if written is not None:
         message += f" (design as written: {written:.4g}"
@@ -609,55 +502,84 @@ def solve(
     )
 
 
-def _with_positions(space, evaluator, search, say):
-    """Optimise positions (IPOPT) for the best few type assignments; keep the best."""
-    from .positions import optimise_positions
+def _solve_regions(
+    space,
+    evaluator,
+    objective,
+    as_written,
+    stats,
+    started,
+    say,
+    time_limit,
+    yield_samples,
+    seed,
+) -> SolveResult:
+    """Types and positions together (:mod:`mountopt.optimize.regions`)."""
+    from .regions import POSITION_SAMPLES, search_regions
 
-    problem = space.problem
-    study = evaluator.study
-    model = study.model
-    free = [s for s, e in enumerate(model.elements) if e.is_mount]
-    regions = [m.region for m in space.mounts]
-    speed = study.speed_range_hz
-    omega_max = 2 * np.pi * speed[0] / study.isolation_ratio
-    best = (np.inf, None, None)
-    for value, choice in search.ranked:
-        types = space.types_of(choice)
-        stiffness = np.array([types[m.name].stiffness for m in space.mounts])
-        damping = np.array([types[m.name].damping for m in space.mounts])
-        # IPOPT meets constraints to its tolerance (≈1e-8 relative): aim a hair inside the
-        # ratings so that the kernel's exact check accepts the answer.
-        ranges = [
-            None
-            if (r := types[m.name].load_range) is None
-            else (r[0] + 1e-6 * (r[1] - r[0]), r[1] - 1e-6 * (r[1] - r[0]))
-            for m in space.mounts
-        ]
-        outcome = optimise_positions(
-            model,
-            free,
-            regions,
-            stiffness,
-            damping,
-            list(study.excitations),
-            speed,
-            omega_max,
-            load_ranges=ranges,
-            max_static_deflection=None
-            if problem.design.max_static_deflection is None
-            else problem.design.max_static_deflection * (1 - 1e-6),
+    def verify(choice, positions):
+        result = _verify(space, choice, positions)
+        return result.ok, result.value
+
+    budget = None if time_limit is None else max(time_limit - (time.perf_counter() - started), 0)
+    found = search_regions(space, evaluator, objective, verify, say, budget=budget, seed=seed)
+    stats.update(
+        evaluated=found.candidates,
+        pruned=found.excluded,
+        mirror_images_skipped=0,
+        feasible=found.sampled_feasible,
+        position_searches=found.position_searches,
+        rejected_by_kernel_check=found.rejected,
+        positions="IPOPT (local) for every assignment not excluded by the bound valid over "
+        "the regions"
+        if found.complete
+        else "sampled positions, and IPOPT (local) for the best assignments",
+    )
+    if found.best is None:
+        proven = found.candidates == 0
+        stats["proven"] = proven
+        if proven:
+            message = (
+                f"every one of the {found.excluded} type assignments has a natural frequency "
+                "in the isolation window at every position of the regions (eigenvalue bound "
+                "valid over the regions)"
+            )
+        else:
+            message = (
+                f"no feasible design found: {found.excluded} assignments fail isolation at "
+                f"every position (proven); for the other {found.candidates} neither "
+                f"{2 + POSITION_SAMPLES} sampled position sets nor the local position search "
+                f"({found.position_searches} IPOPT runs) found feasible positions — not "
+                "proven infeasible"
+            )
+        reason = Infeasibility(
+            "isolation" if proven else "positions",
+            message,
+            float("nan"),
+            ("offer other types", "enlarge the regions", "relax the limits in [design]"),
         )
-        say(
-            f"positions for {[t.name for t in types.values()]}: {outcome.status}, "
-            f"T = {outcome.objective:.4g} (fixed positions: {value:.4g})"
-        )
-        if outcome.status in ("optimal", "feasible") and outcome.objective < best[0]:
-            best = (outcome.objective, choice, outcome)
-    if best[1] is None:
-        return "feasible", {m.name: m.at for m in space.mounts}, search
-    _, choice, outcome = best
-    positions = {m.name: outcome.positions[i] for i, m in enumerate(space.mounts)}
-    search.best = choice
-    search.objective = best[0]
-    status = "optimal" if outcome.status == "optimal" else "feasible"
-    return status, positions, search
+        if not proven and time_limit is not None:
+            return _no_design("time_limit", space, objective, as_written, stats, reason, started)
+        return _no_design("infeasible", space, objective, as_written, stats, reason, started)
+    verified = _verify(space, found.best, found.positions)
+    if not verified.ok:  # search_regions keeps only designs that passed this same check
+        raise RuntimeError("the chosen design failed the kernel re-check it had passed")
+    optimal = found.complete and (found.locally_optimal or objective == "cost")
+    notes = list(found.notes)
+    if optimal and objective != "cost":
+        notes.append("positions locally optimal (IPOPT), types exhaustive over the rest")
+    return _result(
+        space,
+        "optimal" if optimal else "feasible",
+        found.best,
+        found.positions,
+        verified,
+        as_written,
+        stats,
+        notes,
+        {},
+        None,
+        yield_samples,
+        seed,
+        started,
+    )

@@ -205,7 +205,9 @@ def render_solve(result, console: Console) -> None:
     console : rich.console.Console
         Where to print.
     """
-    colour = {"optimal": "green", "feasible": "yellow", "infeasible": "red"}[result.status]
+    colour = {"optimal": "green", "feasible": "yellow", "infeasible": "red"}.get(
+        result.status, "yellow"
+    )  # time_limit: nothing proven
     console.print(f"[bold {colour}]{result.status}[/bold {colour}]: {escape(result.message)}")
     if result.infeasibility is not None:
         inf = result.infeasibility

@@ -64,6 +64,7 @@ class PositionProgram:
       suspension frequency ≤ ω_max" that stays reliable at repeated eigenvalues;
     - lo_s ≤ load_s(p) ≤ hi_s (scaled by max(|lo_s|, |hi_s|));
     - compression_s(p) ≤ max (every mount of the model, scaled by max);
+    - static tilt² ≤ max_tilt² per body on mounts, and τ ≤ max_ratio / t₀ where given;
     - −1 ≤ z ≤ 1 (variable bounds), p = centre + half_width ∘ z for the coordinates with a
       positive half width; the others stay at ``centre``.
 
@@ -95,6 +96,13 @@ class PositionProgram:
         Symbolic solve of the floor-force systems (:meth:`SymbolicMounts.floor_force_ratio`).
     pivot_speed : float, optional
         Angular frequency whose pivot order ``"ldl"`` uses for every slot [rad/s].
+    max_tilt : float, optional
+        Largest static tilt [rad]: for each list of ``tilt_rows`` (the horizontal rotation
+        coordinates of one body on mounts), Σ δ_j² ≤ max_tilt² (scaled by max_tilt²).
+    tilt_rows : sequence of sequence of int
+        Kept-coordinate indices per body whose tilt is limited.
+    max_ratio : float, optional
+        Largest floor-force ratio on the grid (``max_transmissibility``): τ ≤ max_ratio / t₀.
     options : dict, optional
         Extra IPOPT options (without the ``ipopt.`` prefix).
     """
@@ -116,6 +124,9 @@ class PositionProgram:
         pivot_speed: float | None = None,
         options: dict | None = None,
         casadi_options: dict | None = None,
+        max_tilt: float | None = None,
+        tilt_rows: Sequence[Sequence[int]] = (),
+        max_ratio: float | None = None,
     ):
         m = mounts.n_free
         self._mounts = mounts
@@ -174,9 +185,18 @@ class PositionProgram:
             lbg.append(np.full(compression.shape[0], -np.inf))
             ubg.append(np.ones(compression.shape[0]))
 
+        if max_tilt is not None and any(len(r) for r in tilt_rows):
+            delta = mounts.static(p, k)[0]
+            for rows_b in (r for r in tilt_rows if len(r)):
+                tilt_sq = sum(delta[int(j)] ** 2 for j in rows_b)
+                g_parts.append(tilt_sq / float(max_tilt) ** 2)
+                lbg.append(np.array([-np.inf]))
+                ubg.append(np.array([1.0]))
+
         self.n_z, self.n_l, self.n_a = n_z, n_l, n_a
         self._lbx = np.concatenate([-np.ones(n_z), [0.0], np.where(rows == cols, 0.0, -np.inf)])
-        self._ubx = np.concatenate([np.ones(n_z), [np.inf], np.full(n_l, np.inf)])
+        tau_max = np.inf if max_ratio is None else float(max_ratio) / self._t0
+        self._ubx = np.concatenate([np.ones(n_z), [tau_max], np.full(n_l, np.inf)])
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
         self._slack = ca.Function("slack_z", [z], [slack])
         self._ratio = ca.Function("ratio_z", [z], [ratio_sq])

@@ -102,7 +102,8 @@ def evaluate(problem, types, positions=None, scale=None) -> dict:
         out["floor_transmissibility"] = ratio if study.floor_excitations else None
     checks = {"isolation": out["isolation"]}
     checks["load range"] = all(
-        r is None or r[0] <= load <= r[1] for load, r in zip(out["loads"], out["ranges"], strict=True)
+        r is None or r[0] <= load <= r[1]
+        for load, r in zip(out["loads"], out["ranges"], strict=True)
     )
     if design.max_static_deflection is not None:
         checks["static deflection"] = out["compression"] <= design.max_static_deflection

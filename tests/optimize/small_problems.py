@@ -86,21 +86,42 @@ def symmetric_data(two_bodies: bool = False) -> dict:
     With ``two_bodies`` a 200 kg head sits on the 600 kg base through two joints at x = ±0.5.
     Returned as a dict: tests break one symmetry at a time and load it with :func:`load`.
     """
-    bodies = [{"name": "base", "mass": 600.0, "cog": [0.0, 0.45, 0.0],
-               "inertia": _box_inertia(600.0, (1.4, 0.7, 0.9))}]
+    bodies = [
+        {
+            "name": "base",
+            "mass": 600.0,
+            "cog": [0.0, 0.45, 0.0],
+            "inertia": _box_inertia(600.0, (1.4, 0.7, 0.9)),
+        }
+    ]
     joints = []
     if two_bodies:
-        bodies.append({"name": "head", "mass": 200.0, "cog": [0.0, 1.0, 0.0],
-                       "inertia": _box_inertia(200.0, (1.0, 0.4, 0.6))})
+        bodies.append(
+            {
+                "name": "head",
+                "mass": 200.0,
+                "cog": [0.0, 1.0, 0.0],
+                "inertia": _box_inertia(200.0, (1.0, 0.4, 0.6)),
+            }
+        )
         joints = [
-            {"name": f"J{i}", "bodies": ["base", "head"], "at": [x, 0.8, 0.0],
-             "stiffness": [5.0e7, 1.0e8, 5.0e7], "damping": [800.0, 800.0, 800.0],
-             "rotational_stiffness": [2.0e4, 2.0e4, 2.0e4]}
+            {
+                "name": f"J{i}",
+                "bodies": ["base", "head"],
+                "at": [x, 0.8, 0.0],
+                "stiffness": [5.0e7, 1.0e8, 5.0e7],
+                "damping": [800.0, 800.0, 800.0],
+                "rotational_stiffness": [2.0e4, 2.0e4, 2.0e4],
+            }
             for i, x in enumerate((0.5, -0.5))
         ]
     mounts = [
-        {"name": f"M{i + 1}", "body": "base", "at": [sx * 0.6, 0.0, sz * 0.4],
-         "types": ["soft", "medium", "hard"]}
+        {
+            "name": f"M{i + 1}",
+            "body": "base",
+            "at": [sx * 0.6, 0.0, sz * 0.4],
+            "types": ["soft", "medium", "hard"],
+        }
         for i, (sx, sz) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])
     ]
     top = "head" if two_bodies else "base"
@@ -110,8 +131,15 @@ def symmetric_data(two_bodies: bool = False) -> dict:
         "joints": joints,
         "mounts": mounts,
         "analysis": {"points": 11},
-        "excitations": [{"name": "f", "body": top, "at": [0.0, 1.2, 0.0],
-                         "direction": [0.0, 1.0, 0.0], "amplitude": 100.0}],
+        "excitations": [
+            {
+                "name": "f",
+                "body": top,
+                "at": [0.0, 1.2, 0.0],
+                "direction": [0.0, 1.0, 0.0],
+                "amplitude": 100.0,
+            }
+        ],
         "operation": {"speed_range": [25.0, 60.0]},
         "design": {"isolation_ratio": 1.4142135623730951, "objective": "transmissibility"},
     }

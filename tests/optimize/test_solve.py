@@ -204,14 +204,15 @@ def test_displacement_objective_and_response_bounds_against_brute_force():
 
 
 def test_regions_improve_on_fixed_positions_and_pass_the_kernel_check():
-    # Mounts free to move ±0.15 m in x and ±0.1 m in z: the optimum is at least as good as
-    # the best fixed-position design, and the kernel re-analysis accepts it (status optimal,
-    # positions locally optimal by IPOPT).
+    # Mounts free to move ±0.15 m in x and ±0.1 m in z (pairs: 9 assignments, so that every
+    # one gets an IPOPT search): the optimum is at least as good as the best fixed-position
+    # design, and the kernel re-analysis accepts it (status optimal, positions locally optimal
+    # by IPOPT, said so).
     from mountopt.model.loading import load_problem_dict
 
     from .small_problems import catalog
 
-    problem = box_problem()
+    problem = box_problem(pairs=(("M1", "M2"), ("M3", "M4")))
     data = problem.model_dump()
     for m in data["mounts"]:
         x, _, z = m["at"]
@@ -220,6 +221,8 @@ def test_regions_improve_on_fixed_positions_and_pass_the_kernel_check():
     fixed = solve(problem)
     moved = solve(free)
     assert moved.status == "optimal", moved.message
+    assert "locally optimal" in moved.message
+    assert moved.search["position_searches"] == 9
     assert moved.objective <= fixed.objective * (1 + 1e-9)
     for m, spec in zip(moved.mounts, data["mounts"], strict=True):
         assert np.all(np.array(m.at) >= np.array(spec["region"]["min"]) - 1e-9)
@@ -227,10 +230,13 @@ def test_regions_improve_on_fixed_positions_and_pass_the_kernel_check():
 
 
 def test_time_limit_reports_the_best_so_far_never_optimal():
-    # A zero time limit stops before any design: an honest "no design within the limit".
+    # A zero time limit stops before any design: status time_limit, nothing proven (not
+    # "infeasible", which would claim a proof).
     stopped = solve(box_problem(), time_limit=0.0)
-    assert stopped.status == "infeasible"
-    assert stopped.infeasibility.constraint == "time limit"
+    assert stopped.status == "time_limit"
+    assert stopped.infeasibility is None and stopped.mounts == ()
+    assert "time limit" in stopped.message and stopped.search["proven"] is False
+    assert json.loads(stopped.to_json())["status"] == "time_limit"
     # A short limit on the 15 625-design skid: a search cut short is never called optimal
     # (it may finish within the limit on a fast machine, and then it is).
     problem = mountopt.load_problem(ROOT / "problems" / "compressor-skid.toml")

@@ -98,8 +98,7 @@ def test_symmetric_machines_keep_their_mirrors_and_the_optimum():
 
 
 def test_an_asymmetric_constraint_disables_the_mirror_for_a_symmetric_objective():
-    data = _oblique_wave_bound()
-    problem, perms = _symmetries(data)
+    _, perms = _symmetries(_oblique_wave_bound())
     assert perms == []
 
 
