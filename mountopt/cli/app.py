@@ -105,7 +105,7 @@ def solve(
             "--time-limit",
             min=0.0,
             help="Stop the search after this many seconds and report the best "
-            "design found so far (status feasible).",
+            "verified design found so far (status feasible; time_limit when none).",
         ),
     ] = None,
 ) -> None:

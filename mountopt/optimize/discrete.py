@@ -283,10 +283,7 @@ def search_types(
                 result.orbits_skipped += int((~canonical).sum())
                 leaves = leaves[canonical]
             if len(leaves):
-                if robust:
-                    screen, result.robust_check = robust_screen(evaluator, leaves, robust)
-                else:
-                    screen = evaluator.screen(leaves)
+                screen = evaluator.screen(leaves)  # nominal stiffness
                 _record(result, screen, leaves)
                 _track_closest(result, screen, leaves, evaluator)
                 if diagnose:
@@ -303,13 +300,15 @@ def search_types(
                     result.violations["response bound"] += int((~within).sum())
                     feasible_leaves = leaves[ok][within]
                     values = values[within]
-                    ok = ok.copy()
-                    ok[np.flatnonzero(ok)[~within]] = False
+                    if robust and len(values):
+                        feasible_leaves, values = _robust_entrants(
+                            result, evaluator, feasible_leaves, values, ranked, keep, robust
+                        )
                     for v, c in zip(values, feasible_leaves, strict=True):
                         ranked.append((float(v), c.copy()))
                     ranked.sort(key=lambda item: item[0])
                     del ranked[keep:]
-                    result.feasible += int(ok.sum())
+                    result.feasible += len(values)
                 result.evaluated += len(leaves)
             done += len(nodes)
             if progress is not None:
@@ -344,6 +343,26 @@ def search_types(
     result.ranked = ranked
     result.seconds = time.perf_counter() - start
     return result
+
+
+def _robust_entrants(result, evaluator, leaves, values, ranked, keep, robust, chunk=64):
+    """The nominal-feasible designs that are robustly feasible and would enter the best
+    ``keep``, checked best-first in chunks (a robustly feasible design is feasible at
+    nominal stiffness, so no other design can enter)."""
+    order = np.argsort(values, kind="stable")
+    leaves, values = leaves[order], values[order]
+    kept_leaves, kept_values = [], []
+    for start in range(0, len(values), chunk):
+        best_so_far = sorted([v for v, _ in ranked] + kept_values)
+        if len(best_so_far) >= keep and values[start] >= best_so_far[keep - 1]:
+            break
+        part = leaves[start : start + chunk]
+        check, result.robust_check = robust_screen(evaluator, part, robust)
+        kept_leaves.extend(part[check.feasible])
+        kept_values.extend(values[start : start + chunk][check.feasible].tolist())
+    if not kept_values:
+        return leaves[:0], values[:0]
+    return np.array(kept_leaves), np.array(kept_values)
 
 
 def _record(result: DiscreteResult, screen: Evaluation, leaves: np.ndarray) -> None:

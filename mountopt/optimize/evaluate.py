@@ -240,7 +240,9 @@ class LayoutEvaluator:
         return k_dynamic, load, compression
 
     # -- screen -----------------------------------------------------------------------------
-    def screen(self, group_choice: np.ndarray, scale: np.ndarray | None = None) -> Evaluation:
+    def screen(
+        self, group_choice: np.ndarray, scale: np.ndarray | None = None, modes: bool = True
+    ) -> Evaluation:
         """Frequencies, static state and constraint flags of a chunk of assignments.
 
         Parameters
@@ -249,13 +251,19 @@ class LayoutEvaluator:
             Per-group candidate indices, (D, n_groups).
         scale : numpy.ndarray, optional
             Stiffness factor per design and mount (see :meth:`operating_stiffness`).
+        modes : bool
+            Compute the modes; False: static state only (frequencies nan, isolation not
+            checked), unless decoupling is limited.
         """
         design = self.space.problem.design
         choice = self.space.mount_indices(np.atleast_2d(group_choice))
         k, load, compression = self.operating_stiffness(choice, scale)
-        c_hat = self._stiffness(k, whitened=True)
         decoupling = np.full(len(choice), np.nan)
-        if design.min_decoupling is not None or design.objective == "decoupling":
+        modes = modes or design.min_decoupling is not None
+        c_hat = self._stiffness(k, whitened=True) if modes else None
+        if not modes:
+            omega2 = np.full((len(choice), self.model.n_dofs), np.nan)
+        elif design.min_decoupling is not None or design.objective == "decoupling":
             omega2, vectors = np.linalg.eigh(c_hat)
             decoupling = self._worst_decoupling(vectors)
         else:
@@ -276,7 +284,7 @@ class LayoutEvaluator:
             tilt_ok = tilt <= design.max_tilt
         speed = self.study.speed_range_hz
         required = self.study.isolation_ratio
-        if speed is None:
+        if speed is None or not modes:
             iso_ok = np.ones(len(choice), dtype=bool)
             ratio = np.full(len(choice), np.nan)
         else:

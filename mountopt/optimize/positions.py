@@ -283,6 +283,7 @@ def optimise_positions(
     max_tilt: float | None = None,
     tilt_rows: Sequence[Sequence[int]] = (),
     max_ratio: float | None = None,
+    ipopt_options: dict | None = None,
 ) -> PositionResult:
     """Move the free mounts inside their regions to minimise the floor-force objective.
 
@@ -344,6 +345,8 @@ def optimise_positions(
     max_ratio : float, optional
         Largest floor-force ratio T (``max_transmissibility``) [-]; on the grid in the NLP,
         on the 101 speeds in the kernel check.
+    ipopt_options : dict, optional
+        Extra IPOPT options (e.g. ``max_iter``, ``max_cpu_time``).
 
     Returns
     -------
@@ -429,6 +432,7 @@ def optimise_positions(
             # An expanded (SX) NLP costs ~0.25 s more to build and solves ~5× faster
             # (measured on the 6-DOF test problems): worth it when several starts reuse it.
             casadi_options={"expand": True} if starts > 1 else None,
+            options=ipopt_options,
             max_tilt=max_tilt,
             tilt_rows=tilt_rows,
             max_ratio=None if max_ratio is None else max_ratio * (1.0 - CHECK_TOLERANCE),

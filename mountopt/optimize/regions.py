@@ -39,6 +39,9 @@ __all__ = ["RegionSearch", "region_slack", "search_regions"]
 POSITION_SAMPLES = 16
 #: Default wall-time budget of the IPOPT position searches [s].
 POSITION_BUDGET = 60.0
+#: IPOPT limits per assignment: a converging solve takes 15–40 iterations here; one that
+#: wanders (no feasible point) is cut short instead of taking the whole budget.
+IPOPT_OPTIONS = {"max_iter": 100, "max_cpu_time": 3.0}
 #: Assignments screened per batched call.
 BATCH = 4096
 
@@ -333,6 +336,7 @@ def _ipopt_runner(space: DesignSpace, evaluator: LayoutEvaluator, objective: str
                 max_tilt=None if design.max_tilt is None else design.max_tilt * (1 - 1e-6),
                 tilt_rows=evaluator._tilt_rows,
                 max_ratio=design.max_transmissibility,
+                ipopt_options=IPOPT_OPTIONS,
             )
         except ValueError:
             return None

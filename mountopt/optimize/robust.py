@@ -138,7 +138,9 @@ def _all_vertices_ok(
         part = choices[start : start + per_call]
         rows = np.repeat(part, v, axis=0)
         scale = np.tile(factors, (len(part), 1))
-        e = evaluator.screen(rows, scale)
+        # Linear mounts: isolation is proven by the two uniform corners (Loewner), so the
+        # vertices need the static state only.
+        e = evaluator.screen(rows, scale, modes=bool(evaluator._curves))
         flags = {
             "load": e.load_ok,
             "defl": e.deflection_ok,

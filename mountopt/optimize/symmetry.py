@@ -198,20 +198,23 @@ def mirror_image(assignments: np.ndarray, perm: np.ndarray) -> np.ndarray:
 
 
 def _outputs(evaluator, choices: np.ndarray) -> list[np.ndarray]:
-    """Every quantity an objective or a constraint reads, per design (mount-order free)."""
+    """Every quantity the problem's objective and constraints read, per design (mount-order
+    free): the responses only where the objective or a response bound uses them."""
+    design = evaluator.space.problem.design
     screen = evaluator.screen(choices)
-    force, disp = evaluator.responses(choices)
-    floor_ratio, floor_motion = evaluator.floor_responses(choices)
     out = [
         screen.frequency_hz**2,  # ∝ eigenvalues: round-off relative to the largest
         np.sort(screen.load, axis=1),
         np.sort(screen.compression, axis=1),
         screen.tilt_rad,
-        force,
-        disp,
-        floor_ratio,
-        floor_motion,
     ]
+    kind = design.objective
+    if kind in ("transmissibility", "displacement") or (
+        design.max_transmissibility is not None or design.max_displacement is not None
+    ):
+        out.extend(evaluator.responses(choices))
+    if kind.startswith("floor") or design.max_floor_motion is not None:
+        out.extend(evaluator.floor_responses(choices))
     if screen.decoupling is not None:
         out.append(screen.decoupling)
     return out

@@ -147,3 +147,38 @@ def symmetric_data(two_bodies: bool = False) -> dict:
 
 def load(data: dict, types=TYPES):
     return load_problem_dict(data, catalog=catalog(types))
+
+
+def row_data(n_mounts: int = 8, x0: float = 0.17, candidates=("soft", "medium", "hard")) -> dict:
+    """A 1200 kg machine on two rows of mounts (n_mounts even), centre of gravity off by x0."""
+    mass = 1200.0
+    xs = [-0.9 + 1.8 * i / (n_mounts // 2 - 1) for i in range(n_mounts // 2)]
+    mounts = [
+        {"name": f"M{2 * i + j + 1}", "body": "m", "at": [x, 0.0, z], "types": list(candidates)}
+        for i, x in enumerate(xs)
+        for j, z in enumerate((-0.45, 0.45))
+    ]
+    return {
+        "name": f"row of {n_mounts}",
+        "bodies": [
+            {
+                "name": "m",
+                "mass": mass,
+                "cog": [x0, 0.5, 0.02],
+                "inertia": _box_inertia(mass, (2.0, 0.8, 1.0)),
+            }
+        ],
+        "mounts": mounts,
+        "analysis": {"points": 11},
+        "excitations": [
+            {
+                "name": "f",
+                "body": "m",
+                "at": [0.4, 1.0, 0.1],
+                "direction": [0.1, 1.0, 0.0],
+                "amplitude": 100.0,
+            }
+        ],
+        "operation": {"speed_range": [22.0, 60.0]},
+        "design": {"isolation_ratio": 1.4142135623730951, "objective": "cost"},
+    }

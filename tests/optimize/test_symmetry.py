@@ -33,7 +33,8 @@ def _symmetries(data):
 
 def _point_off_plane():
     data = symmetric_data()
-    data["design"].update(objective="displacement", point=[0.5, 0.9, 0.3], point_body="base")
+    # Today's main used both mirrors here and returned a design 9.9 % worse than the optimum.
+    data["design"].update(objective="displacement", point=[-0.5, 0.9, -0.3], point_body="base")
     return data
 
 
@@ -45,7 +46,7 @@ def _travelling_wave():
             "direction": [0.0, 1.0, 0.0],
             "displacement": 1e-5,
             "wave_speed": 40.0,
-            "wave_direction": [1.0, 0.0, 0.0],
+            "wave_direction": [-1.0, 0.0, 0.0],  # main: 3.1 % worse than the optimum
         }
     ]
     data["design"].update(objective="floor_motion", point=[0.0, 0.9, 0.0], point_body="base")
