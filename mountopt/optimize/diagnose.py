@@ -224,10 +224,13 @@ def _blocking_explanation(space, evaluator, search) -> Infeasibility | None:
         larger = BLOCKING[key]
         shortfall = (limit - value) if larger else (value - limit)
         scale = abs(limit) if limit else 1.0
-        items.append((shortfall / scale, key, text, relax, shortfall))
+        # The limits a user adds in [design] first (the problem is feasible without them),
+        # then the isolation rule and the load ratings; each by its relative change.
+        always = key in ("isolation", "load range")
+        items.append(((always, shortfall / scale), key, text, relax, shortfall))
     if not items:
         return None
-    items.sort()
+    items.sort(key=lambda item: item[0])
     _, key, text, _, shortfall = items[0]
     message = "; ".join(t for _, _, t, _, _ in items)
     if len(items) > 1:

@@ -72,7 +72,7 @@ def test_tilt_diagnosis_is_the_best_tilt_with_every_other_constraint_met():
 
 def test_the_named_constraint_is_the_smallest_single_relaxation():
     # Deflection and isolation limits both set: each blocking constraint is listed with its
-    # exact best value, and the one named needs the smallest relative change.
+    # exact best value.
     free = _problem()
     deflection = _best_with_others(free, "static deflection", lambda v: v["compression"])
     problem = _problem(max_static_deflection=0.97 * deflection, isolation_ratio=1.6)
@@ -91,8 +91,14 @@ def test_the_named_constraint_is_the_smallest_single_relaxation():
     }
     result = solve(problem)
     assert result.status == "infeasible"
-    relative = {k: abs(v - limit) / limit for k, (v, limit) in candidates.items() if v is not None}
-    assert result.infeasibility.constraint == min(relative, key=relative.get)
+    # The [design] limit the user added is named first; every blocking constraint is listed
+    # with its exact relaxation.
+    assert result.infeasibility.constraint == "static deflection"
+    value, _ = candidates["static deflection"]
+    assert f"raise max_static_deflection to {1e3 * value:.2f} mm" in result.infeasibility.relax
+    ratio, _ = candidates["isolation"]
+    if ratio is not None:
+        assert f"accept isolation_ratio below {ratio:.4g}" in result.infeasibility.relax
 
 
 def test_internal_joint_mode_in_the_window_is_named_not_blamed_on_the_mounts():
