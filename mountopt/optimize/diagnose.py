@@ -129,8 +129,6 @@ def explain(
             ),
         )
     blocking = _blocking_explanation(space, evaluator, search)
-    if blocking is not None:
-        return blocking
     if counts["both"] == 0:
         choice_i, row_i, _ = search.closest_isolated
         choice_r, row_r, _ = search.closest_rated
@@ -145,11 +143,14 @@ def explain(
             f" in the window (nearest: {names_r}; {_window_text(evaluator, row_r)})",
             float(worst),
             (
+                *(() if blocking is None else blocking.relax),
                 "offer softer types with higher load ratings",
                 "lower isolation_ratio or raise the lowest running speed",
                 "move the mounts (regions) to shift the rocking modes and the load split",
             ),
         )
+    if blocking is not None:
+        return blocking
     return Infeasibility(
         "combination",
         "no type assignment meets all constraints together, and relaxing any one of them "

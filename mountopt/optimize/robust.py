@@ -117,10 +117,15 @@ def _static_exact(evaluator: LayoutEvaluator) -> bool:
     (rank-one static term), no curves, and no tilt or decoupling limit (a norm of monotone
     functions, or a mode-shape share, need not peak at a vertex)."""
     design = evaluator.space.problem.design
-    off_axis = np.delete(evaluator._k, 1, axis=2)
+    # Per mount and local axis, the size of its term G_saᵀ G_sa on the kept coordinates;
+    # the static stiffness of a mount is rank one when only the load axis (y) contributes.
+    size = np.abs(evaluator._basis).max(axis=(2, 3))  # (m, 6)
+    terms = evaluator._k * size[:, None, :]  # (m, T, 6)
+    off_axis = np.delete(terms, 1, axis=2)
+    scale = np.maximum(terms[..., 1:2], 1e-300)
     return (
         not evaluator._curves
-        and bool(np.all(off_axis == 0.0))
+        and bool(np.all(off_axis <= 1e-12 * scale))
         and design.max_tilt is None
         and design.min_decoupling is None
     )

@@ -119,7 +119,7 @@ def test_above_sixteen_mounts_the_robust_guarantee_is_sampled_and_not_optimal():
 
     data = row_data(18, 0.05)
     for m in data["mounts"][1:]:
-        m["types"] = ["medium"]
+        m["types"] = ["soft"]
     problem = load(data, PRICED)
     result = solve(problem, robust=0.1)
     assert result.status == "feasible", result.message
@@ -135,7 +135,8 @@ def _one_axis_machine(rng, n_mounts):
     from .small_problems import catalog
 
     types = {
-        f"t{i}": ([0.0, float(k), 0.0], [0.0, 500.0, 0.0], [0.0, 1e9], 1.0)
+        # 1 N/m across: those rows vanish on (y, rx, rz) with the mounts at the cog's height
+        f"t{i}": ([1.0, float(k), 1.0], [1.0, 500.0, 1.0], [0.0, 1e9], 1.0)
         for i, k in enumerate(rng.uniform(1e5, 1e6, size=n_mounts))
     }
     angles = np.sort(rng.uniform(0, 2 * np.pi, size=n_mounts))
@@ -154,7 +155,7 @@ def _one_axis_machine(rng, n_mounts):
             {
                 "name": "m",
                 "mass": 500.0,
-                "cog": [float(rng.uniform(-0.2, 0.2)), 0.4, float(rng.uniform(-0.15, 0.15))],
+                "cog": [float(rng.uniform(-0.2, 0.2)), 0.0, float(rng.uniform(-0.15, 0.15))],
                 "inertia": [[40.0, 0, 0], [0, 60.0, 0], [0, 0, 50.0]],
             }
         ],
@@ -171,7 +172,7 @@ def test_loads_of_one_axis_mounts_peak_at_a_vertex_of_the_tolerance_box():
     # machines, 60 of them: no load leaves the range spanned by the 16 vertices (1e-9
     # relative: round-off of the batched static solve).
     from mountopt.optimize.evaluate import LayoutEvaluator
-    from mountopt.optimize.robust import tolerance_vertices
+    from mountopt.optimize.robust import _static_exact, tolerance_vertices
 
     rng = np.random.default_rng(7)
     grid = np.array(list(itertools.product(np.linspace(0.8, 1.2, 5), repeat=4)))
@@ -179,6 +180,7 @@ def test_loads_of_one_axis_mounts_peak_at_a_vertex_of_the_tolerance_box():
     for _ in range(60):
         problem = _one_axis_machine(rng, 4)
         evaluator = LayoutEvaluator(design_space(problem))
+        assert _static_exact(evaluator)  # the claim applies to this machine
         zero = np.zeros((1, len(evaluator.space.groups)), dtype=int)
         inner = evaluator.screen(np.repeat(zero, len(grid), 0), grid).load
         corner = evaluator.screen(np.repeat(zero, len(vertices), 0), vertices).load
