@@ -34,9 +34,10 @@ def contract(values: np.ndarray, basis: np.ndarray) -> np.ndarray:
     numpy.ndarray
         (..., n, n), of the common dtype.
     """
-    m, axes, n, _ = basis.shape
+    m, _, n, _ = basis.shape
+    axes = values.shape[-1]
     lead = values.shape[:-2]
-    flat = values.reshape(-1, m * axes) @ basis[:, : values.shape[-1]].reshape(m * axes, n * n)
+    flat = values.reshape(-1, m * axes) @ basis[:, :axes].reshape(m * axes, n * n)
     return flat.reshape(*lead, n, n)
 
 
