@@ -119,7 +119,7 @@ def test_responses_without_a_screen_and_in_small_chunks_are_the_same(case):
 
 
 def test_a_subset_of_speeds_gives_a_lower_bound_and_all_speeds_the_value(case):
-    _, _, groups, evaluator, screen = case
+    _, _, _, evaluator, screen = case
     # The same speeds evaluated in another batch shape round differently: up to 3e-12
     # measured on the lathe (1e9 N/m joints), so the bound and the identity hold to 1e-10.
     full, _ = evaluator.responses(screen=screen)
