@@ -54,7 +54,7 @@ def region_slack(evaluator: LayoutEvaluator, space: DesignSpace) -> float:
     """
     model = evaluator.model
     _, k_hi = _stiffness_ranges(evaluator)
-    w_t = evaluator._whiten.T  # L⁻ᵀ
+    w_t = evaluator.layout.whiten.T  # L⁻ᵀ
     kept = list(model.kept)
     total = 0.0
     for s, choice in enumerate(space.mounts):
@@ -66,7 +66,7 @@ def region_slack(evaluator: LayoutEvaluator, space: DesignSpace) -> float:
         if delta == 0.0:
             continue
         k_max = k_hi[s, : len(choice.candidates), :3].max(axis=0)  # per local axis
-        h = np.linalg.norm(np.sqrt(k_max)[:, None] * (evaluator._g[s, :3] @ w_t), 2)
+        h = np.linalg.norm(np.sqrt(k_max)[:, None] * (evaluator.layout.jacobians[s, :3] @ w_t), 2)
         body = model.elements[evaluator.mount_elements[s]].first_body
         rot = [kept.index(6 * body + 3 + a) for a in range(3) if 6 * body + 3 + a in kept]
         s_rot = np.linalg.norm(w_t[rot], 2) if rot else 0.0
@@ -292,7 +292,7 @@ def _ipopt_runner(space: DesignSpace, evaluator: LayoutEvaluator, objective: str
     study = evaluator.study
     if objective not in ("transmissibility", "cost") or study.speed_range_hz is None:
         return None
-    if not study.excitations or evaluator._curves:
+    if not study.excitations or evaluator._curves or evaluator.has_tables:
         return None
     try:
         from .positions import optimise_positions
@@ -334,7 +334,7 @@ def _ipopt_runner(space: DesignSpace, evaluator: LayoutEvaluator, objective: str
                 else design.max_static_deflection * (1 - 1e-6),
                 start=first,
                 max_tilt=None if design.max_tilt is None else design.max_tilt * (1 - 1e-6),
-                tilt_rows=evaluator._tilt_rows,
+                tilt_rows=evaluator.layout.tilt_rows,
                 max_ratio=design.max_transmissibility,
                 ipopt_options=IPOPT_OPTIONS,
             )

@@ -22,7 +22,7 @@ a_s ∈ [1 − TOL, 1 + TOL]. What is proven, and how:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -119,7 +119,7 @@ def _static_exact(evaluator: LayoutEvaluator) -> bool:
     design = evaluator.space.problem.design
     # Per mount and local axis, the size of its term G_saᵀ G_sa on the kept coordinates;
     # the static stiffness of a mount is rank one when only the load axis (y) contributes.
-    size = np.abs(evaluator._basis).max(axis=(2, 3))  # (m, 6)
+    size = np.abs(evaluator.layout.basis).max(axis=(2, 3))  # (m, 6)
     terms = evaluator._k * size[:, None, :]  # (m, T, 6)
     off_axis = np.delete(terms, 1, axis=2)
     scale = np.maximum(terms[..., 1:2], 1e-300)
@@ -129,6 +129,41 @@ def _static_exact(evaluator: LayoutEvaluator) -> bool:
         and design.max_tilt is None
         and design.min_decoupling is None
     )
+
+
+def _vertex_flags(evaluator: LayoutEvaluator, rows: np.ndarray, scale: np.ndarray) -> dict:
+    """Constraint flags of designs at stiffness factors. Where the two uniform corners prove
+    isolation (Loewner order, ``exact_corners``) and decoupling is not limited, only the
+    static state is computed (no eigenvalues)."""
+    design = evaluator.space.problem.design
+    if not evaluator.exact_corners or design.min_decoupling is not None:
+        e = evaluator.screen(rows, scale)
+        return {
+            "load": e.load_ok,
+            "defl": e.deflection_ok,
+            "tilt": e.tilt_ok,
+            "dec": np.ones(len(rows), bool) if e.decoupling_ok is None else e.decoupling_ok,
+            "iso": e.isolation_ok,
+        }
+    from ..batch import per_mount
+
+    state = evaluator.operating_point(rows, scale)
+    choice = evaluator.space.mount_indices(rows)
+    limits = per_mount(evaluator.candidates.load_range, choice)
+    ones = np.ones(len(rows), dtype=bool)
+    tilt = np.zeros(len(rows))
+    for tilt_rows in evaluator.layout.tilt_rows:
+        if tilt_rows:
+            tilt = np.maximum(tilt, np.linalg.norm(state.coordinates[:, tilt_rows], axis=1))
+    return {
+        "load": np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1),
+        "defl": ones
+        if design.max_static_deflection is None
+        else np.all(state.compression <= design.max_static_deflection, axis=1),
+        "tilt": ones if design.max_tilt is None else tilt <= design.max_tilt,
+        "dec": ones,
+        "iso": ones,  # proven separately by the uniform corners
+    }
 
 
 def _all_vertices_ok(
@@ -143,16 +178,7 @@ def _all_vertices_ok(
         part = choices[start : start + per_call]
         rows = np.repeat(part, v, axis=0)
         scale = np.tile(factors, (len(part), 1))
-        # Linear mounts: isolation is proven by the two uniform corners (Loewner), so the
-        # vertices need the static state only.
-        e = evaluator.screen(rows, scale, modes=bool(evaluator._curves))
-        flags = {
-            "load": e.load_ok,
-            "defl": e.deflection_ok,
-            "tilt": e.tilt_ok,
-            "dec": np.ones(len(rows), bool) if e.decoupling_ok is None else e.decoupling_ok,
-            "iso": e.isolation_ok,
-        }
+        flags = _vertex_flags(evaluator, rows, scale)
         for key in keys:
             ok[key][start : start + len(part)] = flags[key].reshape(len(part), v).all(axis=1)
     return ok
@@ -184,7 +210,7 @@ def robust_screen(
     m = len(evaluator.space.mounts)
     vertices, exhaustive = tolerance_vertices(m, seed)
     factors = 1.0 - tolerance + 2.0 * tolerance * vertices
-    linear = not evaluator._curves
+    linear = evaluator.exact_corners
     check = RobustCheck(len(vertices), exhaustive, _static_exact(evaluator), linear)
     alive = nominal.feasible.copy()  # only these can be robustly feasible
     rows = np.flatnonzero(alive)
@@ -208,18 +234,15 @@ def robust_screen(
     flags["tilt"][dead] = nominal.tilt_ok[dead]
     if nominal.decoupling_ok is not None:
         flags["dec"][dead] = nominal.decoupling_ok[dead]
-    evaluation = Evaluation(
-        nominal.frequency_hz,
-        nominal.load,
-        nominal.compression,
-        nominal.tilt_rad,
-        flags["iso"] & nominal.isolation_ok,
-        flags["load"] & nominal.load_ok,
-        flags["defl"] & nominal.deflection_ok,
-        flags["tilt"] & nominal.tilt_ok,
-        nominal.isolation_ratio,
-        nominal.decoupling,
-        None if nominal.decoupling_ok is None else flags["dec"] & nominal.decoupling_ok,
+    evaluation = replace(
+        nominal,
+        isolation_ok=flags["iso"] & nominal.isolation_ok,
+        load_ok=flags["load"] & nominal.load_ok,
+        deflection_ok=flags["defl"] & nominal.deflection_ok,
+        tilt_ok=flags["tilt"] & nominal.tilt_ok,
+        decoupling_ok=None
+        if nominal.decoupling_ok is None
+        else flags["dec"] & nominal.decoupling_ok,
     )
     return evaluation, check
 
