@@ -75,6 +75,7 @@ class DiscreteResult:
     robust_check: RobustCheck | None = None
     timed_out: bool = False
     blocking: dict = field(default_factory=dict)
+    response_cut: int = 0
 
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
@@ -284,6 +285,15 @@ def search_types(
                     if score[i] < best_score:
                         best_score = score[i]
                         result.closest = (leaves[i].copy(), _row(screen, i))
+                if ok.any() and use_bounds and not diagnose and len(ranked) >= keep:
+                    # Sound leaf bound: the objective on a subset of the 101 speeds is at most
+                    # its max over all of them; designs it already puts at or above the k-th
+                    # best (or beyond a response bound) are not evaluated in full.
+                    cut = _speed_subset_cut(evaluator, leaves[ok], objective, ranked[-1][0])
+                    if cut.any():
+                        result.response_cut += int(cut.sum())
+                        ok = ok.copy()
+                        ok[np.flatnonzero(ok)[cut]] = False
                 if ok.any():
                     values, within = _objective(evaluator, leaves[ok], objective)
                     result.violations["response bound"] += int((~within).sum())
@@ -332,6 +342,37 @@ def search_types(
     result.ranked = ranked
     result.seconds = time.perf_counter() - start
     return result
+
+
+#: Indices into the 101 running speeds of the leaf bound: dense at the low end of the band,
+#: where an isolated machine's floor force peaks (above its suspension modes), and the ends.
+BOUND_SPEEDS = np.array([0, 1, 2, 3, 4, 6, 8, 11, 15, 20, 27, 36, 48, 64, 82, 100])
+
+
+def speed_subset_bound(evaluator: LayoutEvaluator, leaves: np.ndarray) -> tuple:
+    """(T, displacement) over :data:`BOUND_SPEEDS` only: lower bounds of the objective's max
+    over all 101 speeds (a max over a subset of a set is at most the max over the set)."""
+    return evaluator.responses(leaves, speeds=BOUND_SPEEDS)
+
+
+def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
+    """Designs the speed-subset bound proves unable to enter the best few (or infeasible)."""
+    design = evaluator.space.problem.design
+    uses_force = objective in ("transmissibility", "displacement")
+    bounded = design.max_transmissibility is not None or design.max_displacement is not None
+    if not (uses_force or bounded) or evaluator.study.speed_range_hz is None:
+        return np.zeros(len(leaves), dtype=bool)
+    force, disp = speed_subset_bound(evaluator, leaves)
+    cut = np.zeros(len(leaves), dtype=bool)
+    if objective == "transmissibility":
+        cut |= force >= threshold
+    elif objective == "displacement":
+        cut |= disp >= threshold
+    if design.max_transmissibility is not None:
+        cut |= force > design.max_transmissibility
+    if design.max_displacement is not None:
+        cut |= disp > design.max_displacement
+    return cut
 
 
 def _robust_entrants(result, evaluator, leaves, values, ranked, keep, robust, chunk=64):

@@ -283,7 +283,8 @@ def _search_fixed(space, evaluator, objective, robust, time_limit, say):
         )
     say(
         f"type search: {search.evaluated} designs evaluated, {search.pruned} cut by bounds, "
-        f"{search.orbits_skipped} mirror images skipped, {search.feasible} feasible "
+        f"{search.orbits_skipped} mirror images skipped, {search.response_cut} cut by the "
+        f"speed-subset bound, {search.feasible} feasible "
         f"({search.seconds:.2f} s)"
     )
     return _mirror_guard(space, evaluator, search, say)
@@ -385,6 +386,7 @@ def solve(
         evaluated=search.evaluated,
         pruned=search.pruned,
         mirror_images_skipped=search.orbits_skipped,
+        response_cut=search.response_cut,
         feasible=search.feasible,
     )
     choice, verified = _best_verified(space, search, positions, say)

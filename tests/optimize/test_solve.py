@@ -245,3 +245,40 @@ def test_time_limit_reports_the_best_so_far_never_optimal():
         assert "time limit" not in partial.message
     else:
         assert "time limit" in partial.message
+
+
+def test_speed_subset_bound_never_exceeds_the_objective():
+    # Property of the leaf bound of the search (issue 13): the floor-force ratio and the
+    # point displacement on the subset BOUND_SPEEDS of the 101 speeds are at most their max
+    # over all 101, on 3 000 designs of four machines (one multi-body, one with curves).
+    # Equality is allowed (the subset holds the ends); 1e-12 relative: the same solves.
+    from mountopt.optimize.discrete import speed_subset_bound
+
+    from .small_problems import load, row_data, symmetric_data
+
+    problems = [
+        box_problem(),
+        load(symmetric_data(two_bodies=True)),
+        load(row_data(6, 0.2)),
+        mountopt.load_problem(ROOT / "problems" / "compressor-skid.toml"),
+    ]
+    data = box_problem().model_dump()
+    data["design"].update({"point": [0.5, 0.9, 0.2], "point_body": "box"})
+    from mountopt.model.loading import load_problem_dict
+
+    from .small_problems import catalog
+
+    problems.append(load_problem_dict(data, catalog=catalog()))
+    rng = np.random.default_rng(3)
+    checked = 0
+    for problem in problems:
+        evaluator = LayoutEvaluator(design_space(problem))
+        sizes = np.array(evaluator.space.group_sizes)
+        choices = rng.integers(0, sizes, size=(600, len(sizes)))
+        low_force, low_disp = speed_subset_bound(evaluator, choices)
+        force, disp = evaluator.responses(choices)
+        assert np.all(low_force <= force * (1 + 1e-12))
+        finite = np.isfinite(disp)
+        assert np.all(low_disp[finite] <= disp[finite] * (1 + 1e-12))
+        checked += len(choices)
+    assert checked == 3000
