@@ -108,6 +108,9 @@ def solve(
             "verified design found so far (status feasible; time_limit when none).",
         ),
     ] = None,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", "-q", help="No progress display or messages on stderr.")
+    ] = False,
 ) -> None:
     """Choose each mount's catalogue type (and position in its region) by optimisation."""
     from ..model import InputError, load_problem
@@ -118,14 +121,21 @@ def solve(
         problem = load_problem(file)
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
+    from contextlib import nullcontext
+
+    from ..optimize.progress import SolveProgress
+
+    bar = SolveProgress(err_console) if not quiet and sys.stderr.isatty() else None
     try:
-        result = run_solve(
-            problem,
-            progress=lambda m: err_console.print(m, markup=False),
-            robust=robust,
-            yield_samples=yield_samples,
-            time_limit=time_limit,
-        )
+        with bar or nullcontext():
+            result = run_solve(
+                problem,
+                progress=None if quiet else (lambda m: err_console.print(m, markup=False)),
+                robust=robust,
+                yield_samples=yield_samples,
+                time_limit=time_limit,
+                report=bar,
+            )
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
     except (ValueError, NotImplementedError) as err:
@@ -149,4 +159,3 @@ app.command(name="calibrate")(_calibrate_command)
 @app.callback()
 def main() -> None:
     """mountopt: elastic machine mounts chosen by optimisation."""
-

@@ -157,6 +157,7 @@ def search_types(
     robust: float | None = None,
     time_limit: float | None = None,
     diagnose: bool = False,
+    report=None,
 ) -> DiscreteResult:
     """Find the best type assignment at the evaluator's positions, exactly.
 
@@ -174,6 +175,9 @@ def search_types(
         Switch off pruning or orbit reduction (for checks against plain enumeration).
     progress : callable, optional
         Called with (designs done, designs in all).
+    report : callable, optional
+        Called after each batch of leaves with a dict: ``done``, ``total``, ``evaluated``,
+        ``cut`` (by bounds), ``incumbent`` (best objective so far or None), ``seconds``.
     time_limit : float, optional
         Stop after this many seconds [s]; the result then has ``timed_out`` set and holds the
         best designs found so far (not proven optimal).
@@ -312,6 +316,17 @@ def search_types(
             done += len(nodes)
             if progress is not None:
                 progress(done, total)
+            if report is not None:
+                report(
+                    {
+                        "done": done,
+                        "total": total,
+                        "evaluated": result.evaluated,
+                        "cut": result.pruned + result.response_cut,
+                        "incumbent": ranked[0][0] if ranked else None,
+                        "seconds": time.perf_counter() - start,
+                    }
+                )
             continue
         children = np.repeat(nodes, sizes[depth], axis=0)
         children = np.hstack([children, np.tile(np.arange(sizes[depth]), len(nodes))[:, None]])

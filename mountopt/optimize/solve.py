@@ -273,9 +273,9 @@ def _diagnosis(space, evaluator, search, objective, robust) -> Infeasibility:
     return explain(space, evaluator, diagnosis)
 
 
-def _search_fixed(space, evaluator, objective, robust, time_limit, say):
+def _search_fixed(space, evaluator, objective, robust, time_limit, say, report=None):
     """The exact type search at fixed positions, guarded by the mirror check."""
-    search = search_types(evaluator, objective, robust=robust, time_limit=time_limit)
+    search = search_types(evaluator, objective, robust=robust, time_limit=time_limit, report=report)
     if search.timed_out:
         say(
             f"time limit of {time_limit:g} s reached after {search.evaluated} designs "
@@ -308,6 +308,7 @@ def solve(
     yield_samples: int = 0,
     seed: int = 0,
     time_limit: float | None = None,
+    report: Callable[[dict], None] | None = None,
 ) -> SolveResult:
     """Optimise the design freedom declared in a problem (DESIGN §3, §5, §8).
 
@@ -330,6 +331,9 @@ def solve(
     time_limit : float, optional
         Stop the search after this many seconds [s] and report the best verified design
         found so far (status ``feasible``), or status ``time_limit`` when none was found.
+    report : callable, optional
+        Receives the type search's state after each batch (a dict: ``done``, ``total``,
+        ``evaluated``, ``cut``, ``incumbent``, ``seconds``), e.g. a progress display.
 
     Returns
     -------
@@ -381,7 +385,7 @@ def solve(
         stats["positions"] = "fixed at the written positions (robust search)"
     else:
         stats["positions"] = "fixed"
-    search = _search_fixed(space, evaluator, objective, robust, time_limit, say)
+    search = _search_fixed(space, evaluator, objective, robust, time_limit, say, report)
     stats.update(
         evaluated=search.evaluated,
         pruned=search.pruned,

@@ -282,3 +282,35 @@ def test_speed_subset_bound_never_exceeds_the_objective():
         assert np.all(low_disp[finite] <= disp[finite] * (1 + 1e-12))
         checked += len(choices)
     assert checked == 3000
+
+
+def test_quiet_solve_writes_nothing_on_stderr_and_the_progress_display_renders():
+    import io
+
+    from rich.console import Console
+    from typer.testing import CliRunner
+
+    from mountopt.cli.app import app
+    from mountopt.optimize.progress import SolveProgress
+
+    path = str(ROOT / "problems" / "lathe-select.toml")
+    quiet = CliRunner().invoke(app, ["solve", path, "--json", "--quiet"])
+    assert quiet.exit_code == 0 and quiet.stderr == ""
+    assert json.loads(quiet.stdout)["status"] == "optimal"
+    # The display (stderr when it is a terminal) shows done/total, cut and the incumbent.
+    out = io.StringIO()
+    console = Console(file=out, force_terminal=True, width=160)
+    with SolveProgress(console) as bar:
+        solve(box_problem(), report=bar)
+        bar(
+            {
+                "done": 81,
+                "total": 81,
+                "evaluated": 75,
+                "cut": 6,
+                "incumbent": 0.0556,
+                "seconds": 1.0,
+            }
+        )
+    text = out.getvalue()
+    assert "81/81" in text and "cut 6" in text and "incumbent 0.0556" in text
