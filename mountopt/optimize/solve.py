@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 __all__ = ["STATUSES", "Infeasibility", "SolveResult", "solve"]
 
 EXPLAIN_LIMIT = 200_000  # screen every design of an infeasible space up to this size
+REGION_LIMIT = 200_000  # with regions, positions are searched for spaces up to this size
 
 #: DESIGN §8: what each status proves.
 STATUSES = {
@@ -364,7 +365,7 @@ def solve(
     as_written = analyze_study(build_study(problem))
     stats: dict[str, Any] = {"designs": space.size, "seconds": None, "proven": True}
     notes: list[str] = []
-    if space.has_regions and not robust:
+    if space.has_regions and not robust and space.size <= REGION_LIMIT:
         return _solve_regions(
             space,
             evaluator,
@@ -378,11 +379,13 @@ def solve(
             seed,
         )
     if space.has_regions:
-        notes.append(
-            "positions kept at their written values (clipped into the regions): "
+        why = (
             "the robust search does not move mounts"
+            if robust
+            else f"more than {REGION_LIMIT} assignments to search positions for"
         )
-        stats["positions"] = "fixed at the written positions (robust search)"
+        notes.append(f"positions kept at their written values (clipped into the regions): {why}")
+        stats["positions"] = "fixed at the written positions (clipped into the regions)"
     else:
         stats["positions"] = "fixed"
     search = _search_fixed(space, evaluator, objective, robust, time_limit, say, report)
@@ -406,10 +409,18 @@ def solve(
         stats["proven"] = False
         return _no_design("time_limit", space, objective, as_written, stats, reason, started)
     if choice is None:
-        if search.ranked:  # designs found but none passed the kernel's re-check
-            stats["proven"] = False
-            notes.append("the search's designs failed the kernel re-check")
         reason = _diagnosis(space, evaluator, search, objective, robust)
+        if search.ranked or space.has_regions:
+            # designs found but none passed the kernel's re-check, or positions not searched
+            stats["proven"] = False
+            reason = Infeasibility(
+                reason.constraint,
+                reason.message
+                + "; not proven: "
+                + ("positions were not moved" if space.has_regions else "re-check failed"),
+                reason.shortfall,
+                reason.relax,
+            )
         return _no_design("infeasible", space, objective, as_written, stats, reason, started)
     status = "optimal"
     if search.timed_out:
