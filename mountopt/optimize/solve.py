@@ -241,8 +241,25 @@ def _mirror_guard(space, evaluator, search, say) -> DiscreteResult:
     return search_types(evaluator, space.problem.design.objective, use_symmetry=False)
 
 
-def _no_design(status, space, objective, as_written, stats, reason, started) -> SolveResult:
-    stats["seconds"] = time.perf_counter() - started
+@dataclass
+class _Run:
+    """What the steps of one solve share."""
+
+    space: DesignSpace
+    as_written: AnalysisResult
+    stats: dict[str, Any]
+    started: float
+    say: Callable[[str], None]
+    time_limit: float | None
+    yield_samples: int
+    seed: int
+
+
+def _no_design(run: _Run, status: str, reason: Infeasibility) -> SolveResult:
+    """A result without a design: ``infeasible`` (with its explanation) or ``time_limit``."""
+    space, as_written, stats = run.space, run.as_written, run.stats
+    objective = space.problem.design.objective
+    stats["seconds"] = time.perf_counter() - run.started
     return SolveResult(
         status,
         None,
@@ -365,19 +382,9 @@ def solve(
     as_written = analyze_study(build_study(problem))
     stats: dict[str, Any] = {"designs": space.size, "seconds": None, "proven": True}
     notes: list[str] = []
+    run = _Run(space, as_written, stats, started, say, time_limit, yield_samples, seed)
     if space.has_regions and not robust and space.size <= REGION_LIMIT:
-        return _solve_regions(
-            space,
-            evaluator,
-            objective,
-            as_written,
-            stats,
-            started,
-            say,
-            time_limit,
-            yield_samples,
-            seed,
-        )
+        return _solve_regions(run, evaluator)
     if space.has_regions:
         why = (
             "the robust search does not move mounts"
@@ -407,7 +414,7 @@ def solve(
             ("raise the time limit", "tie mirror mounts with pairs", "offer fewer types"),
         )
         stats["proven"] = False
-        return _no_design("time_limit", space, objective, as_written, stats, reason, started)
+        return _no_design(run, "time_limit", reason)
     if choice is None:
         reason = _diagnosis(space, evaluator, search, objective, robust)
         if search.ranked or space.has_regions:
@@ -421,7 +428,7 @@ def solve(
                 reason.shortfall,
                 reason.relax,
             )
-        return _no_design("infeasible", space, objective, as_written, stats, reason, started)
+        return _no_design(run, "infeasible", reason)
     status = "optimal"
     if search.timed_out:
         status = "feasible"
@@ -439,39 +446,22 @@ def solve(
         margins["robust"] = robust_margins(
             LayoutEvaluator(space, positions or None), choice, robust, search.robust_check
         )
-    return _result(
-        space,
-        status,
-        choice,
-        positions,
-        verified,
-        as_written,
-        stats,
-        notes,
-        margins,
-        robust,
-        yield_samples,
-        seed,
-        started,
-    )
+    return _result(run, status, choice, positions, verified, notes, margins, robust)
 
 
 def _result(
-    space,
-    status,
-    choice,
-    positions,
-    verified,
-    as_written,
-    stats,
-    notes,
-    margins,
-    robust,
-    yield_samples,
-    seed,
-    started,
+    run: _Run,
+    status: str,
+    choice: np.ndarray,
+    positions: dict | None,
+    verified: _Verified,
+    notes: list[str],
+    margins: dict[str, Any],
+    robust: float | None,
 ) -> SolveResult:
     """The SolveResult of a verified design."""
+    space, as_written, stats = run.space, run.as_written, run.stats
+    yield_samples, seed = run.yield_samples, run.seed
     problem = space.problem
     objective = problem.design.objective
     types = space.types_of(choice)
@@ -493,7 +483,7 @@ def _result(
         margins["yield"] = feasible_share(
             LayoutEvaluator(space, positions or None), choice, tolerance, samples, seed
         )
-    stats["seconds"] = time.perf_counter() - started
+    stats["seconds"] = time.perf_counter() - run.started
     value = verified.value if objective != "decoupling" else 1.0 - verified.value
     written = _as_written_objective(space, objective)
     as_written_ok = _checked(as_written, problem)
@@ -519,27 +509,22 @@ def _result(
     )
 
 
-def _solve_regions(
-    space,
-    evaluator,
-    objective,
-    as_written,
-    stats,
-    started,
-    say,
-    time_limit,
-    yield_samples,
-    seed,
-) -> SolveResult:
+def _solve_regions(run: _Run, evaluator: LayoutEvaluator) -> SolveResult:
     """Types and positions together (:mod:`mountopt.optimize.regions`)."""
     from .regions import POSITION_SAMPLES, search_regions
+
+    space, stats, time_limit = run.space, run.stats, run.time_limit
+    objective = space.problem.design.objective
 
     def verify(choice, positions):
         result = _verify(space, choice, positions)
         return result.ok, result.value
 
-    budget = None if time_limit is None else max(time_limit - (time.perf_counter() - started), 0)
-    found = search_regions(space, evaluator, objective, verify, say, budget=budget, seed=seed)
+    elapsed = time.perf_counter() - run.started
+    budget = None if time_limit is None else max(time_limit - elapsed, 0.0)
+    found = search_regions(
+        space, evaluator, objective, verify, run.say, budget=budget, seed=run.seed
+    )
     stats.update(
         evaluated=found.candidates,
         pruned=found.excluded,
@@ -576,8 +561,8 @@ def _solve_regions(
             ("offer other types", "enlarge the regions", "relax the limits in [design]"),
         )
         if not proven and time_limit is not None:
-            return _no_design("time_limit", space, objective, as_written, stats, reason, started)
-        return _no_design("infeasible", space, objective, as_written, stats, reason, started)
+            return _no_design(run, "time_limit", reason)
+        return _no_design(run, "infeasible", reason)
     verified = _verify(space, found.best, found.positions)
     if not verified.ok:  # search_regions keeps only designs that passed this same check
         raise RuntimeError("the chosen design failed the kernel re-check it had passed")
@@ -585,18 +570,5 @@ def _solve_regions(
     notes = list(found.notes)
     if optimal and objective != "cost":
         notes.append("positions locally optimal (IPOPT), types exhaustive over the rest")
-    return _result(
-        space,
-        "optimal" if optimal else "feasible",
-        found.best,
-        found.positions,
-        verified,
-        as_written,
-        stats,
-        notes,
-        {},
-        None,
-        yield_samples,
-        seed,
-        started,
-    )
+    status = "optimal" if optimal else "feasible"
+    return _result(run, status, found.best, found.positions, verified, notes, {}, None)
