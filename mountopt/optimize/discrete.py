@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .evaluate import Evaluation, LayoutEvaluator
+from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
 __all__ = ["DiscreteResult", "search_types"]
@@ -71,8 +72,10 @@ class DiscreteResult:
     closest_isolated: tuple | None = None
     closest_rated: tuple | None = None
     counts: dict = field(default_factory=lambda: {"isolation": 0, "load range": 0, "both": 0})
-    scenarios: int = 1
+    robust_check: RobustCheck | None = None
     timed_out: bool = False
+    blocking: dict = field(default_factory=dict)
+    response_cut: int = 0
 
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
@@ -153,6 +156,8 @@ def search_types(
     progress=None,
     robust: float | None = None,
     time_limit: float | None = None,
+    diagnose: bool = False,
+    report=None,
 ) -> DiscreteResult:
     """Find the best type assignment at the evaluator's positions, exactly.
 
@@ -170,14 +175,23 @@ def search_types(
         Switch off pruning or orbit reduction (for checks against plain enumeration).
     progress : callable, optional
         Called with (designs done, designs in all).
+    report : callable, optional
+        Called after each batch of leaves with a dict: ``done``, ``total``, ``evaluated``,
+        ``cut`` (by bounds), ``incumbent`` (best objective so far or None), ``seconds``.
     time_limit : float, optional
         Stop after this many seconds [s]; the result then has ``timed_out`` set and holds the
         best designs found so far (not proven optimal).
     robust : float, optional
         Stiffness tolerance (e.g. 0.15): a design counts as feasible only when the
         constraints hold for every mount stiffness within ±robust (see
-        :meth:`LayoutEvaluator.robust_screen`). The bounds stay sound: a robustly feasible
+        :func:`mountopt.optimize.robust.robust_screen`). The bounds stay sound: a robustly feasible
         design is feasible at nominal stiffness.
+    diagnose : bool
+        Record in ``blocking``, for every constraint, the best value reached by the designs
+        that meet every other constraint (:func:`_diagnose`). Exact over the space: the
+        frequency bounds cut only designs that fail isolation, so every design meeting
+        isolation and the rest is screened; the isolation entry is exact only with
+        ``use_bounds=False``.
 
     Returns
     -------
@@ -263,12 +277,11 @@ def search_types(
                 result.orbits_skipped += int((~canonical).sum())
                 leaves = leaves[canonical]
             if len(leaves):
-                if robust:
-                    screen, result.scenarios = evaluator.robust_screen(leaves, robust)
-                else:
-                    screen = evaluator.screen(leaves)
+                screen = evaluator.screen(leaves)  # nominal stiffness
                 _record(result, screen, leaves)
                 _track_closest(result, screen, leaves, evaluator)
+                if diagnose:
+                    _diagnose(result, screen, leaves, evaluator)
                 ok = screen.feasible
                 if not ok.all():
                     score = _infeasibility(screen, evaluator)
@@ -276,22 +289,44 @@ def search_types(
                     if score[i] < best_score:
                         best_score = score[i]
                         result.closest = (leaves[i].copy(), _row(screen, i))
+                if ok.any() and use_bounds and not diagnose and len(ranked) >= keep:
+                    # Sound leaf bound: the objective on a subset of the 101 speeds is at most
+                    # its max over all of them; designs it already puts at or above the k-th
+                    # best (or beyond a response bound) are not evaluated in full.
+                    cut = _speed_subset_cut(evaluator, leaves[ok], objective, ranked[-1][0])
+                    if cut.any():
+                        result.response_cut += int(cut.sum())
+                        ok = ok.copy()
+                        ok[np.flatnonzero(ok)[cut]] = False
                 if ok.any():
                     values, within = _objective(evaluator, leaves[ok], objective)
                     result.violations["response bound"] += int((~within).sum())
                     feasible_leaves = leaves[ok][within]
                     values = values[within]
-                    ok = ok.copy()
-                    ok[np.flatnonzero(ok)[~within]] = False
+                    if robust and len(values):
+                        feasible_leaves, values = _robust_entrants(
+                            result, evaluator, feasible_leaves, values, ranked, keep, robust
+                        )
                     for v, c in zip(values, feasible_leaves, strict=True):
                         ranked.append((float(v), c.copy()))
                     ranked.sort(key=lambda item: item[0])
                     del ranked[keep:]
-                    result.feasible += int(ok.sum())
+                    result.feasible += len(values)
                 result.evaluated += len(leaves)
             done += len(nodes)
             if progress is not None:
                 progress(done, total)
+            if report is not None:
+                report(
+                    {
+                        "done": done,
+                        "total": total,
+                        "evaluated": result.evaluated,
+                        "cut": result.pruned + result.response_cut,
+                        "incumbent": ranked[0][0] if ranked else None,
+                        "seconds": time.perf_counter() - start,
+                    }
+                )
             continue
         children = np.repeat(nodes, sizes[depth], axis=0)
         children = np.hstack([children, np.tile(np.arange(sizes[depth]), len(nodes))[:, None]])
@@ -322,6 +357,57 @@ def search_types(
     result.ranked = ranked
     result.seconds = time.perf_counter() - start
     return result
+
+
+#: Indices into the 101 running speeds of the leaf bound: dense at the low end of the band,
+#: where an isolated machine's floor force peaks (above its suspension modes), and the ends.
+BOUND_SPEEDS = np.array([0, 1, 2, 3, 4, 6, 8, 11, 15, 20, 27, 36, 48, 64, 82, 100])
+
+
+def speed_subset_bound(evaluator: LayoutEvaluator, leaves: np.ndarray) -> tuple:
+    """(T, displacement) over :data:`BOUND_SPEEDS` only: lower bounds of the objective's max
+    over all 101 speeds (a max over a subset of a set is at most the max over the set)."""
+    return evaluator.responses(leaves, speeds=BOUND_SPEEDS)
+
+
+def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
+    """Designs the speed-subset bound proves unable to enter the best few (or infeasible)."""
+    design = evaluator.space.problem.design
+    uses_force = objective in ("transmissibility", "displacement")
+    bounded = design.max_transmissibility is not None or design.max_displacement is not None
+    if not (uses_force or bounded) or evaluator.study.speed_range_hz is None:
+        return np.zeros(len(leaves), dtype=bool)
+    force, disp = speed_subset_bound(evaluator, leaves)
+    cut = np.zeros(len(leaves), dtype=bool)
+    if objective == "transmissibility":
+        cut |= force >= threshold
+    elif objective == "displacement":
+        cut |= disp >= threshold
+    if design.max_transmissibility is not None:
+        cut |= force > design.max_transmissibility
+    if design.max_displacement is not None:
+        cut |= disp > design.max_displacement
+    return cut
+
+
+def _robust_entrants(result, evaluator, leaves, values, ranked, keep, robust, chunk=64):
+    """The nominal-feasible designs that are robustly feasible and would enter the best
+    ``keep``, checked best-first in chunks (a robustly feasible design is feasible at
+    nominal stiffness, so no other design can enter)."""
+    order = np.argsort(values, kind="stable")
+    leaves, values = leaves[order], values[order]
+    kept_leaves, kept_values = [], []
+    for start in range(0, len(values), chunk):
+        best_so_far = sorted([v for v, _ in ranked] + kept_values)
+        if len(best_so_far) >= keep and values[start] >= best_so_far[keep - 1]:
+            break
+        part = leaves[start : start + chunk]
+        check, result.robust_check = robust_screen(evaluator, part, robust)
+        kept_leaves.extend(part[check.feasible])
+        kept_values.extend(values[start : start + chunk][check.feasible].tolist())
+    if not kept_values:
+        return leaves[:0], values[:0]
+    return np.array(kept_leaves), np.array(kept_values)
 
 
 def _record(result: DiscreteResult, screen: Evaluation, leaves: np.ndarray) -> None:
@@ -389,3 +475,81 @@ def _infeasibility(screen: Evaluation, evaluator: LayoutEvaluator) -> np.ndarray
         )
         score += excess.sum(axis=1)
     return score + (~screen.load_ok) + (~screen.deflection_ok) + (~screen.tilt_ok)
+
+
+def isolation_reach(frequency_hz: np.ndarray, speed_hz: tuple[float, float]) -> np.ndarray:
+    """The largest isolation ratio each design meets, min over modes of max(lo/f, f/hi) [-].
+
+    A design meets ``isolation_ratio = r`` exactly when no mode lies in [lo/r, hi·r], i.e. when
+    every mode has lo/f ≥ r or f/hi ≥ r.
+    """
+    lo, hi = speed_hz
+    f = np.maximum(frequency_hz, 1e-300)
+    return np.maximum(lo / f, f / hi).min(axis=1)
+
+
+#: Per constraint of the diagnosis: how its value is read and whether larger is better.
+BLOCKING = {
+    "isolation": True,  # isolation ratio reached
+    "load range": False,  # worst distance outside a rating [N]
+    "static deflection": False,  # largest compression [m]
+    "tilt": False,  # static tilt [rad]
+    "decoupling": True,  # worst kinetic-energy share [-]
+    "max_transmissibility": False,
+    "max_displacement": False,
+    "max_floor_motion": False,
+}
+
+
+def _diagnose(result: DiscreteResult, screen: Evaluation, leaves, evaluator) -> None:
+    """Per constraint, the best value among designs meeting every other constraint."""
+    design = evaluator.space.problem.design
+    speed = evaluator.study.speed_range_hz
+    values: dict[str, np.ndarray] = {}
+    flags: dict[str, np.ndarray] = {}
+    if speed is not None:
+        values["isolation"] = isolation_reach(screen.frequency_hz, speed)
+        flags["isolation"] = screen.isolation_ok
+    values["load range"] = _load_shortfall(screen, leaves, evaluator)
+    flags["load range"] = screen.load_ok
+    if design.max_static_deflection is not None:
+        values["static deflection"] = screen.compression.max(axis=1)
+        flags["static deflection"] = screen.deflection_ok
+    if design.max_tilt is not None:
+        values["tilt"] = screen.tilt_rad
+        flags["tilt"] = screen.tilt_ok
+    if design.min_decoupling is not None and screen.decoupling_ok is not None:
+        values["decoupling"] = screen.decoupling
+        flags["decoupling"] = screen.decoupling_ok
+    failed = sum((~f).astype(int) for f in flags.values())
+    bounds = {
+        "max_transmissibility": design.max_transmissibility,
+        "max_displacement": design.max_displacement,
+        "max_floor_motion": design.max_floor_motion,
+    }
+    if any(v is not None for v in bounds.values()):
+        # Responses of the designs that fail at most one screened constraint (the others
+        # cannot meet "every constraint but one").
+        near = np.flatnonzero(failed <= 1)
+        response = {key: np.full(len(leaves), np.nan) for key in bounds}
+        if near.size:
+            force, disp = evaluator.responses(leaves[near])
+            _, motion = evaluator.floor_responses(leaves[near])
+            response["max_transmissibility"][near] = force
+            response["max_displacement"][near] = disp
+            response["max_floor_motion"][near] = motion
+        for key, limit in bounds.items():
+            if limit is not None:
+                values[key] = response[key]
+                flags[key] = np.where(np.isnan(response[key]), False, response[key] <= limit)
+        failed = sum((~f).astype(int) for f in flags.values())
+    for key, value in values.items():
+        others_ok = failed - (~flags[key]).astype(int) == 0
+        if not others_ok.any():
+            continue
+        larger = BLOCKING[key]
+        score = np.where(others_ok, -value if larger else value, np.inf)
+        i = int(np.argmin(score))
+        best = result.blocking.get(key)
+        if best is None or score[i] < (-best[0] if larger else best[0]):
+            result.blocking[key] = (float(value[i]), leaves[i].copy())

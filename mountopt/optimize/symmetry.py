@@ -93,14 +93,23 @@ def _floor_map(evaluator, mount_perm: list[int], t: np.ndarray) -> bool:
         delays = mount_phase_lags(evaluator.model, case.wave_direction, case.wave_speed)
         if not _close(delays, delays[mount_perm], np.abs(delays).max(initial=0.0) + 1e-12):
             return False
-        local = np.einsum("sab,b->sa", evaluator._axes, case.direction)
-        vectors = evaluator._g[:, :3] * local[:, :, None]  # (m, 3, n)
+        local = np.einsum("sab,b->sa", evaluator.layout.axes, case.direction)
+        vectors = evaluator.layout.jacobians[:, :3] * local[:, :, None]  # (m, 3, n)
         image = np.einsum("ij,saj->sai", t, vectors)
         target = vectors[mount_perm]
         scale = np.abs(vectors).max(initial=0.0)
         if not (_close(image, target, scale) or _close(image, -target, scale)):
             return False
     return True
+
+
+def _force_loads(evaluator) -> list[tuple[np.ndarray, float]]:
+    """Generalised load and amplitude of each force excitation, (n,) and [N]."""
+    model = evaluator.model
+    return [
+        (model.point_load(e.body, e.point, e.force), e.amplitude)
+        for e in evaluator.study.excitations
+    ]
 
 
 def _point_map(evaluator, t: np.ndarray, q: np.ndarray) -> bool:
@@ -129,10 +138,11 @@ def _invariant(evaluator, space, bodies, elements, mount_perm, q) -> bool:
     t = _coordinate_map(model, bodies, q)
     if t is None:
         return False
-    for matrix in (evaluator.mass, evaluator._c0, evaluator._b0):
+    layout = evaluator.layout
+    for matrix in (layout.mass, layout.c0, layout.b0, layout.h0):
         if not _close(t @ matrix @ t.T, matrix):
             return False
-    basis = evaluator._basis  # (m, 6, n, n)
+    basis = layout.basis  # (m, 6, n, n)
     image = np.einsum("ij,sajk,lk->sail", t, basis, t)
     if not _close(image, basis[mount_perm]):
         return False
@@ -148,7 +158,7 @@ def _invariant(evaluator, space, bodies, elements, mount_perm, q) -> bool:
     if any(names[i] != names[j] for i, j in enumerate(mount_perm)):
         return False
     return (
-        _loads_map(evaluator._excitations, t)
+        _loads_map(_force_loads(evaluator), t)
         and _point_map(evaluator, t, q)
         and _floor_map(evaluator, mount_perm, t)
     )
@@ -198,20 +208,23 @@ def mirror_image(assignments: np.ndarray, perm: np.ndarray) -> np.ndarray:
 
 
 def _outputs(evaluator, choices: np.ndarray) -> list[np.ndarray]:
-    """Every quantity an objective or a constraint reads, per design (mount-order free)."""
+    """Every quantity the problem's objective and constraints read, per design (mount-order
+    free): the responses only where the objective or a response bound uses them."""
+    design = evaluator.space.problem.design
     screen = evaluator.screen(choices)
-    force, disp = evaluator.responses(choices)
-    floor_ratio, floor_motion = evaluator.floor_responses(choices)
     out = [
         screen.frequency_hz**2,  # ∝ eigenvalues: round-off relative to the largest
         np.sort(screen.load, axis=1),
         np.sort(screen.compression, axis=1),
         screen.tilt_rad,
-        force,
-        disp,
-        floor_ratio,
-        floor_motion,
     ]
+    kind = design.objective
+    if kind in ("transmissibility", "displacement") or (
+        design.max_transmissibility is not None or design.max_displacement is not None
+    ):
+        out.extend(evaluator.responses(choices))
+    if kind.startswith("floor") or design.max_floor_motion is not None:
+        out.extend(evaluator.floor_responses(choices))
     if screen.decoupling is not None:
         out.append(screen.decoupling)
     return out

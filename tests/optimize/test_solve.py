@@ -204,14 +204,15 @@ def test_displacement_objective_and_response_bounds_against_brute_force():
 
 
 def test_regions_improve_on_fixed_positions_and_pass_the_kernel_check():
-    # Mounts free to move ±0.15 m in x and ±0.1 m in z: the optimum is at least as good as
-    # the best fixed-position design, and the kernel re-analysis accepts it (status optimal,
-    # positions locally optimal by IPOPT).
+    # Mounts free to move ±0.15 m in x and ±0.1 m in z (pairs: 9 assignments, so that every
+    # one gets an IPOPT search): the optimum is at least as good as the best fixed-position
+    # design, and the kernel re-analysis accepts it (status optimal, positions locally optimal
+    # by IPOPT, said so).
     from mountopt.model.loading import load_problem_dict
 
     from .small_problems import catalog
 
-    problem = box_problem()
+    problem = box_problem(pairs=(("M1", "M2"), ("M3", "M4")))
     data = problem.model_dump()
     for m in data["mounts"]:
         x, _, z = m["at"]
@@ -220,6 +221,8 @@ def test_regions_improve_on_fixed_positions_and_pass_the_kernel_check():
     fixed = solve(problem)
     moved = solve(free)
     assert moved.status == "optimal", moved.message
+    assert "locally optimal" in moved.message
+    assert moved.search["position_searches"] == 9
     assert moved.objective <= fixed.objective * (1 + 1e-9)
     for m, spec in zip(moved.mounts, data["mounts"], strict=True):
         assert np.all(np.array(m.at) >= np.array(spec["region"]["min"]) - 1e-9)
@@ -227,10 +230,13 @@ def test_regions_improve_on_fixed_positions_and_pass_the_kernel_check():
 
 
 def test_time_limit_reports_the_best_so_far_never_optimal():
-    # A zero time limit stops before any design: an honest "no design within the limit".
+    # A zero time limit stops before any design: status time_limit, nothing proven (not
+    # "infeasible", which would claim a proof).
     stopped = solve(box_problem(), time_limit=0.0)
-    assert stopped.status == "infeasible"
-    assert stopped.infeasibility.constraint == "time limit"
+    assert stopped.status == "time_limit"
+    assert stopped.infeasibility is None and stopped.mounts == ()
+    assert "time limit" in stopped.message and stopped.search["proven"] is False
+    assert json.loads(stopped.to_json())["status"] == "time_limit"
     # A short limit on the 15 625-design skid: a search cut short is never called optimal
     # (it may finish within the limit on a fast machine, and then it is).
     problem = mountopt.load_problem(ROOT / "problems" / "compressor-skid.toml")
@@ -239,3 +245,72 @@ def test_time_limit_reports_the_best_so_far_never_optimal():
         assert "time limit" not in partial.message
     else:
         assert "time limit" in partial.message
+
+
+def test_speed_subset_bound_never_exceeds_the_objective():
+    # Property of the leaf bound of the search (issue 13): the floor-force ratio and the
+    # point displacement on the subset BOUND_SPEEDS of the 101 speeds are at most their max
+    # over all 101, on 3 000 designs of four machines (one multi-body, one with curves).
+    # Equality is allowed (the subset holds the ends); 1e-12 relative: the same solves.
+    from mountopt.optimize.discrete import speed_subset_bound
+
+    from .small_problems import load, row_data, symmetric_data
+
+    problems = [
+        box_problem(),
+        load(symmetric_data(two_bodies=True)),
+        load(row_data(6, 0.2)),
+        mountopt.load_problem(ROOT / "problems" / "compressor-skid.toml"),
+    ]
+    data = box_problem().model_dump()
+    data["design"].update({"point": [0.5, 0.9, 0.2], "point_body": "box"})
+    from mountopt.model.loading import load_problem_dict
+
+    from .small_problems import catalog
+
+    problems.append(load_problem_dict(data, catalog=catalog()))
+    rng = np.random.default_rng(3)
+    checked = 0
+    for problem in problems:
+        evaluator = LayoutEvaluator(design_space(problem))
+        sizes = np.array(evaluator.space.group_sizes)
+        choices = rng.integers(0, sizes, size=(600, len(sizes)))
+        low_force, low_disp = speed_subset_bound(evaluator, choices)
+        force, disp = evaluator.responses(choices)
+        assert np.all(low_force <= force * (1 + 1e-12))
+        finite = np.isfinite(disp)
+        assert np.all(low_disp[finite] <= disp[finite] * (1 + 1e-12))
+        checked += len(choices)
+    assert checked == 3000
+
+
+def test_quiet_solve_writes_nothing_on_stderr_and_the_progress_display_renders():
+    import io
+
+    from rich.console import Console
+    from typer.testing import CliRunner
+
+    from mountopt.cli.app import app
+    from mountopt.optimize.progress import SolveProgress
+
+    path = str(ROOT / "problems" / "lathe-select.toml")
+    quiet = CliRunner().invoke(app, ["solve", path, "--json", "--quiet"])
+    assert quiet.exit_code == 0 and quiet.stderr == ""
+    assert json.loads(quiet.stdout)["status"] == "optimal"
+    # The display (stderr when it is a terminal) shows done/total, cut and the incumbent.
+    out = io.StringIO()
+    console = Console(file=out, force_terminal=True, width=160)
+    with SolveProgress(console) as bar:
+        solve(box_problem(), report=bar)
+        bar(
+            {
+                "done": 81,
+                "total": 81,
+                "evaluated": 75,
+                "cut": 6,
+                "incumbent": 0.0556,
+                "seconds": 1.0,
+            }
+        )
+    text = out.getvalue()
+    assert "81/81" in text and "cut 6" in text and "incumbent 0.0556" in text

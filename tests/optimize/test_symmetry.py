@@ -33,7 +33,8 @@ def _symmetries(data):
 
 def _point_off_plane():
     data = symmetric_data()
-    data["design"].update(objective="displacement", point=[0.5, 0.9, 0.3], point_body="base")
+    # Today's main used both mirrors here and returned a design 9.9 % worse than the optimum.
+    data["design"].update(objective="displacement", point=[-0.5, 0.9, -0.3], point_body="base")
     return data
 
 
@@ -45,7 +46,7 @@ def _travelling_wave():
             "direction": [0.0, 1.0, 0.0],
             "displacement": 1e-5,
             "wave_speed": 40.0,
-            "wave_direction": [1.0, 0.0, 0.0],
+            "wave_direction": [-1.0, 0.0, 0.0],  # main: 3.1 % worse than the optimum
         }
     ]
     data["design"].update(objective="floor_motion", point=[0.0, 0.9, 0.0], point_body="base")
@@ -98,8 +99,7 @@ def test_symmetric_machines_keep_their_mirrors_and_the_optimum():
 
 
 def test_an_asymmetric_constraint_disables_the_mirror_for_a_symmetric_objective():
-    data = _oblique_wave_bound()
-    problem, perms = _symmetries(data)
+    _, perms = _symmetries(_oblique_wave_bound())
     assert perms == []
 
 
