@@ -11,7 +11,9 @@ Everything is whitened (y = Lᵀδ, M = LLᵀ): ÿ + B̂ẏ + (K̂ + iĤ)y = L�
   Each design's modal value at its worst speed is checked against a direct solve; where they
   differ by more than 1e-7 (relative; a nearly defective eigenvector basis) the design is
   recomputed by the direct solve.
-- **direct** solve of Z(Ω) y = L⁻¹F, batched over designs and frequencies.
+- **direct** solve of Z(Ω) y = L⁻¹F, batched over designs and frequencies (LAPACK).
+- **compiled** direct solve (numba, :mod:`mountopt.batch.compiled`): L D Lᵀ per design and
+  speed, every solution verified by its backward error, failures re-solved by LAPACK.
 - **frequency tables**: a direct solve with every tabled mount's stiffness, loss factor and
   damping at each Ω (the modal sum assumes constant matrices), as ``analyze`` does.
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics import mount_phase_lags
+from . import compiled
 from .candidates import CandidateTables
 from .layout import WhitenedLayout, contract
 
@@ -94,15 +97,20 @@ class ResponseKernel:
     def method_for(self, method: str = "auto") -> str:
         """The response method used for ``method`` on designs without frequency tables.
 
-        ``auto`` is the modal sum where the state matrix is real (faster than the direct
-        solve at 6, 18 and 30 coordinates: benchmarks/README.md); with loss factors the state
-        matrix is complex, its eigen-decomposition costs about 3× the real one and the direct
-        solve is faster.
+        ``auto`` is the compiled verified direct solve (:mod:`mountopt.batch.compiled`) where
+        numba is installed — the fastest at 6 to 30 coordinates (benchmarks/README.md);
+        without numba, the modal sum where the state matrix is real and the batched direct
+        solve with loss factors (a complex state matrix's eigen-decomposition costs about 3×
+        the real one).
         """
-        if method in ("modal", "direct"):
+        if method in ("modal", "direct", "compiled"):
+            if method == "compiled" and not compiled.available:
+                raise ValueError("the compiled response method needs numba")
             return method
         if method != "auto":
             raise ValueError(f"unknown response method {method!r}; use auto, modal or direct")
+        if compiled.available:
+            return "compiled"
         return "direct" if self.hysteretic else "modal"
 
     # -- operators ---------------------------------------------------------------------------
@@ -148,12 +156,26 @@ class ResponseKernel:
         k_hat, h_hat, b_hat, pk, pb = self.operators(k, b, eta)
         if method == "direct":
             return self._direct(k_hat, h_hat, b_hat, pk, pb, omega)
-        if h_hat is None:
+        if method == "compiled":
+            lay = self.layout
+            force, disp, ok = compiled.direct_responses(
+                k_hat,
+                np.zeros_like(k_hat) if h_hat is None else h_hat,
+                b_hat,
+                pk,
+                pb,
+                lay.point_hat,
+                lay.loads_hat,
+                omega,
+            )
+            force /= lay.amplitudes
+        elif h_hat is None:
             force, disp, ok = self._modal_pairs(k_hat, b_hat, pk, pb, omega)
         else:
             force, disp = self._modal_complex(k_hat, h_hat, b_hat, pk, pb, omega)
             ok = np.ones(len(k), dtype=bool)
-        ok &= self._agrees(k_hat, h_hat, b_hat, pk, pb, force, omega)
+        if method != "compiled":
+            ok &= self._agrees(k_hat, h_hat, b_hat, pk, pb, force, omega)
         bad = ~ok
         if bad.any():
             h_bad = None if h_hat is None else h_hat[bad]

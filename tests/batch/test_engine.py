@@ -97,7 +97,7 @@ def test_frequencies_static_state_and_isolation_equal_the_kernel(case):
             assert screen.isolation_ratio[d] == pytest.approx(ref.isolation.ratio, rel=FREQ_RTOL)
 
 
-@pytest.mark.parametrize("method", ["auto", "modal", "direct"])
+@pytest.mark.parametrize("method", ["auto", "modal", "direct", "compiled"])
 def test_transmissibility_equals_the_kernel(case, method):
     _, problem, groups, evaluator, screen = case
     force, disp = evaluator.responses(screen=screen, method=method)
@@ -148,3 +148,29 @@ def test_overdamped_case_has_real_poles():
     state[:, :n, :n], state[:, :n, n:], state[:, n:, :n] = -b_hat, -k_hat, np.eye(n)
     lam = np.linalg.eigvals(state)
     assert np.all(np.sum(np.abs(lam.imag) == 0, axis=1) >= 2)
+
+
+def test_compiled_solver_falls_back_where_elimination_breaks_down():
+    # An undamped system whose first pivot is exactly zero at one speed: L D Lᵀ without
+    # pivoting divides by zero there, the backward-error check must reject the design, and
+    # the engine's answer must be LAPACK's pivoted solve.
+    from mountopt.batch import compiled
+
+    omega = np.array([3.0, 5.0, 7.0])
+    rng = np.random.default_rng(0)
+    n = 4
+    q = np.linalg.qr(rng.normal(size=(n, n)))[0]
+    k_hat = q @ np.diag([4.0, 30.0, 60.0, 90.0]) @ q.T
+    k_hat[0, 0] = 25.0  # Z₀₀ = k₀₀ − Ω² = 0 at Ω = 5
+    zero = np.zeros((1, n, n))
+    pk = rng.normal(size=(1, 3, n)).astype(complex)
+    loads = rng.normal(size=(2, n))
+    force, _, ok = compiled.direct_responses(
+        k_hat[None], zero, zero, pk, 0 * pk, None, loads, omega
+    )
+    assert not ok[0]
+    z = k_hat[None] - (omega**2)[:, None, None] * np.eye(n)
+    y = np.linalg.solve(z[:, None], loads[None, :, :, None])[..., 0]  # (F, E, n)
+    expected = np.linalg.norm(y @ pk[0].T, axis=-1)
+    good = [0, 2]  # the speeds where no pivot vanishes agree; the design is re-solved anyway
+    np.testing.assert_allclose(force[0, good], expected[good], rtol=1e-10)
