@@ -456,7 +456,10 @@ def analyze_study(study: Study) -> AnalysisResult:
                 info.load_range,
                 utilisation,
                 mount_damping_ratio(
-                    float(e.damping[1]), float(e.stiffness[1]), load / model.gravity
+                    float(e.damping[1]),
+                    float(e.stiffness[1]),
+                    load / model.gravity,
+                    float(e.loss_factor[1]),
                 ),
                 None if np.isnan(peak_kpy[s]) else float(peak_kpy[s]),
                 tuple(float(v) for v in statics.operating_stiffness[s]),

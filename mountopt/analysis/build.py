@@ -257,11 +257,12 @@ def build_study(
             rot_stiffness = mount_type.rotational_stiffness
             rot_damping = mount_type.rotational_damping
             loss = mount_type.loss_factor
+            rot_loss = mount_type.loss_factor6[3:]
             load_range = mount_type.load_range
         else:
             stiffness, damping = mount.stiffness, mount.damping
             rot_stiffness, rot_damping = mount.rotational_stiffness, mount.rotational_damping
-            loss, load_range = None, None
+            loss, rot_loss, load_range = None, None, None
         elements.append(
             ElasticElement(
                 mount.name,
@@ -274,6 +275,7 @@ def build_study(
                 _zeros_if_none(rot_stiffness),
                 _zeros_if_none(rot_damping),
                 _zeros_if_none(loss),
+                _zeros_if_none(rot_loss),
             )
         )
         infos.append(

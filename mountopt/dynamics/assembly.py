@@ -171,8 +171,9 @@ class SystemMatrices:
     damping : numpy.ndarray
         Viscous damping B [N s/m, ...].
     hysteretic : numpy.ndarray
-        Imaginary part of the complex stiffness, Σ G_sᵀ η_s k_s G_s; the dynamic stiffness is
-        C + iH − Ω²M + iΩB. Zero unless an element has a loss factor.
+        Imaginary part of the complex stiffness, Σ G_sᵀ η_s k_s G_s over the translational and
+        rotational stiffness; the dynamic stiffness is C + iH − Ω²M + iΩB. Zero unless an
+        element has a loss factor.
     """
 
     mass: np.ndarray
@@ -213,8 +214,7 @@ def assemble(model: Model) -> SystemMatrices:
     elements = model.elements
     stiffness = np.array([e.stiffness6 for e in elements]).reshape(-1, 6)
     damping = np.array([e.damping6 for e in elements]).reshape(-1, 6)
-    loss = np.zeros_like(stiffness)
-    loss[:, :3] = np.array([e.loss_factor for e in elements]).reshape(-1, 3) * stiffness[:, :3]
+    loss = np.array([e.loss_factor6 for e in elements]).reshape(-1, 6) * stiffness
     matrices = SystemMatrices(
         mass=model.mass_matrix(),
         stiffness=_element_sum(model, stiffness),

@@ -81,6 +81,10 @@ class ElasticElement:
     loss_factor : numpy.ndarray
         Hysteretic loss factor η per local axis [-]: the translational stiffness acts as
         k (1 + iη) in frequency responses.
+    rotational_loss_factor : numpy.ndarray or None
+        Loss factor of the rotational stiffness about each local axis [-]; None (default)
+        means the same as ``loss_factor``, axis by axis: rubber damps rotation as it damps
+        translation unless a catalogue says otherwise.
     """
 
     name: str
@@ -93,8 +97,11 @@ class ElasticElement:
     rotational_stiffness: np.ndarray = field(default_factory=lambda: np.zeros(3))
     rotational_damping: np.ndarray = field(default_factory=lambda: np.zeros(3))
     loss_factor: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotational_loss_factor: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        if self.rotational_loss_factor is None:
+            object.__setattr__(self, "rotational_loss_factor", self.loss_factor)
         for name in (
             "position",
             "stiffness",
@@ -102,6 +109,7 @@ class ElasticElement:
             "rotational_stiffness",
             "rotational_damping",
             "loss_factor",
+            "rotational_loss_factor",
         ):
             object.__setattr__(self, name, _vector3(getattr(self, name), name))
         axes = np.asarray(self.axes, dtype=float).reshape(3, 3)
@@ -120,6 +128,11 @@ class ElasticElement:
     def stiffness6(self) -> np.ndarray:
         """Diagonal of the 6×6 local stiffness (translational, rotational) [N/m, N m/rad]."""
         return np.concatenate([self.stiffness, self.rotational_stiffness])
+
+    @property
+    def loss_factor6(self) -> np.ndarray:
+        """Loss factors of the 6×6 local stiffness (translational, rotational) [-]."""
+        return np.concatenate([self.loss_factor, self.rotational_loss_factor])
 
     @property
     def damping6(self) -> np.ndarray:

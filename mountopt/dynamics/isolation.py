@@ -26,17 +26,25 @@ def transmissibility_sdof(ratio: np.ndarray, damping_ratio: float) -> np.ndarray
     return np.sqrt(1.0 + two_zeta_r**2) / np.sqrt((1.0 - r**2) ** 2 + two_zeta_r**2)
 
 
-def mount_damping_ratio(damping: float, stiffness: float, mass_share: float) -> float:
+def mount_damping_ratio(
+    damping: float, stiffness: float, mass_share: float, loss_factor: float = 0.0
+) -> float:
     """Damping ratio of one mount, ζ = b / (2√(c m)) (eq. 34).
+
+    A loss factor η enters as its equivalent viscous damping at the mount's own frequency
+    ω = √(c/m): b_eq = η c / ω (the same dissipation per cycle), so b + b_eq replaces b and
+    ζ = b / (2√(c m)) + η / 2.
 
     Parameters
     ----------
     damping : float
-        Damping b along the load axis [N s/m].
+        Viscous damping b along the load axis [N s/m].
     stiffness : float
         Stiffness c along the load axis [N/m].
     mass_share : float
         Mass m carried by the mount (static load / g) [kg].
+    loss_factor : float
+        Hysteretic loss factor η along the load axis [-].
 
     Returns
     -------
@@ -45,7 +53,9 @@ def mount_damping_ratio(damping: float, stiffness: float, mass_share: float) -> 
     """
     if mass_share <= 0.0 or stiffness <= 0.0:
         return float("nan")
-    return damping / (2.0 * np.sqrt(stiffness * mass_share))
+    omega = np.sqrt(stiffness / mass_share)
+    equivalent = damping + loss_factor * stiffness / omega
+    return equivalent / (2.0 * np.sqrt(stiffness * mass_share))
 
 
 @dataclass(frozen=True)

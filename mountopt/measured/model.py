@@ -76,6 +76,7 @@ def scaled_study(
                 damping=e.damping * b,
                 rotational_damping=e.rotational_damping * b,
                 loss_factor=e.loss_factor * b,
+                rotational_loss_factor=e.rotational_loss_factor * b,
             )
         )
         if index in curves and k != 1.0:

@@ -182,6 +182,7 @@ ELEMENTARY_FIELDS = (
     "loss_factor",
     "rotational_stiffness",
     "rotational_damping",
+    "rotational_loss_factor",
     "load_range",
     "force_deflection",
     "dynamic_ratio",
@@ -213,6 +214,9 @@ class MountTypeSpec(BaseModel):
         About local x, y, z [N m/rad].
     rotational_damping : tuple of 3 float or None
         About local x, y, z [N m s/rad].
+    rotational_loss_factor : tuple of 3 float or None
+        Loss factor of the rotational stiffness about local x, y, z [-]; absent: the same as
+        `loss_factor` axis by axis.
     load_range : tuple of 2 float or None
         Allowed static load on the load axis, 0 <= lo < hi [N].
     force_deflection : tuple of (float, float) or None
@@ -241,6 +245,7 @@ class MountTypeSpec(BaseModel):
     loss_factor: LossFactor3 | None = None
     rotational_stiffness: RotationalStiffness3 | None = None
     rotational_damping: RotationalDamping3 | None = None
+    rotational_loss_factor: LossFactor3 | None = None
     load_range: LoadRange | None = None
     force_deflection: ForceDeflection | None = None
     dynamic_ratio: Annotated[Dimensionless, Field(ge=1.0)] | None = None
@@ -343,6 +348,10 @@ class ResolvedMountType:
         The catalogue file the type is defined in.
     parallel_of : tuple of (str, int) or None
         ``(type name, count)`` for a parallel type, else None.
+    frequency_table : FrequencyTable or None
+        Stiffness and damping over frequency.
+    rotational_loss_factor : tuple of 3 float or None
+        Loss factor of the rotational stiffness [-]; None: the same as `loss_factor`.
     """
 
     name: str
@@ -361,6 +370,13 @@ class ResolvedMountType:
     catalog_file: str
     parallel_of: tuple[str, int] | None = None
     frequency_table: FrequencyTable | None = None
+    rotational_loss_factor: Vector3 | None = None
+
+    @property
+    def loss_factor6(self) -> tuple[float, ...]:
+        """Loss factors of the translational then rotational stiffness [-]."""
+        rotational = self.rotational_loss_factor
+        return self.loss_factor + (self.loss_factor if rotational is None else rotational)
 
 
 _ZERO3: Vector3 = (0.0, 0.0, 0.0)
@@ -379,6 +395,7 @@ def _elementary(spec: MountTypeSpec, family: str, file: str) -> ResolvedMountTyp
         loss_factor=spec.loss_factor or _ZERO3,
         rotational_stiffness=spec.rotational_stiffness or _ZERO3,
         rotational_damping=spec.rotational_damping or _ZERO3,
+        rotational_loss_factor=spec.rotational_loss_factor,
         load_range=spec.load_range,
         force_deflection=spec.force_deflection,
         dynamic_ratio=1.0 if spec.dynamic_ratio is None else spec.dynamic_ratio,
@@ -413,6 +430,7 @@ def _parallel(
         loss_factor=base.loss_factor,
         rotational_stiffness=_times(base.rotational_stiffness, n),
         rotational_damping=_times(base.rotational_damping, n),
+        rotational_loss_factor=base.rotational_loss_factor,
         load_range=None
         if base.load_range is None
         else (base.load_range[0] * n, base.load_range[1] * n),

@@ -142,7 +142,7 @@ class LayoutEvaluator:
         width = max(len(c.candidates) for c in space.mounts)
         self._k = np.zeros((m, width, 6))
         self._b = np.zeros((m, width, 6))
-        self._eta = np.zeros((m, width, 3))
+        self._eta = np.zeros((m, width, 6))
         self._ratio = np.ones((m, width))
         self._range = np.tile([-np.inf, np.inf], (m, width, 1))
         self._curves: dict[tuple[int, int], ForceDeflectionCurve] = {}
@@ -152,7 +152,7 @@ class LayoutEvaluator:
                 self._k[s, t, 3:] = kind.rotational_stiffness
                 self._b[s, t, :3] = kind.damping
                 self._b[s, t, 3:] = kind.rotational_damping
-                self._eta[s, t] = kind.loss_factor
+                self._eta[s, t] = kind.loss_factor6
                 if kind.load_range is not None:
                     self._range[s, t] = kind.load_range
                 if kind.force_deflection is not None:
@@ -318,7 +318,8 @@ class LayoutEvaluator:
         Returns
         -------
         tuple of numpy.ndarray
-            k (D, m, 6), b (D, m, 6), η (D, m, 3) and Z (D, F, n, n), complex.
+            k (D, m, 6), b (D, m, 6), η (D, m, 3) of the translational stiffness and
+            Z (D, F, n, n), complex.
         """
         rows = np.arange(part.shape[1])
         k, _, _ = self.operating_stiffness(part)
@@ -327,13 +328,12 @@ class LayoutEvaluator:
         m, six, n, _ = self._basis.shape
         basis = self._basis.reshape(m * six, n * n)
         damping = self._b0 + (b.reshape(len(part), m * six) @ basis).reshape(len(part), n, n)
-        hyst = np.zeros_like(k)
-        hyst[..., :3] = eta * k[..., :3]
+        hyst = eta * k  # translational and rotational stiffness alike
         hysteretic = (hyst.reshape(len(part), m * six) @ basis).reshape(len(part), n, n)
         w = omega[None, :, None, None]
         stiffness = self._stiffness(k, whitened=False)
         z = (stiffness + 1j * hysteretic)[:, None] - w**2 * self.mass + 1j * w * damping[:, None]
-        return k, b, eta, z
+        return k, b, eta[..., :3], z
 
     def transmissibility(self, group_choice: np.ndarray, chunk: int = 16) -> np.ndarray:
         """DESIGN §5 objective: max over excitations and 101 speeds of |Σ_s f_s| / amplitude."""

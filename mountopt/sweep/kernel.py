@@ -76,7 +76,7 @@ class BatchKernel:
             gs = jac[s]
             c0 += gs.T @ (e.stiffness6[:, None] * gs)
             b0 += gs.T @ (e.damping6[:, None] * gs)
-            h0 += gs[:3].T @ ((e.loss_factor * e.stiffness)[:, None] * gs[:3])
+            h0 += gs.T @ ((e.loss_factor6 * e.stiffness6)[:, None] * gs)
         self._c0_hat = whiten @ c0 @ whiten.T
         self._b0_hat = whiten @ b0 @ whiten.T
         self._h0_hat = whiten @ h0 @ whiten.T
@@ -109,7 +109,7 @@ class BatchKernel:
         width = max(len(c.candidates) for c in mounts)
         self.k_table = np.zeros((m, width, 6))
         self.b_table = np.zeros((m, width, 6))
-        self.eta_table = np.zeros((m, width, 3))
+        self.eta_table = np.zeros((m, width, 6))
         self.ratio_table = np.ones((m, width))
         self.range_table = np.tile([-np.inf, np.inf], (m, width, 1))
         self.price_table = np.full((m, width), np.nan)
@@ -120,7 +120,7 @@ class BatchKernel:
                 self.k_table[s, t, 3:] = kind.rotational_stiffness
                 self.b_table[s, t, :3] = kind.damping
                 self.b_table[s, t, 3:] = kind.rotational_damping
-                self.eta_table[s, t] = kind.loss_factor
+                self.eta_table[s, t] = kind.loss_factor6
                 if kind.load_range is not None:
                     self.range_table[s, t] = kind.load_range
                 if kind.price is not None:
@@ -256,10 +256,8 @@ class BatchKernel:
         h_hat = None
         k_complex = k[..., :3].astype(complex)
         if self.hysteretic:
-            hyst = np.zeros_like(k)
-            hyst[..., :3] = eta * k[..., :3]
-            h_hat = self._h0_hat + _contract(hyst, self._basis_hat)
-            k_complex = k[..., :3] * (1 + 1j * eta)
+            h_hat = self._h0_hat + _contract(eta * k, self._basis_hat)  # all six axes
+            k_complex = k[..., :3] * (1 + 1j * eta[..., :3])
         pk = np.einsum("dsa,sabi->dbi", k_complex, self._force_basis_hat)
         pb = np.einsum("dsa,sabi->dbi", b[..., :3], self._force_basis_hat)
         return k_hat, h_hat, b_hat, pk, pb

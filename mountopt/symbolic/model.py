@@ -121,9 +121,9 @@ class SymbolicMounts:
         jac = model.element_jacobians
         k6 = np.array([e.stiffness6 for e in elements])
         b6 = np.array([e.damping6 for e in elements])
-        eta = np.array([e.loss_factor for e in elements])
-        h6 = np.zeros_like(k6)
-        h6[:, :3] = eta * k6[:, :3]
+        eta6 = np.array([e.loss_factor6 for e in elements])
+        eta = eta6[:, :3]
+        h6 = eta6 * k6  # translational and rotational stiffness alike
         free_rows = list(free)
         for values in (k6, b6, h6):
             values[free_rows, :3] = 0.0  # the free mounts' translational part is symbolic

@@ -21,6 +21,7 @@ FIELDS = {
     "loss_factor",
     "rotational_stiffness",
     "rotational_damping",
+    "rotational_loss_factor",
     "load_range",
     "force_deflection",
     "frequency_table",

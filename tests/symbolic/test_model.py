@@ -66,7 +66,7 @@ def asymmetric_single_body() -> tuple[Model, list[int]]:
                 axes,
                 np.array([3e5, 8e5, 4e5]) * rng.uniform(0.7, 1.4, 3),
                 np.array([700.0, 2000.0, 900.0]) * rng.uniform(0.5, 2.0, 3),
-                rotational_stiffness=[2e3, 0.0, 1e3] if i == 1 else [0.0, 0.0, 0.0],
+                rotational_stiffness=[2e3, 0.0, 1e3] if i in (1, 2) else [0.0, 0.0, 0.0],
                 loss_factor=[0.05, 0.1, 0.05] if i == 2 else [0.0, 0.0, 0.0],
             )
         )
