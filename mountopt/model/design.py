@@ -5,15 +5,26 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, Field, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, Field, model_validator
 
 from mountopt.model.errors import FieldValueError, show
 from mountopt.model.fields import STRICT, Name, Point, array_of
-from mountopt.model.units import Angle, Dimensionless, Length
+from mountopt.model.units import Angle, Dimensionless, Frequency, Length
 
 __all__ = ["Design"]
 
 _NamePair = Annotated[tuple[Name, Name], BeforeValidator(array_of(2))]
+
+
+def _check_band(value: tuple[float, float]) -> tuple[float, float]:
+    if not 0.0 <= value[0] < value[1]:
+        raise ValueError(f"need 0 <= f1 < f2 (got [{value[0]:g}, {value[1]:g}] Hz)")
+    return value
+
+
+_Band = Annotated[
+    tuple[Frequency, Frequency], BeforeValidator(array_of(2)), AfterValidator(_check_band)
+]
 
 
 class Design(BaseModel):
@@ -43,6 +54,11 @@ class Design(BaseModel):
     max_floor_motion : float or None
         Upper bound on the largest displacement amplitude of `point` under the floor
         excitations [m] (passive isolation; needs `point`).
+    objective_band : tuple of 2 float or None
+        [f1, f2] with 0 <= f1 < f2 [Hz]: the frequencies over which the floor-motion figures
+        (the ``floor_transmissibility`` and ``floor_motion`` objectives, ``max_floor_motion``)
+        are evaluated, 101 points; None: the floor spectrum's table, or the analysis band for
+        a constant amplitude.
     min_decoupling : float or None
         Every suspension mode must have at least this share of its machine-level kinetic
         energy (its best-fitting rigid motion of the whole machine about the CoG) in one
@@ -69,6 +85,7 @@ class Design(BaseModel):
     max_displacement: Annotated[Length, Field(gt=0.0)] | None = None
     max_floor_motion: Annotated[Length, Field(gt=0.0)] | None = None
     min_decoupling: Annotated[Dimensionless, Field(gt=0.0, le=1.0)] | None = None
+    objective_band: _Band | None = None
 
     @model_validator(mode="after")
     def _check_point(self) -> Design:

@@ -397,14 +397,57 @@ class LayoutEvaluator:
 
     # -- passive isolation ------------------------------------------------------------------
     def floor_grid(self, case) -> np.ndarray:
-        """Frequencies [Hz] over which a floor excitation is judged: its spectrum's table, or
-        the analysis band (without 0 Hz for velocity and acceleration amplitudes)."""
+        """Frequencies [Hz] over which a floor excitation is judged.
+
+        101 points over the spectrum's table, or the analysis band for a constant amplitude,
+        restricted to ``design.objective_band`` where given; 0 Hz is left out for velocity and
+        acceleration amplitudes (the displacement is undefined there).
+
+        Raises
+        ------
+        ValueError
+            When ``objective_band`` and a spectrum's table do not overlap.
+        """
         if case.spectrum is not None:
             lo, hi = case.spectrum[0][0], case.spectrum[0][-1]
         else:
             lo, hi = self.study.frequency_hz[0], self.study.frequency_hz[-1]
+        band = self.space.problem.design.objective_band
+        if band is not None:
+            if case.spectrum is None:
+                lo, hi = band
+            else:
+                lo, hi = max(lo, band[0]), min(hi, band[1])
+                if lo >= hi:
+                    raise ValueError(
+                        f"design.objective_band [{band[0]:g}, {band[1]:g}] Hz does not overlap "
+                        f"the spectrum of floor excitation {case.name!r} "
+                        f"({case.spectrum[0][0]:g}–{case.spectrum[0][-1]:g} Hz)"
+                    )
         grid = np.linspace(lo, hi, SPEED_POINTS)
         return grid[grid > 0] if case.quantity != "displacement" else grid
+
+    def _floor_motion(self, case, part: np.ndarray, freq: np.ndarray) -> np.ndarray:
+        """|u(point)| per unit floor displacement, (D, F), for a chunk of designs."""
+        from ..dynamics import mount_phase_lags
+
+        design = self.space.problem.design
+        body = [b.name for b in self.model.bodies].index(design.point_body)
+        point_jac = self.model.point_jacobian(body, np.asarray(design.point, float))
+        omega = 2 * np.pi * freq
+        delays = mount_phase_lags(self.model, case.wave_direction, case.wave_speed)
+        local = np.einsum("sab,b->sa", self._axes, case.direction)  # R_s d, (m, 3)
+        # v_sa = G_sa (R_s d)_a: generalised load per unit z_sa, (m, 3, n)
+        vectors = self._g[:, :3] * local[:, :, None]
+        phase = np.exp(-1j * omega[:, None] * delays[None, :])  # (F, m)
+        k, b, eta, z = self._dynamic_stiffness(part, omega)
+        zs = (
+            k[:, None, :, :3] * (1 + 1j * eta[:, None])
+            + 1j * omega[None, :, None, None] * b[:, None, :, :3]
+        )  # (D, F, m, 3)
+        load = np.einsum("dfsa,san,fs->dfn", zs, vectors, phase)
+        delta = np.linalg.solve(z, load[..., None])[..., 0]
+        return np.linalg.norm(delta @ point_jac.T, axis=-1)
 
     def floor_responses(
         self, group_choice: np.ndarray, chunk: int = 16
@@ -416,11 +459,9 @@ class LayoutEvaluator:
         tuple of numpy.ndarray
             Per design (D,): the largest motion transmissibility |u(point)| / |u_f| [-] and
             the largest displacement amplitude |u(point)| [m] (the floor's amplitude times the
-            transmissibility) over the floor excitations and their grids; nan without floor
-            excitations or a design point.
+            transmissibility) over the floor excitations and their grids
+            (:meth:`floor_grid`); nan without floor excitations or a design point.
         """
-        from ..dynamics import mount_phase_lags
-
         choice = self.space.mount_indices(np.atleast_2d(group_choice))
         ratio = np.full(len(choice), np.nan)
         motion = np.full(len(choice), np.nan)
@@ -428,29 +469,14 @@ class LayoutEvaluator:
         cases = self.study.floor_excitations
         if not cases or design.point is None:
             return ratio, motion
-        body = [b.name for b in self.model.bodies].index(design.point_body)
-        point_jac = self.model.point_jacobian(body, np.asarray(design.point, float))
         ratio[:] = 0.0
         motion[:] = 0.0
         for case in cases:
             freq = self.floor_grid(case)
-            omega = 2 * np.pi * freq
             floor = case.displacement(freq)
-            delays = mount_phase_lags(self.model, case.wave_direction, case.wave_speed)
-            local = np.einsum("sab,b->sa", self._axes, case.direction)  # R_s d, (m, 3)
-            # v_sa = G_sa (R_s d)_a: generalised load per unit z_sa, (m, 3, n)
-            vectors = self._g[:, :3] * local[:, :, None]
-            phase = np.exp(-1j * omega[:, None] * delays[None, :])  # (F, m)
             for start in range(0, len(choice), chunk):
                 part = choice[start : start + chunk]
-                k, b, eta, z = self._dynamic_stiffness(part, omega)
-                zs = (
-                    k[:, None, :, :3] * (1 + 1j * eta[:, None])
-                    + 1j * omega[None, :, None, None] * b[:, None, :, :3]
-                )  # (D, F, m, 3)
-                load = np.einsum("dfsa,san,fs->dfn", zs, vectors, phase)
-                delta = np.linalg.solve(z, load[..., None])[..., 0]
-                u = np.linalg.norm(delta @ point_jac.T, axis=-1)  # (D, F) per unit floor motion
+                u = self._floor_motion(case, part, freq)  # (D, F) per unit floor motion
                 ratio[start : start + chunk] = np.maximum(
                     ratio[start : start + chunk], u.max(axis=1)
                 )
@@ -459,6 +485,40 @@ class LayoutEvaluator:
                     motion[start : start + chunk], absolute.max(axis=1)
                 )
         return ratio, motion
+
+    def floor_band_warnings(self, group_choice: np.ndarray) -> list[str]:
+        """Warnings for one design whose floor-motion maximum sits at its grid's lower end.
+
+        Under a constant floor velocity or acceleration the floor displacement grows as 1/Ω
+        or 1/Ω² towards 0 Hz, where the machine simply follows the floor: the largest motion
+        is then the lowest grid frequency's, the same for every design, and says nothing of
+        the isolation. ``design.objective_band`` moves the band away from it; once it is
+        given, the band is the user's choice and no warning is raised.
+
+        Parameters
+        ----------
+        group_choice : numpy.ndarray
+            One design's per-group candidate indices, (n_groups,) or (1, n_groups).
+        """
+        design = self.space.problem.design
+        if design.point is None or design.objective_band is not None:
+            return []
+        choice = self.space.mount_indices(np.atleast_2d(group_choice))[:1]
+        out = []
+        for case in self.study.floor_excitations:
+            if case.spectrum is not None or case.quantity == "displacement":
+                continue
+            freq = self.floor_grid(case)
+            absolute = self._floor_motion(case, choice, freq)[0] * case.displacement(freq)
+            if int(np.argmax(absolute)) == 0:
+                out.append(
+                    f"floor excitation {case.name!r}: the largest floor motion of the design "
+                    f"point lies at the band's lower end, {freq[0]:g} Hz, where a constant "
+                    f"{case.quantity} means a large floor displacement that the machine simply "
+                    "follows; set [design] objective_band = [f1, f2] to judge the designs "
+                    "where they isolate"
+                )
+        return out
 
     # -- tolerance ---------------------------------------------------------------------------
     def robust_screen(

@@ -546,6 +546,8 @@ def solve(
     force, disp = final.responses(search.best[None])
     floor_ratio, floor_motion = final.floor_responses(search.best[None])
     design = problem.design
+    if objective == "floor_motion" or design.max_floor_motion is not None:
+        notes.extend(final.floor_band_warnings(search.best))
     limits = [
         (design.max_transmissibility, force[0]),
         (design.max_displacement, disp[0]),
