@@ -234,6 +234,7 @@ def show_type(
         ("loss factor x, y, z", vector(t.loss_factor, "")),
         ("rotational stiffness", vector(t.rotational_stiffness, "N m/rad")),
         ("rotational damping", vector(t.rotational_damping, "N m s/rad")),
+        ("rotational loss factor", vector(t.loss_factor6[3:], "")),
         (
             "load range",
             "-"

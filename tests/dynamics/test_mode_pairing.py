@@ -186,3 +186,62 @@ def test_proportional_damping_matches_the_closed_form_ratio():
             continue
         np.testing.assert_allclose(modes.damping_ratio[cols][match], zeta_closed, rtol=1e-8)
         np.testing.assert_allclose(mac, 1.0, atol=1e-8)
+
+
+def _heavily_damped_box(seed):
+    rng = np.random.default_rng(seed)
+    mounts = []
+    for i, (sx, sz) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)]):
+        k = (np.array([2e5, 5e5, 3e5]) * rng.uniform(0.7, 1.4, 3)).tolist()
+        b = (np.array([2e4, 5e4, 3e4]) * rng.uniform(0.05, 3.0, 3)).tolist()
+        at = [sx * rng.uniform(0.3, 0.6), 0.0, sz * rng.uniform(0.2, 0.4)]
+        mounts.append({"name": f"M{i}", "body": "b", "at": at, "stiffness": k, "damping": b})
+    data = {
+        "name": "heavy damping",
+        "bodies": [
+            {
+                "name": "b",
+                "mass": 400.0,
+                "cog": [0.05, 0.3, -0.02],
+                "inertia": [[40.0, 2.0, 0.0], [2.0, 60.0, 1.0], [0.0, 1.0, 45.0]],
+            }
+        ],
+        "mounts": mounts,
+        "analysis": {"band": [0.5, 30.0], "points": 5},
+    }
+    return load_problem_dict(data)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_damped_modes_entries_against_a_generalised_eigensolve(seed):
+    # Independent roots: scipy's QZ on the pencil (λA + D)φ = 0 of eq. (4)-(5), not the
+    # standard eigenproblem of −A⁻¹D that the kernel solves. Entries: one per root with
+    # Im λ > 0 and one per real root (exact count); frequencies and ζ to 1e-6.
+    from mountopt.analysis import build_study
+    from mountopt.dynamics import assemble, state_matrices
+
+    problem = _heavily_damped_box(seed)
+    result = analyze(problem)
+    m = assemble(build_study(problem).model)
+    a, d = state_matrices(m.mass, m.damping, m.stiffness)
+    lam = scipy.linalg.eigvals(-d, a)
+    tol = 1e-7 * np.abs(lam)
+    real = lam[np.abs(lam.imag) <= tol].real
+    upper = lam[lam.imag > tol]
+    assert len(result.damped_modes) == len(real) + len(upper)
+    expected = sorted(
+        [(abs(x), 1.0, True) for x in real] + [(abs(x), -x.real / abs(x), False) for x in upper],
+        key=lambda e: e[0],
+    )
+    got = [
+        (2 * np.pi * e.natural_frequency_hz, e.damping_ratio, e.overdamped)
+        for e in result.damped_modes
+    ]
+    np.testing.assert_allclose([g[0] for g in got], [e[0] for e in expected], rtol=1e-6)
+    np.testing.assert_allclose([g[1] for g in got], [e[1] for e in expected], rtol=1e-6)
+    assert [g[2] for g in got] == [e[2] for e in expected]
+    # modes[] matched one-to-one, each carrying its matched entry's ζ
+    matched = [mode.damped_mode for mode in result.modes]
+    assert len(set(matched)) == len(matched)
+    for mode in result.modes:
+        assert mode.damping_ratio == result.damped_modes[mode.damped_mode].damping_ratio
