@@ -121,3 +121,25 @@ def test_analyze_reports_eq34_with_the_loss_factor():
         mass = m.static_load_n / 9.80665
         assert m.damping_ratio == pytest.approx(0.15 / 2, rel=1e-12)  # b = 0: ζ = η/2
         assert mass > 0 and c > 0
+
+
+def test_parallel_type_inherits_the_rotational_loss_factor():
+    base = {
+        "name": "R",
+        "stiffness": [2e5, 5e5, 3e5],
+        "rotational_stiffness": [3e3, 1e3, 2e3],
+        "loss_factor": 0.15,
+        "rotational_loss_factor": [0.01, 0.02, 0.03],
+        "source": "test",
+    }
+    triple = {"name": "R3", "parallel": {"type": "R", "count": 3}, "source": "test"}
+    catalog = Catalog.from_data([("t.toml", {"family": "T", "types": [base, triple]})])
+    r3 = catalog.lookup("R3")
+    assert r3.rotational_loss_factor == (0.01, 0.02, 0.03)
+    assert r3.loss_factor6 == (0.15, 0.15, 0.15, 0.01, 0.02, 0.03)
+    assert catalog.lookup("R").loss_factor6[3:] == (0.01, 0.02, 0.03)
+    plain = Catalog.from_data([("t.toml", {"family": "T", "types": [{**base, "name": "P"}]})])
+    assert plain.lookup("P").rotational_loss_factor == (0.01, 0.02, 0.03)
+    no_override = {k: v for k, v in base.items() if k != "rotational_loss_factor"}
+    default = Catalog.from_data([("t.toml", {"family": "T", "types": [no_override]})])
+    assert default.lookup("R").loss_factor6 == (0.15,) * 6
