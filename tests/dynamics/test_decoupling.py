@@ -134,3 +134,51 @@ def test_batched_worst_decoupling_equals_the_per_design_figure():
         single = machine_ked(model, m.mass, shapes[:, :6]).shares
         singles.append(single.max(axis=0).min())
     np.testing.assert_allclose(worst_decoupling(model, m.mass, np.array(stacks)), singles)
+
+
+def test_machine_ked_equals_merged_body_on_random_stiffly_joined_machines():
+    # 200 random machines of 2-3 boxes joined by 1e12 N/m joints (four per joined pair, not
+    # coplanar-collinear), on 4 random soft mounts: the machine-level KED of the 6 suspension
+    # modes equals the merged body's KED. Tolerance 1e-5, not the 1e-6 of the fixed machine
+    # above: the random joints sit only 0.2-0.4 m apart (rotational rigidity k·d² about 1e-6
+    # of the mounts' k·L²), and stiffer joints trade that for eigh round-off
+    # ε·ω²_max/Δω² (measured: 1.3e-6 at 1e12, 2.0e-6 at 1e13). Instances with nearly repeated
+    # frequencies (relative gap < 1e-3, where the shape is arbitrary) are skipped.
+    from mountopt.dynamics import ElasticElement, Model, box_body, combine_bodies
+    from mountopt.dynamics.decoupling import machine_ked
+
+    rng = np.random.default_rng(1404)
+    checked = 0
+    for _ in range(200):
+        n_bodies = int(rng.integers(2, 4))
+        bodies = [
+            box_body(
+                f"b{i}",
+                rng.uniform(0.3, 1.2, 3),
+                rng.uniform(-0.5, 0.5, 3) + np.array([0.0, 0.4 + 0.5 * i, 0.0]),
+                rng.uniform(1000.0, 8000.0),
+            )
+            for i in range(n_bodies)
+        ]
+        elements = []
+        for i in range(1, n_bodies):
+            for j, corner in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)]):
+                at = bodies[i].cog + np.array([0.2 * corner[0], 0.1 * j - 0.15, 0.2 * corner[1]])
+                elements.append(ElasticElement(f"J{i}{j}", i - 1, i, at, stiffness=[1e12] * 3))
+        for j in range(4):
+            at = [rng.uniform(-0.8, 0.8), rng.uniform(-0.1, 0.1), rng.uniform(-0.6, 0.6)]
+            k = rng.uniform(2e4, 1e5, 3)
+            elements.append(ElasticElement(f"M{j}", 0, None, at, stiffness=k))
+        joined = Model(tuple(bodies), tuple(elements))
+        merged = Model((combine_bodies("m", bodies),), joined.mounts)
+        a, b = assemble(joined), assemble(merged)
+        modes_m = undamped_modes(b.mass, b.stiffness)
+        gaps = np.diff(modes_m.omega) / modes_m.omega[1:]
+        if np.min(gaps) < 1e-3:
+            continue
+        modes_j = undamped_modes(a.mass, a.stiffness)
+        machine = machine_ked(joined, a.mass, modes_j.shapes[:, :6])
+        reference = kinetic_energy_shares(b.mass, modes_m.shapes)
+        np.testing.assert_allclose(machine.shares, reference, atol=1e-5)
+        checked += 1
+    assert checked > 150
