@@ -110,16 +110,40 @@ class FloorCase:
                 values = np.where(omega > 0, values / omega**2, np.nan)
         return values
 
-    def judging_grid(self, band_hz: tuple[float, float], points: int = 101) -> np.ndarray:
-        """Frequencies [Hz] over which this floor excitation is judged (``max_floor_motion``).
+    def judging_grid(
+        self,
+        band_hz: tuple[float, float],
+        points: int = 101,
+        objective_band: tuple[float, float] | None = None,
+    ) -> np.ndarray:
+        """Frequencies [Hz] over which this floor excitation is judged (``max_floor_motion``
+        and the floor-motion objectives).
 
-        The spectrum's table range, or the analysis band without one; ``points`` evenly
-        spaced, without 0 Hz for a velocity or acceleration amplitude (undefined there).
+        The spectrum's table range, or the analysis band without one, restricted to
+        ``[design] objective_band`` where given (a constant amplitude is then judged on that
+        band); ``points`` evenly spaced, without 0 Hz for a velocity or acceleration
+        amplitude (undefined there).
+
+        Raises
+        ------
+        ValueError
+            When ``objective_band`` and a spectrum's table do not overlap.
         """
         if self.spectrum is not None:
             lo, hi = self.spectrum[0][0], self.spectrum[0][-1]
         else:
             lo, hi = band_hz
+        if objective_band is not None:
+            if self.spectrum is None:
+                lo, hi = objective_band
+            else:
+                lo, hi = max(lo, objective_band[0]), min(hi, objective_band[1])
+                if lo >= hi:
+                    raise ValueError(
+                        f"design.objective_band [{objective_band[0]:g}, {objective_band[1]:g}] "
+                        f"Hz does not overlap the spectrum of floor excitation {self.name!r} "
+                        f"({self.spectrum[0][0]:g}–{self.spectrum[0][-1]:g} Hz)"
+                    )
         grid = np.linspace(lo, hi, points)
         return grid[grid > 0] if self.quantity != "displacement" else grid
 
@@ -319,12 +343,13 @@ def build_study(
             rot_stiffness = mount_type.rotational_stiffness
             rot_damping = mount_type.rotational_damping
             loss = mount_type.loss_factor
+            rot_loss = mount_type.loss_factor6[3:]
             load_range = mount_type.load_range
         else:  # explicit values, times the mount's stiffness_scale
             explicit = problem.mount_properties(mount)
             stiffness, damping = explicit.stiffness, explicit.damping
             rot_stiffness, rot_damping = explicit.rotational_stiffness, explicit.rotational_damping
-            loss, load_range = None, None
+            loss, rot_loss, load_range = None, None, None
         elements.append(
             ElasticElement(
                 mount.name,
@@ -337,6 +362,7 @@ def build_study(
                 _zeros_if_none(rot_stiffness),
                 _zeros_if_none(rot_damping),
                 _zeros_if_none(loss),
+                _zeros_if_none(rot_loss),
             )
         )
         infos.append(

@@ -204,8 +204,14 @@ def _floor_motion(study, model, matrices) -> float | None:
     band = (float(study.frequency_hz[0]), float(study.frequency_hz[-1]))
     worst = 0.0
     for case in study.floor_excitations:
-        freq = case.judging_grid(band, SPEED_POINTS)
+        freq = case.judging_grid(band, SPEED_POINTS, _objective_band(study))
         delta = floor_coordinates(study, model, matrices, case, 2 * np.pi * freq)
         u = np.linalg.norm(delta @ jac.T, axis=1) * np.nan_to_num(case.displacement(freq))
         worst = max(worst, float(u.max(initial=0.0)))
     return worst
+
+
+def _objective_band(study) -> tuple[float, float] | None:
+    """``[design] objective_band`` of the study's problem, if it sets one [Hz]."""
+    design = getattr(study, "design", None)
+    return None if design is None else design.objective_band

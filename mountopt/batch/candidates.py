@@ -46,7 +46,7 @@ class CandidateTables:
     b : numpy.ndarray
         Viscous damping, (m, T, 6) [N s/m, N m s/rad].
     eta : numpy.ndarray
-        Loss factor of the translational axes, (m, T, 3) [-].
+        Loss factor of each axis, translational then rotational, (m, T, 6) [-].
     dynamic_ratio : numpy.ndarray
         Dynamic to static stiffness ratio of curve types (1 elsewhere), (m, T) [-].
     load_range : numpy.ndarray
@@ -65,7 +65,7 @@ class CandidateTables:
         width = max(len(c.candidates) for c in mounts)
         self.k = np.zeros((m, width, 6))
         self.b = np.zeros((m, width, 6))
-        self.eta = np.zeros((m, width, 3))
+        self.eta = np.zeros((m, width, 6))
         self.dynamic_ratio = np.ones((m, width))
         self.load_range = np.tile([-np.inf, np.inf], (m, width, 1))
         self.price = np.full((m, width), np.nan)
@@ -77,7 +77,7 @@ class CandidateTables:
                 self.k[s, t, 3:] = kind.rotational_stiffness
                 self.b[s, t, :3] = kind.damping
                 self.b[s, t, 3:] = kind.rotational_damping
-                self.eta[s, t] = kind.loss_factor
+                self.eta[s, t] = kind.loss_factor6
                 if kind.load_range is not None:
                     self.load_range[s, t] = kind.load_range
                 if kind.price is not None:

@@ -357,10 +357,10 @@ class BatchEvaluator:
 
     # -- passive isolation -----------------------------------------------------------------------
     def floor_grid(self, case) -> np.ndarray:
-        """Frequencies [Hz] over which a floor excitation is judged: its spectrum's table, or
-        the analysis band (without 0 Hz for velocity and acceleration amplitudes)."""
+        """Frequencies [Hz] over which a floor excitation is judged (see
+        :meth:`mountopt.analysis.build.FloorCase.judging_grid`, ``objective_band`` included)."""
         band = (self.study.frequency_hz[0], self.study.frequency_hz[-1])
-        return case.judging_grid(band, SPEED_POINTS)
+        return case.judging_grid(band, SPEED_POINTS, self.space.problem.design.objective_band)
 
     def floor_responses(
         self,
@@ -403,6 +403,44 @@ class BatchEvaluator:
                 absolute = np.where(np.isfinite(floor), u * np.nan_to_num(floor), 0.0)
                 motion[sl] = np.maximum(motion[sl], absolute.max(axis=1))
         return ratio, motion
+
+    def floor_band_warnings(self, group_choice: np.ndarray) -> list[str]:
+        """Warnings for one design whose floor-motion maximum sits at its grid's lower end.
+
+        Under a constant floor velocity or acceleration the floor displacement grows as 1/Ω
+        or 1/Ω² towards 0 Hz, where the machine simply follows the floor: the largest motion
+        is then the lowest grid frequency's, the same for every design, and says nothing of
+        the isolation. ``design.objective_band`` moves the band away from it; once it is
+        given, the band is the user's choice and no warning is raised.
+
+        Parameters
+        ----------
+        group_choice : numpy.ndarray
+            One design's per-group candidate indices, (n_groups,) or (1, n_groups).
+        """
+        design = self.space.problem.design
+        if self.layout.point_hat is None or design.objective_band is not None:
+            return []
+        choice, k, factor = self._state(np.atleast_2d(group_choice)[:1], None)
+        b = per_mount(self.candidates.b, choice)
+        eta = per_mount(self.candidates.eta, choice)
+        out = []
+        for case in self.study.floor_excitations:
+            if case.spectrum is not None or case.quantity == "displacement":
+                continue
+            freq = self.floor_grid(case)
+            omega = 2 * np.pi * freq
+            z = self.kernel.mount_coefficients(choice, k, b, eta, factor, omega)
+            absolute = self.kernel.floor_motion(case, z, omega)[0] * case.displacement(freq)
+            if int(np.argmax(absolute)) == 0:
+                out.append(
+                    f"floor excitation {case.name!r}: the largest floor motion of the design "
+                    f"point lies at the band's lower end, {freq[0]:g} Hz, where a constant "
+                    f"{case.quantity} means a large floor displacement that the machine simply "
+                    "follows; set [design] objective_band = [f1, f2] to judge the designs "
+                    "where they isolate"
+                )
+        return out
 
     # -- tolerance -------------------------------------------------------------------------------
     def robust_screen(

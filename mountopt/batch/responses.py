@@ -122,8 +122,8 @@ class ResponseKernel:
         h_hat = None
         k_force = k[..., :3]
         if self.hysteretic:
-            h_hat = lay.h0_hat + contract(eta * k[..., :3], lay.basis_hat)
-            k_force = k[..., :3] * (1 + 1j * eta)
+            h_hat = lay.h0_hat + contract(eta * k, lay.basis_hat)  # all six axes
+            k_force = k[..., :3] * (1 + 1j * eta[..., :3])
         pk = np.einsum("dsa,sabi->dbi", k_force, lay.force_basis_hat)
         pb = np.einsum("dsa,sabi->dbi", b[..., :3], lay.force_basis_hat)
         return k_hat, h_hat, b_hat, pk, pb
@@ -142,7 +142,7 @@ class ResponseKernel:
         Parameters
         ----------
         k, b, eta : numpy.ndarray
-            Per-mount dynamic stiffness (D, m, 6), damping (D, m, 6), loss factor (D, m, 3).
+            Per-mount dynamic stiffness (D, m, 6), damping (D, m, 6), loss factor (D, m, 6).
         omega : numpy.ndarray
             Angular frequencies, (F,) [rad/s].
         method : {"modal", "direct"}
@@ -323,13 +323,12 @@ class ResponseKernel:
     ) -> np.ndarray:
         """Complex dynamic stiffness of every mount axis at every frequency, (D, F, m, 6).
 
-        Translational axes k(1 + iη) + iΩb, rotational k + iΩb; a tabled type's translational
+        Every axis k(1 + iη) + iΩb; a tabled type's translational
         values are taken from its table at Ω (stiffness times the design's scale factor).
         """
         w = omega[None, :, None, None]
         z = np.empty((len(k), len(omega), k.shape[1], 6), dtype=complex)
-        z[..., :3] = (k[..., :3] * (1 + 1j * eta))[:, None] + 1j * w * b[:, None, :, :3]
-        z[..., 3:] = k[:, None, :, 3:] + 1j * w * b[:, None, :, 3:]
+        z = (k * (1 + 1j * eta))[:, None].astype(complex) + 1j * w * b[:, None]
         for (s, t), table in self.tables.tables.items():
             sel = np.flatnonzero(choice[:, s] == t)
             if sel.size:

@@ -196,6 +196,7 @@ class _Verified:
     value: float
     checked: AnalysisResult
     responses: dict[str, float]
+    warnings: tuple[str, ...] = ()
 
 
 def _verify(space: DesignSpace, choice: np.ndarray, positions: dict | None) -> _Verified:
@@ -207,6 +208,9 @@ def _verify(space: DesignSpace, choice: np.ndarray, positions: dict | None) -> _
     _, disp = final.responses(choice[None])
     floor_ratio, floor_motion = final.floor_responses(choice[None])
     design = problem.design
+    warnings = ()
+    if design.objective == "floor_motion" or design.max_floor_motion is not None:
+        warnings = tuple(final.floor_band_warnings(choice))
     limits = [
         (design.max_transmissibility, checked.transmissibility),
         (design.max_displacement, disp[0]),
@@ -232,7 +236,7 @@ def _verify(space: DesignSpace, choice: np.ndarray, positions: dict | None) -> _
     else:
         value = responses[objective]
         value = 1.0 - value if objective == "decoupling" else value
-    return _Verified(bool(ok), float(value), checked, responses)
+    return _Verified(bool(ok), float(value), checked, responses, warnings)
 
 
 def _mirror_guard(space, evaluator, search, say) -> DiscreteResult:
@@ -472,6 +476,7 @@ def _result(
     objective = problem.design.objective
     types = space.types_of(choice)
     checked = verified.checked
+    notes = [*notes, *verified.warnings]
     mounts = tuple(
         MountDesign(
             m.name,
