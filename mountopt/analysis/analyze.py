@@ -45,6 +45,7 @@ from .results import (
     ResponseResult,
 )
 from .statics import static_summary
+from .support import free_motion_warnings
 
 if TYPE_CHECKING:
     from ..model import Problem
@@ -334,11 +335,7 @@ def analyze_study(study: Study) -> AnalysisResult:
     modes = []
     energy = _dominant(matrices.mass, undamped, model)
     free = set(range(support.count))  # the k lowest modes span the free motions
-    warnings.extend(
-        f"under-supported: the mounts do not restrain {motion} (a free motion, reported as "
-        "0 Hz; responses at 0 Hz are undefined and left null); add or move mounts"
-        for motion in support.descriptions
-    )
+    warnings.extend(free_motion_warnings(support))
     for r, (dominant, share, ked) in enumerate(energy):
         omega_r = undamped.omega[r]
         nearest = int(np.argmin(np.abs(damped_omega - omega_r))) if len(damped_omega) else None

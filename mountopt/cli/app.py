@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 
 from .catalog import catalog_app
+from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 from .report import calibrate as _calibrate_command
 from .report import compare as _compare_command
 from .report import report as _report_command
@@ -23,15 +24,24 @@ app = typer.Typer(
 
 app.add_typer(catalog_app, name="catalog")
 
-EXIT_FAILURE = 1
-EXIT_BAD_INPUT = 2
-
 
 def _fail(message: str, code: int) -> None:
     Console(stderr=True, highlight=False, soft_wrap=True).print(
         f"error: {_one_line(message)}", markup=False
     )
     raise typer.Exit(code)
+
+
+def _warn_free_motions(problem, console: Console) -> None:
+    """The layout's free motions, named before the search as ``analyze`` names them."""
+    from ..analysis.support import free_motion_warnings, layout_free_motions
+
+    try:
+        free = layout_free_motions(problem)
+    except Exception:
+        return
+    for line in free_motion_warnings(free):
+        console.print(f"warning: {line}", markup=False)
 
 
 def _one_line(message: object) -> str:
@@ -60,7 +70,7 @@ def analyze(
     try:
         result = run_analysis(problem)
     except Exception as err:
-        _fail(f"{file}: analysis failed: {_one_line(err)}", EXIT_FAILURE)
+        _fail(*failure(err, file, "analysis"))
     try:
         if json_output:
             document = result.to_json()
@@ -118,6 +128,7 @@ def solve(
         problem = load_problem(file)
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
+    _warn_free_motions(problem, err_console)
     try:
         result = run_solve(
             problem,
@@ -126,12 +137,8 @@ def solve(
             yield_samples=yield_samples,
             time_limit=time_limit,
         )
-    except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
-    except (ValueError, NotImplementedError) as err:
-        _fail(f"{file}: {_one_line(err)}", EXIT_BAD_INPUT)
-    except Exception as err:  # reported without a traceback
-        _fail(f"{file}: solve failed: {_one_line(err)}", EXIT_FAILURE)
+    except Exception as err:  # reported without a traceback, one exit code per fault
+        _fail(*failure(err, file, "solve"))
     if json_output:
         sys.stdout.write(result.to_json() + "\n")
     else:

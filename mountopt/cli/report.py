@@ -24,8 +24,7 @@ if TYPE_CHECKING:
 
 __all__ = ["calibrate", "compare", "report"]
 
-EXIT_FAILURE = 1
-EXIT_BAD_INPUT = 2
+from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 
 
 def _fail(message: str, code: int) -> NoReturn:
@@ -133,10 +132,8 @@ def report(
         )
     except OSError as err:
         _fail(f"{out}: cannot write: {err.strerror or err}", EXIT_FAILURE)
-    except (ValueError, NotImplementedError) as err:
-        _fail(f"{file}: {err}", EXIT_BAD_INPUT)
-    except Exception as err:  # reported without a traceback
-        _fail(f"{file}: report failed: {err}", EXIT_FAILURE)
+    except Exception as err:  # reported without a traceback, one exit code per fault
+        _fail(*failure(err, file, "report"))
     console = _console()
     if output.solve_status is not None:
         console.print(f"optimisation: {output.solve_status}")

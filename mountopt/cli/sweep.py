@@ -17,8 +17,8 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
-EXIT_FAILURE = 1
-EXIT_BAD_INPUT = 2
+from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
+
 EXIT_INTERRUPTED = 130
 _PRINT_ROWS = 25
 
@@ -139,6 +139,10 @@ def sweep(
 
     show_bar = not quiet and not json_output and sys.stderr.isatty()
     talk = not quiet and not json_output
+    if not quiet:
+        from .app import _warn_free_motions
+
+        _warn_free_motions(problem, err)
 
     def on_start(plan, resumed: int) -> None:
         if talk:
@@ -179,12 +183,8 @@ def sweep(
         )
     except KeyboardInterrupt:
         _fail("interrupted before the sweep started", EXIT_INTERRUPTED)
-    except InputError as error:
-        _fail(str(error), EXIT_BAD_INPUT)
-    except (ValueError, NotImplementedError) as error:
-        _fail(f"{file}: {error}", EXIT_BAD_INPUT)
-    except Exception as error:  # reported without a traceback
-        _fail(f"{file}: sweep failed: {error}", EXIT_FAILURE)
+    except Exception as error:  # reported without a traceback, one exit code per fault
+        _fail(*failure(error, file, "sweep"))
     finally:
         signal.signal(signal.SIGTERM, previous)
 

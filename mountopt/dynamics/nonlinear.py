@@ -18,6 +18,7 @@ from scipy.interpolate import PchipInterpolator
 
 from .assembly import Model, SystemMatrices, assemble
 from .static import StaticState, UnderSupportedError
+from .support import free_motions_of
 
 __all__ = [
     "ForceDeflectionCurve",
@@ -197,6 +198,15 @@ def operating_point(
         )
     ).stiffness
 
+    free = free_motions_of(model)
+    loaded = free.loaded_by(load)
+    if len(loaded):
+        named = "; ".join(free.descriptions[i] for i in loaded)
+        raise UnderSupportedError(
+            f"the mounts cannot carry the weight: nothing restrains {named} (a free motion); "
+            "add mounts or stiffness in that direction"
+        )
+    complement = scipy.linalg.null_space(free.vectors.T) if free.count else np.eye(model.n_dofs)
     delta = np.zeros(model.n_dofs)
     residual, tangent, forces, magnitude = internal(delta)
     residual = residual + rotational @ delta - load
@@ -208,12 +218,16 @@ def operating_point(
     iterations = 0
     while iterations < max_iterations and not converged():
         iterations += 1
+        # On the complement of the free motions (the residual has no part along them).
+        reduced = complement.T @ (tangent + rotational) @ complement
         try:
-            step = scipy.linalg.solve(tangent + rotational, -residual, assume_a="sym")
-        except (np.linalg.LinAlgError, scipy.linalg.LinAlgWarning):
+            factor = scipy.linalg.cho_factor(reduced, lower=True)
+        except np.linalg.LinAlgError:
             raise UnderSupportedError(
-                "the mounts cannot carry the weight: the tangent stiffness is singular"
+                "the mounts cannot carry the weight: the tangent stiffness is singular "
+                "(a curve's slope vanishes at the static load)"
             ) from None
+        step = complement @ scipy.linalg.cho_solve(factor, -(complement.T @ residual))
         norm0 = np.linalg.norm(residual)
         t = 1.0
         while True:  # backtracking keeps Newton safe on strongly progressive curves

@@ -16,7 +16,10 @@ skid's 3.5 Hz mode look like 0 Hz). It is decided here from the structure instea
    the axis of a rotation); it is compared with the same sum taken without cancellation,
    τ_i = Σ_s Σ_a k_sa (|G_s,a| · |N_i|)², and counts as zero below ρ τ_i (ρ = 1e-24, far
    above the round-off ε² τ ≈ 1e-32 τ of the computed entry and far below any genuine
-   restraint). The motions whose scaled stiffness is below ``SCALED_TOL`` are free.
+   restraint). The rank is read from the singular values of the square-root factor
+   A (AᵀA = K, rows √k_sa (G_s N)_a), not from the eigenvalues of K: σ = √λ separates a
+   genuine restraint from round-off by eight decades where λ would leave two. The motions
+   whose scaled singular value is below ``SCALED_TOL`` are free.
 
 Since C = C_J + C_M with both parts positive semi-definite, C δ = 0 exactly when C_J δ = 0 and
 C_M δ = 0, and each mount touches one group: the groups' free motions together span the null
@@ -40,12 +43,16 @@ __all__ = [
     "connected_groups",
     "describe_motion",
     "free_motion_basis",
+    "free_motions_by_pattern",
     "free_motions_of",
+    "solve_on_complement",
     "undamped_modes_with_free",
 ]
 
-#: Scaled stiffness (unit diagonal) below which a motion counts as unrestrained [-]. A genuine
-#: restraint this weak would need, for example, two mounts within 10⁻⁵ of the lever arm.
+#: Singular value of the column-scaled square-root factor below which a motion counts as
+#: unrestrained [-] (σ² is the scaled stiffness). Free motions give σ ≈ 1e-16; the random
+#: layouts of the tests, with stiffnesses 10⁻² to 10¹² mixed on one mount, give σ ≥ 3e-7; a
+#: restraint this weak would need, e.g., three mounts within 10⁻¹⁰ of the lever arm of a line.
 SCALED_TOL = 1e-10
 #: Fraction of the cancellation-free reference below which a diagonal entry is zero [-].
 CANCELLATION_RHO = 1e-24
@@ -126,39 +133,42 @@ def _stiffness6(model: Model, stiffness6: np.ndarray | None) -> np.ndarray:
     return np.asarray(stiffness6, dtype=float).reshape(len(model.elements), 6)
 
 
-def _scaled_null_space(stiffness: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """Null space of a PSD matrix scaled per column by max(diag, ρ · reference)^(-1/2).
+def _scaled_null_space(factor: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Null space of K = AᵀA from its square-root factor A, scaled per column.
 
-    Columns with a zero reference are free outright. Returns the null vectors in the
-    unscaled coordinates, shape (m, k).
+    The columns of A are scaled to unit length (or by (ρ · reference)^(-1/2) where the
+    computed length is below that floor, a sign of cancellation), and the rank is read from
+    the singular values of the scaled A, not from the eigenvalues of K: σ = √λ keeps genuine
+    restraints 10⁻²–10¹² apart near 1e-7 while free motions sit at ε ≈ 1e-16. Columns with a
+    zero reference are free outright. Returns the null vectors unscaled, shape (m, k).
     """
-    m = stiffness.shape[0]
+    m = factor.shape[1]
     touched = reference > 0.0
     free_outright = np.eye(m)[:, ~touched]
     idx = np.flatnonzero(touched)
     if len(idx) == 0:
         return free_outright
-    diag = np.maximum(np.diag(stiffness)[idx], CANCELLATION_RHO * reference[idx])
-    scale = 1.0 / np.sqrt(diag)
-    scaled = stiffness[np.ix_(idx, idx)] * scale[:, None] * scale[None, :]
-    values, vectors = scipy.linalg.eigh(0.5 * (scaled + scaled.T))
-    null = vectors[:, values <= SCALED_TOL]
+    length2 = np.einsum("ri,ri->i", factor[:, idx], factor[:, idx])
+    scale = 1.0 / np.sqrt(np.maximum(length2, CANCELLATION_RHO * reference[idx]))
+    scaled = factor[:, idx] * scale[None, :]
+    _, sigma, vt = np.linalg.svd(scaled, full_matrices=True)
+    rank = int(np.sum(sigma > SCALED_TOL))
+    null = vt[rank:].T
     out = np.zeros((m, null.shape[1]))
     out[idx] = scale[:, None] * null
     return np.hstack([free_outright, out])
 
 
+def _root_factor(jac: np.ndarray, k: np.ndarray, basis: np.ndarray) -> np.ndarray:
+    """A with AᵀA = Σ_s (G_s N)ᵀ diag(k_s) (G_s N): rows √k_sa (G_s N)_a, shape (6E, m)."""
+    projected = jac @ basis  # (E, 6, m)
+    return (np.sqrt(k)[:, :, None] * projected).reshape(-1, basis.shape[1])
+
+
 def _element_reference(jac: np.ndarray, k: np.ndarray, basis: np.ndarray) -> np.ndarray:
     """τ_i = Σ_s Σ_a k_sa (|G_s,a| · |N_i|)², the stiffness on N_i without cancellation."""
-    bound = np.abs(jac) @ np.abs(basis)  # (E, 6, k)
+    bound = np.abs(jac) @ np.abs(basis)  # (E, 6, m)
     return np.einsum("sa,sai->i", k, bound**2)
-
-
-def _element_stiffness(jac: np.ndarray, k: np.ndarray, basis: np.ndarray) -> np.ndarray:
-    """Σ_s (G_s N)ᵀ diag(k_s) (G_s N), shape (k, k)."""
-    projected = jac @ basis  # (E, 6, k)
-    total = np.einsum("sai,sa,saj->ij", projected, k, projected)
-    return 0.5 * (total + total.T)
 
 
 def free_motion_basis(
@@ -200,16 +210,19 @@ def free_motion_basis(
         joints = np.flatnonzero(touches & ~is_mount)
         mounts = np.flatnonzero(touches & is_mount)
         jac_j = jacobians[np.ix_(joints, np.arange(6), cols)]
-        c_joint = np.einsum("sai,sa,saj->ij", jac_j, k6[joints], jac_j)
-        reference = np.einsum("sa,sai->i", k6[joints], jac_j**2)  # = diag, no cancellation
-        basis = _scaled_null_space(c_joint, reference)  # (len(cols), m)
+        identity = np.eye(len(cols))
+        basis = _scaled_null_space(
+            _root_factor(jac_j, k6[joints], identity),
+            _element_reference(jac_j, k6[joints], identity),
+        )  # (len(cols), m): what the joints leave free
         if basis.shape[1] == 0:
             continue
+        basis = _echelon(basis)  # pure motions, so that scaling them per column is meaningful
         jac_m = jacobians[np.ix_(mounts, np.arange(6), cols)]
         k_m = k6[mounts]
-        k_on = _element_stiffness(jac_m, k_m, basis)
-        tau = _element_reference(jac_m, k_m, basis)
-        free = basis @ _scaled_null_space(k_on, tau)
+        free = basis @ _scaled_null_space(
+            _root_factor(jac_m, k_m, basis), _element_reference(jac_m, k_m, basis)
+        )
         if free.shape[1]:
             full = np.zeros((n, free.shape[1]))
             full[cols] = free
@@ -226,7 +239,11 @@ def _body_columns(model: Model) -> list[np.ndarray]:
 
 
 def describe_motion(model: Model, mass: np.ndarray, vector: np.ndarray) -> str:
-    """What a motion mostly is, by kinetic energy: ``"rotation about x of body 'box'"``.
+    """What a motion is: ``"rotation about x of body 'box'"`` or ``"translation along y ..."``.
+
+    The body is the one with the largest kinetic energy in the motion; the motion is a
+    rotation when that body turns (‖φ‖ > 1e-8 ‖u‖ per metre: a point 10⁸ m away would be
+    needed to make a translation look like that), about its largest rotation component.
 
     Parameters
     ----------
@@ -238,11 +255,17 @@ def describe_motion(model: Model, mass: np.ndarray, vector: np.ndarray) -> str:
         The motion, shape (n,).
     """
     energy = vector * (mass @ vector)
-    label = model.coordinate_labels[int(np.argmax(energy))]
-    body, coordinate = label.rsplit(".", 1)
-    if coordinate in COORDINATES[:3]:
-        return f"translation along {coordinate} of body {body!r}"
-    return f"rotation about {coordinate[1]} of body {body!r}"
+    per_body = len(model.dofs)
+    body = int(np.argmax(energy.reshape(len(model.bodies), per_body).sum(axis=1)))
+    own = dict(zip(model.dofs, vector[body * per_body : (body + 1) * per_body], strict=True))
+    rotation = {c: abs(v) for c, v in own.items() if c in COORDINATES[3:]}
+    translation = {c: abs(v) for c, v in own.items() if c in COORDINATES[:3]}
+    name = model.bodies[body].name
+    if rotation and max(rotation.values()) > 1e-8 * max(translation.values(), default=0.0):
+        axis = max(rotation, key=rotation.__getitem__)
+        return f"rotation about {axis[1]} of body {name!r}"
+    axis = max(translation, key=translation.__getitem__)
+    return f"translation along {axis} of body {name!r}"
 
 
 def free_motions_of(model: Model, stiffness6: np.ndarray | None = None) -> FreeMotions:
@@ -271,26 +294,25 @@ def free_motions_of(model: Model, stiffness6: np.ndarray | None = None) -> FreeM
         _body_columns(model),
     )
     if vectors.shape[1]:
-        vectors = _readable_basis(vectors)
+        vectors = _echelon(vectors)
+        vectors = vectors / np.linalg.norm(vectors, axis=0)
     mass = model.mass_matrix()
     descriptions = tuple(describe_motion(model, mass, v) for v in vectors.T)
     return FreeMotions(vectors, tuple(tuple(g) for g in groups), descriptions)
 
 
-def _readable_basis(vectors: np.ndarray) -> np.ndarray:
-    """Rotate a basis of the free space towards coordinate directions (pivoted QR of Vᵀ).
+def _echelon(basis: np.ndarray) -> np.ndarray:
+    """The same span with each column 1 at one pivot coordinate and 0 at the others.
 
-    A free translation along x then reads as x, not as a mixture the eigen-solver chose.
+    Coordinates are chosen by a QR with column pivoting of Nᵀ, so N[pivots] is well
+    conditioned; N (N[pivots])⁻¹ then holds pure motions: a free translation along x reads as
+    x, a joint mechanism of a sensor moves the sensor only.
     """
-    q, _ = np.linalg.qr(vectors)
-    _, _, pivots = scipy.linalg.qr(q.T, pivoting=True)
-    chosen = pivots[: q.shape[1]]
-    # Columns of q qᵀ at the pivot coordinates: the projections of those unit vectors.
-    projected = q @ q[chosen].T
-    out, _ = np.linalg.qr(projected)
-    signs = np.sign(out[chosen, np.arange(len(chosen))])
-    signs[signs == 0] = 1.0
-    return out * signs
+    if basis.shape[1] == 0:
+        return basis
+    _, _, pivots = scipy.linalg.qr(basis.T, pivoting=True, mode="economic")
+    chosen = pivots[: basis.shape[1]]
+    return scipy.linalg.solve(basis[chosen].T, basis.T).T
 
 
 def undamped_modes_with_free(
@@ -331,3 +353,63 @@ def undamped_modes_with_free(
         omega[k:] = reduced.omega
         shapes[:, k:] = complement @ reduced.shapes
     return UndampedModes(omega=omega, shapes=_normalise_sign(shapes))
+
+
+def free_motions_by_pattern(
+    model: Model, stiffness6: np.ndarray
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Free motions of many designs of one layout, computed once per zero pattern.
+
+    Whether a motion is free depends on which stiffness entries are non-zero, not on their
+    size (see the module notes), so designs that share a pattern share their free motions.
+
+    Parameters
+    ----------
+    model : Model
+        The layout (its element Jacobians are used).
+    stiffness6 : numpy.ndarray
+        Per design and element, local stiffness, shape (D, n_elements, 6) [N/m, N m/rad].
+
+    Returns
+    -------
+    tuple
+        ``pattern`` (D,) index of each design's pattern, and ``bases``: per pattern, the free
+        motions as columns, shape (n, k).
+    """
+    k6 = np.asarray(stiffness6, dtype=float)
+    nonzero = (k6 != 0.0).reshape(len(k6), -1)
+    patterns, pattern = np.unique(nonzero, axis=0, return_inverse=True)
+    bases = [
+        free_motions_of(model, patterns[p].reshape(-1, 6).astype(float)).vectors
+        for p in range(len(patterns))
+    ]
+    return pattern.reshape(-1), bases
+
+
+def solve_on_complement(stiffness: np.ndarray, load: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """C δ = F for a stack of designs that share their free motions F (Fᵀ F = 0 assumed).
+
+    δ = Q (Qᵀ C Q)⁻¹ Qᵀ F with Q an orthonormal basis of the complement of F; C is symmetric,
+    so its range is that complement and δ solves C δ = F exactly when F does no work on a
+    free motion (check with :meth:`FreeMotions.loaded_by` first).
+
+    Parameters
+    ----------
+    stiffness : numpy.ndarray
+        C of each design, shape (D, n, n).
+    load : numpy.ndarray
+        F, shape (n,).
+    free : numpy.ndarray
+        Free motions, shape (n, k).
+
+    Returns
+    -------
+    numpy.ndarray
+        δ, shape (D, n).
+    """
+    rhs = np.broadcast_to(np.asarray(load, dtype=float), stiffness.shape[:2])
+    if free.shape[1] == 0:
+        return np.linalg.solve(stiffness, rhs[..., None])[..., 0]
+    q = scipy.linalg.null_space(free.T)
+    reduced = q.T @ stiffness @ q
+    return np.linalg.solve(reduced, (rhs @ q)[..., None])[..., 0] @ q.T

@@ -398,3 +398,19 @@ def _step(tp: Any, part: str | int) -> Any:
             return args[0]
         return args[part] if part < len(args) else None
     return None
+
+
+def numerical_failure_message(err: BaseException) -> str:
+    """What a linear-algebra failure of numpy or LAPACK means for the model, in one line.
+
+    Free motions are found from the structure before any solve (``dynamics/support.py``), so
+    a singular or non-converging matrix that is left is one whose values span more than double
+    precision resolves (stiffnesses or masses many decades apart) or hold overflowing values.
+    """
+    detail = show(str(err)) if str(err) else type(err).__name__
+    return (
+        "the linear algebra failed on this model's matrices (numpy/LAPACK: "
+        f"{detail}); its stiffnesses or masses span more than double precision resolves "
+        "(many decades apart) or are near the floating-point limits: use realistic values, "
+        "or merge very stiffly joined bodies into one"
+    )

@@ -18,6 +18,7 @@ import scipy.linalg
 from ..analysis.build import build_study
 from ..dynamics import assemble
 from ..dynamics.nonlinear import ForceDeflectionCurve
+from ..dynamics.support import free_motions_of, solve_on_complement
 from .space import DesignSpace
 
 __all__ = ["SPEED_POINTS", "Evaluation", "LayoutEvaluator"]
@@ -120,6 +121,8 @@ class LayoutEvaluator:
         self._gravity = model.gravity_load()
         self._vertical = model.vertical
         self._tables(space)
+        self._element_k6 = np.array([e.stiffness6 for e in model.elements]).reshape(-1, 6)
+        self._free_cache: dict[bytes, np.ndarray] = {}
         self._excitations = [
             (model.point_load(e.body, e.point, e.force), e.amplitude) for e in study.excitations
         ]
@@ -199,9 +202,7 @@ class LayoutEvaluator:
         k_static = k_nominal.copy()
         for _ in range(60 if has_curve.any() else 1):
             c = self._stiffness(k_static, whitened=False)
-            delta = np.linalg.solve(
-                c, np.broadcast_to(self._gravity, (len(c), len(self._gravity)))[..., None]
-            )[..., 0]
+            delta = self._static_coordinates(c, k_static)
             strain = np.einsum("sai,di->dsa", self._g[:, :3], delta)  # (D, m, 3)
             compression = -strain[..., 1]
             if not has_curve.any():
@@ -239,6 +240,37 @@ class LayoutEvaluator:
         self.last_static = delta
         return k_dynamic, load, compression
 
+    def _free_motions(self, k_mounts: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+        """Per design the index of its free-motion basis, and the bases (support.py)."""
+        full = np.broadcast_to(self._element_k6, (len(k_mounts), *self._element_k6.shape)).copy()
+        full[:, self.mount_elements] = k_mounts
+        nonzero = (full != 0.0).reshape(len(full), -1)
+        patterns, index = np.unique(nonzero, axis=0, return_inverse=True)
+        bases = []
+        for p in patterns:
+            key = p.tobytes()
+            if key not in self._free_cache:
+                k6 = p.reshape(-1, 6).astype(float)
+                self._free_cache[key] = free_motions_of(self.model, k6).vectors
+            bases.append(self._free_cache[key])
+        return index.reshape(-1), bases
+
+    def _static_coordinates(self, c: np.ndarray, k_mounts: np.ndarray) -> np.ndarray:
+        """δ_st = C⁻¹ F_g per design (D, n); nan for a design whose mounts leave a free motion
+        that gravity moves (it cannot carry the machine). Sets ``last_free_count`` (D,)."""
+        index, bases = self._free_motions(k_mounts)
+        delta = np.full((len(c), len(self._gravity)), np.nan)
+        count = np.zeros(len(c), dtype=int)
+        for p, basis in enumerate(bases):
+            sel = index == p
+            count[sel] = basis.shape[1]
+            work = np.abs(basis.T @ self._gravity)
+            if np.any(work > 1e-9 * np.linalg.norm(self._gravity)):
+                continue  # gravity moves a free motion: no static state
+            delta[sel] = solve_on_complement(c[sel], self._gravity, basis)
+        self.last_free_count = count
+        return delta
+
     # -- screen -----------------------------------------------------------------------------
     def screen(self, group_choice: np.ndarray, scale: np.ndarray | None = None) -> Evaluation:
         """Frequencies, static state and constraint flags of a chunk of assignments.
@@ -261,6 +293,8 @@ class LayoutEvaluator:
         else:
             omega2 = np.linalg.eigvalsh(c_hat)
         freq = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
+        # Free motions (found from the structure) are exactly 0 Hz: the lowest k of each design.
+        freq[np.arange(freq.shape[1])[None, :] < self.last_free_count[:, None]] = 0.0
         rows = np.arange(choice.shape[1])
         limits = self._range[rows, choice]  # (D, m, 2)
         load_ok = np.all((load >= limits[..., 0]) & (load <= limits[..., 1]), axis=1)
