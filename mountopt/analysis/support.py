@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..dynamics import assemble
 from ..dynamics.support import FreeMotions, free_motions_of
 from .build import build_study
 
@@ -28,4 +29,6 @@ def layout_free_motions(problem: Problem) -> FreeMotions:
     Whether a motion is free depends only on which stiffness entries are non-zero, so for
     catalogue types with stiffness on all three axes this holds for every design of the space.
     """
-    return free_motions_of(build_study(problem).model)
+    model = build_study(problem).model
+    assemble(model)  # refuses non-finite matrices, naming the elements
+    return free_motions_of(model)

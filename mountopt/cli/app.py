@@ -32,14 +32,15 @@ def _fail(message: str, code: int) -> None:
     raise typer.Exit(code)
 
 
-def _warn_free_motions(problem, console: Console) -> None:
-    """The layout's free motions, named before the search as ``analyze`` names them."""
+def _warn_free_motions(problem, console: Console, file: object, action: str) -> None:
+    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``), and
+    each free motion is named as ``analyze`` names it."""
     from ..analysis.support import free_motion_warnings, layout_free_motions
 
     try:
         free = layout_free_motions(problem)
-    except Exception:
-        return
+    except Exception as err:  # reported without a traceback, one exit code per fault
+        _fail(*failure(err, file, action))
     for line in free_motion_warnings(free):
         console.print(f"warning: {line}", markup=False)
 
@@ -128,7 +129,7 @@ def solve(
         problem = load_problem(file)
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
-    _warn_free_motions(problem, err_console)
+    _warn_free_motions(problem, err_console, file, "solve")
     try:
         result = run_solve(
             problem,
@@ -156,3 +157,9 @@ app.command(name="calibrate")(_calibrate_command)
 @app.callback()
 def main() -> None:
     """mountopt: elastic machine mounts chosen by optimisation."""
+    import warnings
+
+    # numpy's and scipy's numerical warnings are not messages for the user: the library names
+    # the model's fault itself (issue 15, item 16); tests still turn every warning into an error.
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
+    warnings.filterwarnings("ignore", module="scipy")

@@ -139,10 +139,11 @@ def sweep(
 
     show_bar = not quiet and not json_output and sys.stderr.isatty()
     talk = not quiet and not json_output
-    if not quiet:
-        from .app import _warn_free_motions
+    from .app import _warn_free_motions
 
-        _warn_free_motions(problem, err)
+    _warn_free_motions(
+        problem, Console(stderr=True, highlight=False, soft_wrap=True, quiet=quiet), file, "sweep"
+    )
 
     def on_start(plan, resumed: int) -> None:
         if talk:

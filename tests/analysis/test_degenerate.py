@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from mountopt import analyze
+from mountopt import analyze, load_problem
 from mountopt.analysis import analyze_study, build_study
 from mountopt.dynamics import assemble, response_direct
 from mountopt.model.loading import load_problem_dict
@@ -137,3 +142,179 @@ def test_critically_damped_mode_falls_back_to_the_direct_solve():
         result.responses[0].mounts[0].displacement_m["y"], np.abs(u[:, 1]), rtol=1e-10
     )
     analyze_study(study)  # and the lower-level entry point does not raise either
+
+
+# -- issue 15, items 1–3 and 16: free motions found before any solve, named by every command --
+
+ROOT = Path(__file__).resolve().parents[2]
+
+UNDER_SUPPORTED = {
+    # name: (mounts, expected free motions as (kind, axis) pairs)
+    "one_mount": ([_mount("M", (0.0, 0.0, 0.0))], 3),
+    "two_mounts": ([_mount("A", (-0.4, 0.0, 0.0)), _mount("B", (0.4, 0.0, 0.0))], 1),
+    "collinear": ([_mount(f"M{i}", (x, 0.0, 0.0)) for i, x in enumerate((-0.5, 0.0, 0.5))], 1),
+    "no_x_stiffness": (
+        [
+            _mount(f"M{i}", p, k=(0.0, 5e5, 2e5))
+            for i, p in enumerate([(-0.4, 0.0, -0.3), (0.4, 0.0, -0.3), (0.0, 0.0, 0.4)])
+        ],
+        1,
+    ),
+}
+
+
+def _file(tmp_path, mounts, band=(0.0, 30.0), types=False):
+    """A box problem file through the CLI (TOML), band from 0 Hz, as the default is."""
+    lines = [
+        'name = "degenerate"',
+        "[[bodies]]",
+        'name = "box"',
+        f"mass = {MASS}",
+        "cog = [0.0, 0.3, 0.0]",
+        "inertia = [[40.0, 0, 0], [0, 60.0, 0], [0, 0, 40.0]]",
+        "[analysis]",
+        f"band = [{band[0]}, {band[1]}]",
+        "points = 31",
+        "[operation]",
+        "speed_range = [20.0, 40.0]",
+        "[[excitations]]",
+        'name = "f"',
+        'body = "box"',
+        "at = [0.1, 0.2, 0.05]",
+        "direction = [0.2, 1.0, 0.1]",
+        "amplitude = 50.0",
+    ]
+    if types:
+        lines.insert(1, f'catalogs = ["{ROOT / "catalogs" / "es.toml"}"]')
+    for m in mounts:
+        lines += ["[[mounts]]", f'name = "{m["name"]}"', 'body = "box"', f"at = {m['at']}"]
+        if types:
+            lines.append('types = ["ES 1x50", "ES 2x50"]')
+        else:
+            lines += [f"stiffness = {m['stiffness']}", f"damping = {[100.0] * 3}"]
+    path = tmp_path / "problem.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _cli(*args):
+    done = subprocess.run(
+        [sys.executable, "-m", "mountopt.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
+    return done
+
+
+@pytest.mark.parametrize("name", sorted(UNDER_SUPPORTED))
+def test_under_supported_model_on_the_default_band_names_its_free_motions(tmp_path, name):
+    # Before: numpy's "Singular matrix" from the direct solve at 0 Hz. Now: exit 0, the free
+    # motions as 0 Hz modes and warnings, the 0 Hz response null, every other one finite and
+    # equal to a direct solve (second method, rtol 1e-9).
+    mounts, expected = UNDER_SUPPORTED[name]
+    path = _file(tmp_path, mounts)
+    done = _cli("analyze", path, "--json")
+    assert done.returncode == 0, done.stderr
+    assert "RuntimeWarning" not in done.stderr and "Warning:" not in done.stderr
+    document = json.loads(done.stdout)
+    free = [m for m in document["modes"] if m["frequency_hz"] == 0.0]
+    assert len(free) == expected
+    named = [w for w in document["warnings"] if w.startswith("under-supported")]
+    assert len(named) == expected
+    response = document["responses"][0]
+    assert response["frequency_hz"][0] == 0.0
+    y = response["mounts"][0]["displacement_m"]["y"]
+    assert y[0] is None and all(v is not None and np.isfinite(v) for v in y[1:])
+    problem = load_problem_dict(
+        {
+            "name": "degenerate",
+            "bodies": [{"name": "box", "mass": MASS, "cog": [0, 0.3, 0], "inertia": INERTIA}],
+            "mounts": [{k: v for k, v in m.items()} | {"damping": [100.0] * 3} for m in mounts],
+        }
+    )
+    model = build_study(problem).model
+    study = build_study(load_problem(path))
+    (exc,) = study.excitations
+    omega = 2 * np.pi * np.array(response["frequency_hz"][1:])
+    delta = response_direct(
+        assemble(model), model.point_load(exc.body, exc.point, exc.force), omega
+    )
+    u = delta @ model.point_jacobian(0, model.elements[0].position).T
+    np.testing.assert_allclose(y[1:], np.abs(u[:, 1]), rtol=1e-9)
+
+
+@pytest.mark.parametrize("command", ["solve", "sweep"])
+def test_solve_and_sweep_of_a_two_mount_layout_name_the_free_motion(tmp_path, command):
+    mounts, _ = UNDER_SUPPORTED["two_mounts"]
+    path = _file(tmp_path, mounts, types=True)
+    args = [command, path] + (["--out", tmp_path / "t.csv"] if command == "sweep" else [])
+    done = _cli(*args)
+    assert done.returncode == 0, done.stderr
+    assert "Singular matrix" not in done.stderr
+    assert (
+        "warning: under-supported: the mounts do not restrain rotation about x of body 'box'"
+        in done.stderr
+    )
+    if command == "sweep":
+        text = (tmp_path / "t.csv").read_text().splitlines()
+        header = text[0].split(",")
+        f1 = header.index('"f1_hz"')
+        assert all(float(row.split(",")[f1]) == 0.0 for row in text[1:])
+
+
+def test_stiff_joints_converge_and_sweep_agrees_with_analyze(tmp_path):
+    # 1e10 N/m joints (10× the shipped lathe's): the static solve converged nowhere before
+    # (null loads, mode 4 at 7.382 instead of 7.153 Hz). Now analyze converges, and the
+    # sweep's batched solver of the same design gives the same modes and loads (to 1e-6:
+    # both solve the same equilibrium; the sweep's fixed point stops at 1e-13 change).
+    text = (ROOT / "problems" / "lathe-select.toml").read_text()
+    text = text.replace("1e9, 1e9, 1e9", "1e10, 1e10, 1e10")
+    text = text.replace('"../catalogs/', f'"{ROOT}/catalogs/')
+    import re
+
+    text = re.sub(r"types = \[[^\]]*\]", 'types = ["ES 3x50"]', text)
+    path = tmp_path / "lathe-stiff.toml"
+    path.write_text(text)
+    problem = load_problem(path)
+    result = analyze(problem)
+    assert not any("did not converge" in w for w in result.warnings)
+    assert all(np.isfinite(m.static_load_n) for m in result.mounts)
+    import mountopt
+
+    table = mountopt.sweep(problem)
+    row = table.iloc[0]
+    f_sweep = [row[f"f{i}_hz"] for i in range(1, 7)]
+    np.testing.assert_allclose(f_sweep, [m.frequency_hz for m in result.modes[:6]], rtol=1e-6)
+    for m in result.mounts:
+        assert row[f"load_{m.name}_n"] == pytest.approx(m.static_load_n, rel=1e-6)
+
+
+def test_one_exit_code_per_fault_across_commands(tmp_path):
+    # A model fault (here: a mount stiffness whose assembled matrix overflows) is exit 2 with
+    # one error line in analyze, solve and sweep alike; before, analyze said 1 and solve 2.
+    mounts = [
+        _mount(f"M{i}", (x, 0.0, z), k=(1e308, 1e308, 1e308))
+        for i, (x, z) in enumerate([(-0.4, -0.3), (0.4, -0.3), (0.0, 0.4)])
+    ]
+    path = _file(tmp_path, mounts)
+    codes = {}
+    for command in ("analyze", "solve", "sweep"):
+        extra = ["--out", tmp_path / "t.csv"] if command == "sweep" else []
+        done = _cli(command, path, *extra)
+        codes[command] = done.returncode
+        errors = [line for line in done.stderr.splitlines() if line.startswith("error:")]
+        assert len(errors) == 1, done.stderr
+        assert "Traceback" not in done.stderr
+    assert codes["analyze"] == 2
+
+
+def test_numerical_failure_is_exit_1_with_its_meaning():
+    from mountopt.cli.faults import failure
+
+    message, code = failure(np.linalg.LinAlgError("Singular matrix"), "p.toml", "analysis")
+    assert code == 1
+    assert message.startswith("p.toml: analysis failed: the linear algebra failed")
+    assert "double precision" in message
+    message, code = failure(ValueError("mount M: bad"), "p.toml", "solve")
+    assert (message, code) == ("p.toml: mount M: bad", 2)
