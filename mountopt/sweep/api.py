@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import shutil
 import time
@@ -19,7 +20,7 @@ import numpy as np
 
 from ..model import InputError, load_problem
 from .store import PartStore, iter_file_batches, output_format
-from .table import SweepPlan, make_plan, plan_columns
+from .table import SweepPlan, file_digests, make_plan, plan_columns
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -64,6 +65,29 @@ class SweepInterrupted(KeyboardInterrupt):
 
     def __init__(self, done: int, total: int, parts: Path | None) -> None:
         super().__init__(f"sweep interrupted after {done} of {total} designs")
+        self.done, self.total, self.parts = done, total, parts
+
+
+_STORAGE_FULL = {errno.ENOSPC, errno.EDQUOT}
+
+
+class SweepStorageFullError(OSError):
+    """The disk filled up during a sweep; the chunks finished before are kept.
+
+    Attributes
+    ----------
+    done, total : int
+        Designs whose chunks are on disk, and in the sweep.
+    parts : pathlib.Path
+        The folder holding the finished chunks.
+    """
+
+    def __init__(self, done: int, total: int, parts: Path, cause: OSError) -> None:
+        super().__init__(
+            cause.errno,
+            f"the disk is full ({cause.strerror}); the {done:,} of {total:,} designs finished "
+            f"are kept in {parts}: free some space and continue with --resume",
+        )
         self.done, self.total, self.parts = done, total, parts
 
 
@@ -203,12 +227,7 @@ def _human(n: float) -> str:
 
 def _manifest(plan: SweepPlan, out: Path, columns: list[str]) -> dict[str, Any]:
     problem = plan.problem
-    file_hash = None
-    if problem.path is not None:
-        import hashlib
-
-        with contextlib.suppress(OSError):
-            file_hash = hashlib.sha256(Path(problem.path).read_bytes()).hexdigest()
+    files = file_digests(problem)
     from .. import __version__
 
     return {
@@ -216,7 +235,8 @@ def _manifest(plan: SweepPlan, out: Path, columns: list[str]) -> dict[str, Any]:
         "mountopt": __version__,
         "token": plan.token,
         "problem": str(problem.path) if problem.path is not None else None,
-        "problem_file_sha256": file_hash,
+        "problem_file_sha256": files.get("problem"),
+        "files_sha256": files,
         "designs": plan.designs,
         "space_size": plan.space_size,
         "chunk": plan.chunk,
@@ -228,6 +248,32 @@ def _manifest(plan: SweepPlan, out: Path, columns: list[str]) -> dict[str, Any]:
         "out": out.name,
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
+
+
+def _repair_damaged(store, plan, pending, workers, scheduler, on_result) -> bool:
+    """Recompute the chunks damaged since they were written (checksum); True if any were.
+
+    Checked once more before the final file is assembled (which verifies every chunk again).
+    """
+    from .executors import make_executor
+
+    bad = store.damaged(range(plan.chunks))
+    if not bad:
+        return False
+    for index in bad:
+        store.chunk_path(index).unlink(missing_ok=True)
+    executor = make_executor(workers, scheduler)
+    with executor:
+        executor.run(plan, bad, on_result)
+    return True
+
+
+def _summary_of(store, plan, keep, pareto_columns) -> Summary:
+    """The summary rebuilt from every chunk (after a repair added chunks a second time)."""
+    summary = Summary(keep=max(1, keep), pareto_objectives=pareto_columns, descending=plan.maximise)
+    for index in range(plan.chunks):
+        summary.add(store.read_chunk(index))
+    return summary
 
 
 def _label(problem: Problem) -> str:
@@ -280,6 +326,13 @@ def run_sweep(
             raise InputError(str(out_path), "--out", "is a directory, not a file")
         store = PartStore(out_path)
         if store.exists():
+            if store.in_use():
+                raise InputError(
+                    str(out_path),
+                    "--out",
+                    f"{store.dir} is in use by a sweep running now: wait for it to finish, or "
+                    "write this one to another --out",
+                )
             if not resume:
                 raise InputError(
                     str(out_path),
@@ -323,7 +376,15 @@ def run_sweep(
             for k in ("designs", "chunk", "responses", "method", "modes")
             if manifest.get(k) != getattr(plan, k)
         ]
-        what = "options " + ", ".join(differ) if differ else "problem (file or catalogue content)"
+        recorded = manifest.get("files_sha256", {})
+        changed = [k for k, v in file_digests(problem).items() if recorded.get(k) != v]
+        what = (
+            "options " + ", ".join(differ)
+            if differ
+            else "problem (content changed: " + ", ".join(changed) + ")"
+            if changed
+            else "problem (file or catalogue content)"
+        )
         raise InputError(
             str(out_path),
             "--resume",
@@ -425,10 +486,19 @@ def run_sweep(
         raise SweepInterrupted(
             state["done"], plan.designs, None if store is None else store.dir
         ) from None
-    except BaseException:
+    except BaseException as err:
         if store is not None:
-            store.unlock()
+            if manifest is None and state["done"] == 0:
+                store.remove()  # started here and nothing finished: leave nothing behind
+            else:
+                store.unlock()
+                if isinstance(err, OSError) and err.errno in _STORAGE_FULL:
+                    raise SweepStorageFullError(
+                        state["done"], plan.designs, store.dir, err
+                    ) from None
         raise
+    if store is not None and _repair_damaged(store, plan, pending, workers, scheduler, on_result):
+        summary = _summary_of(store, plan, keep, pareto_columns)
     evaluated = state["done"] - resumed
     import pyarrow as pa
 

@@ -7,6 +7,8 @@ Layout of the sidecar folder of an output file ``PATH``::
         lock                   held (flock) by the running sweep
         chunk-00000000.parquet one file per finished chunk, written atomically
         ...
+        chunks.sha256          SHA-256 of each committed chunk's bytes, one line per chunk
+                               (``sha256sum`` format), appended and fsync'ed after the chunk
 
 A chunk file is written to a temporary name in the same folder, flushed and fsync'ed, then
 renamed over its final name (``os.replace``) and the folder fsync'ed: a chunk is either wholly
@@ -15,6 +17,11 @@ journal. ``--resume`` re-reads the manifest, refuses a different problem or diff
 options, drops temporary leftovers and computes only the missing chunks. When every chunk is
 present the final file is written to a temporary name beside PATH, fsync'ed and renamed to
 PATH (so PATH never holds a partial table), then the folder is removed.
+
+A chunk counts as finished only when its bytes match the checksum recorded when it was
+committed: on ``--resume`` and again when the final file is assembled, a chunk that is
+damaged (a flipped byte anywhere, not only in the footer), truncated or has no checksum line
+(killed between the rename and the journal line) is deleted and computed again.
 """
 
 from __future__ import annotations
@@ -34,10 +41,12 @@ from ..model import InputError
 if TYPE_CHECKING:
     import pyarrow as pa
 
-__all__ = ["FORMATS", "PartStore", "output_format", "parts_dir"]
+__all__ = ["FORMATS", "DamagedChunkError", "PartStore", "output_format", "parts_dir"]
 
 FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 _CHUNK = re.compile(r"^chunk-(\d{8})\.parquet$")
+_CHECKSUM_LINE = re.compile(r"^([0-9a-f]{64})  (chunk-\d{8}\.parquet)$")
+CHECKSUMS = "chunks.sha256"
 
 
 def output_format(out: Path) -> str:
@@ -144,6 +153,22 @@ class PartStore:
             ) from None
         self._lock_fd = fd
 
+    def in_use(self) -> bool:
+        """True when another process holds the folder's lock (a sweep running now)."""
+        if self._lock_fd is not None:
+            return False
+        try:
+            fd = os.open(self.dir / "lock", os.O_RDWR)
+        except OSError:
+            return False
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return True
+        finally:
+            os.close(fd)  # closing releases a lock taken here
+        return False
+
     def unlock(self) -> None:
         """Release the lock."""
         if self._lock_fd is not None:
@@ -169,16 +194,51 @@ class PartStore:
             removed += 1
         return removed
 
+    @property
+    def checksums_path(self) -> Path:
+        """The journal of chunk checksums."""
+        return self.dir / CHECKSUMS
+
+    def checksums(self) -> dict[str, str]:
+        """Chunk file name → SHA-256 recorded at commit (the last line for a name wins).
+
+        A torn last line (a kill while appending) matches no line and is ignored.
+        """
+        try:
+            text = self.checksums_path.read_text(encoding="ascii", errors="replace")
+        except FileNotFoundError:
+            return {}
+        out = {}
+        for line in text.splitlines():
+            match = _CHECKSUM_LINE.match(line)
+            if match:
+                out[match.group(2)] = match.group(1)
+        return out
+
+    def verified_bytes(self, index: int, recorded: dict[str, str] | None = None) -> bytes | None:
+        """A chunk's bytes if they match the recorded checksum, else None."""
+        import hashlib
+
+        recorded = self.checksums() if recorded is None else recorded
+        path = self.chunk_path(index)
+        want = recorded.get(path.name)
+        if want is None:
+            return None
+        try:
+            data = path.read_bytes()
+        except OSError:
+            return None
+        return data if hashlib.sha256(data).hexdigest() == want else None
+
     def finished(self, expected_rows) -> set[int]:
-        """Chunks present with the expected number of rows (others are deleted).
+        """Chunks present, intact (checksum) and with the expected rows; others are deleted.
 
         Parameters
         ----------
         expected_rows : callable
             Chunk index → rows it must hold (None for an index outside the sweep).
         """
-        import pyarrow.parquet as pq
-
+        recorded = self.checksums()
         done = set()
         for p in self.dir.iterdir():
             match = _CHUNK.match(p.name)
@@ -186,40 +246,80 @@ class PartStore:
                 continue
             index = int(match.group(1))
             rows = expected_rows(index)
-            try:
-                ok = rows is not None and pq.read_metadata(p).num_rows == rows
-            except Exception:  # unreadable: recompute it
-                ok = False
+            data = None if rows is None else self.verified_bytes(index, recorded)
+            ok = data is not None and _table_rows(data) == rows
             if ok:
                 done.add(index)
             else:
                 p.unlink(missing_ok=True)
         return done
 
+    def damaged(self, indices) -> list[int]:
+        """Of the given chunks, those missing or not matching their checksum now."""
+        recorded = self.checksums()
+        return [i for i in indices if self.verified_bytes(i, recorded) is None]
+
     def write_chunk(self, index: int, table: pa.Table) -> None:
-        """Write one chunk atomically (temporary file, fsync, rename, fsync of the folder)."""
+        """Write one chunk atomically with its checksum.
+
+        Temporary file and fsync; the SHA-256 of its bytes appended to the journal and
+        fsync'ed; rename; fsync of the folder. A chunk without its line (or not matching it)
+        is not trusted on resume.
+        """
+        import hashlib
+
+        import pyarrow as pa
         import pyarrow.parquet as pq
 
+        sink = pa.BufferOutputStream()
+        pq.write_table(
+            table,
+            sink,
+            compression="lz4",
+            use_dictionary=_dictionary_columns(table),
+            write_statistics=False,
+        )
+        data = sink.getvalue().to_pybytes()
         final = self.chunk_path(index)
         tmp = self.dir / f".{final.name}.tmp-{os.getpid()}"
         with open(tmp, "wb") as fh:
-            pq.write_table(
-                table,
-                fh,
-                compression="lz4",
-                use_dictionary=_dictionary_columns(table),
-                write_statistics=False,
-            )
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        # The checksum is journalled before the rename: a chunk that exists has its line.
+        self._record(f"{hashlib.sha256(data).hexdigest()}  {final.name}\n".encode("ascii"))
         os.replace(tmp, final)
         _fsync_dir(self.dir)
 
-    def read_chunk(self, index: int, columns: list[str] | None = None) -> pa.Table:
-        """One chunk's rows."""
-        import pyarrow.parquet as pq
+    def _record(self, line: bytes) -> None:
+        """Append one checksum line to the journal and fsync it."""
+        fd = os.open(self.checksums_path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            # A line after a torn one (killed mid-append) must start on a line of its own.
+            if os.fstat(fd).st_size and not self._ends_with_newline():
+                line = b"\n" + line
+            os.write(fd, line)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
 
-        return pq.read_table(self.chunk_path(index), columns=columns)
+    def _ends_with_newline(self) -> bool:
+        with open(self.checksums_path, "rb") as fh:
+            fh.seek(-1, os.SEEK_END)
+            return fh.read(1) == b"\n"
+
+    def read_chunk(self, index: int, columns: list[str] | None = None) -> pa.Table:
+        """One chunk's rows, verified against its checksum.
+
+        Raises
+        ------
+        DamagedChunkError
+            When the bytes do not match the checksum recorded at commit.
+        """
+        data = self.verified_bytes(index)
+        if data is None:
+            raise DamagedChunkError(index, self.chunk_path(index))
+        return _parse_table(data, columns)
 
     # -- final file --------------------------------------------------------------------------
     def assemble(self, chunks: int, bounds) -> None:
@@ -293,6 +393,32 @@ class PartStore:
         shutil.rmtree(self.dir, ignore_errors=True)
         with contextlib.suppress(OSError):
             _fsync_dir(self.dir.parent)
+
+
+class DamagedChunkError(RuntimeError):
+    """A chunk file whose bytes no longer match the checksum recorded when it was written."""
+
+    def __init__(self, index: int, path: Path) -> None:
+        super().__init__(f"{path}: damaged (its checksum does not match); it is recomputed")
+        self.index = index
+
+
+def _parse_table(data: bytes, columns: list[str] | None = None) -> pa.Table:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    return pq.read_table(pa.BufferReader(data), columns=columns)
+
+
+def _table_rows(data: bytes) -> int | None:
+    """Rows of a Parquet chunk held in memory, or None when it cannot be parsed."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        return pq.read_metadata(pa.BufferReader(data)).num_rows
+    except Exception:
+        return None
 
 
 def _dictionary_columns(table: pa.Table) -> list[str]:

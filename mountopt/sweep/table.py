@@ -55,6 +55,7 @@ __all__ = [
     "SweepPlan",
     "default_chunk",
     "evaluate_chunk",
+    "file_digests",
     "free_mounts",
     "make_plan",
     "plan_columns",
@@ -173,8 +174,50 @@ def problem_digest(problem: Problem, space: DesignSpace) -> str:
                 entry.pop(key, None)
             entries.append(entry)
         candidates.append({"mount": m.name, "candidates": entries})
-    text = json.dumps({"problem": data, "candidates": candidates}, sort_keys=True, default=str)
+    # Data read from other files: the contents, not the path (issue 15, item 4: an edited
+    # floor-spectrum CSV must not be resumed as the same sweep).
+    spectra = {
+        f.name: problem.floor_spectrum(f) for f in problem.floor_excitations if f.spectrum_file
+    }
+    text = json.dumps(
+        {"problem": data, "candidates": candidates, "spectra": spectra},
+        sort_keys=True,
+        default=str,
+    )
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def file_digests(problem: Problem) -> dict[str, str | None]:
+    """SHA-256 of the bytes of every file the problem reads, by the field that names it.
+
+    The problem file itself is ``"problem"``; then ``catalogs[i]`` and
+    ``floor_excitations[i].spectrum_file``. A file that cannot be read now gives None.
+    """
+    import os
+
+    out: dict[str, str | None] = {}
+    if problem.path is None:
+        return out
+    base = problem.path.parent
+    named = {"problem": problem.path}
+    for i, rel in enumerate(problem.catalogs):
+        named[f"catalogs[{i}]"] = base / rel
+    for i, floor in enumerate(problem.floor_excitations):
+        if floor.spectrum_file is not None:
+            named[f"floor_excitations[{i}].spectrum_file"] = base / floor.spectrum_file
+    for field, path in named.items():
+        try:
+            out[field] = hashlib.sha256(_bounded_read(os.path.normpath(path))).hexdigest()
+        except OSError:
+            out[field] = None
+    return out
+
+
+def _bounded_read(path: str) -> bytes:
+    from ..model.loading import MAX_FILE_BYTES
+
+    with open(path, "rb") as fh:
+        return fh.read(MAX_FILE_BYTES + 1)
 
 
 def make_plan(
@@ -232,6 +275,13 @@ def make_plan(
             label, "design.objective", f"objective {objective!r} needs floor_excitations and point"
         )
     designs = space.size if limit is None else min(limit, space.size)
+    if designs > MAX_DESIGN_ID:
+        raise InputError(
+            label,
+            "--limit",
+            f"the sweep has {space.size:.3g} designs; a table holds at most 2^63 − 1 design ids: "
+            f"sweep a part with --limit N (N ≤ {MAX_DESIGN_ID})",
+        )
     chunk = default_chunk(n) if chunk is None else chunk
     chunk = max(1, min(chunk, designs))
     modes = n if modes is None else modes
@@ -246,7 +296,40 @@ def make_plan(
     token = hashlib.sha256(
         (problem_digest(problem, space) + json.dumps(settings, sort_keys=True)).encode()
     ).hexdigest()
-    return SweepPlan(problem, designs, space.size, chunk, responses, method, modes, token)
+    plan = SweepPlan(problem, designs, space.size, chunk, responses, method, modes, token)
+    _check_column_names(plan, space)
+    return plan
+
+
+def _check_column_names(plan: SweepPlan, space: DesignSpace) -> None:
+    """Refuse mount names that make two columns of the table the same (issue 15, item 6).
+
+    A mount named ``f1_hz`` or ``load_C_n`` (beside a mount ``C``), or ``margin_A`` beside
+    ``A`` (``load_margin_A_n`` twice), would silently lose a column.
+
+    Raises
+    ------
+    InputError
+        At ``mounts[i].name`` of the later mount involved, naming the column.
+    """
+    columns = _columns(plan, space)
+    seen: set[str] = set()
+    for column in columns:
+        if column not in seen:
+            seen.add(column)
+            continue
+        owners = [
+            i
+            for i, m in enumerate(plan.problem.mounts)
+            if column in (m.name, f"load_{m.name}_n", f"load_margin_{m.name}_n")
+        ]
+        i = max(owners) if owners else 0
+        raise InputError(
+            _label(plan.problem),
+            f"mounts[{i}].name",
+            f"{plan.problem.mounts[i].name!r} gives the sweep table two columns named "
+            f"{column!r}; rename the mount",
+        )
 
 
 def problem_dofs(problem: Problem) -> int:
@@ -348,6 +431,40 @@ def evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
         return _evaluate_chunk(plan, index)
 
 
+MAX_DESIGN_ID = 2**63 - 1
+"""Largest design id a table holds (int64); a larger space is swept in parts with --limit."""
+
+
+def design_groups(ids: np.ndarray, sizes: tuple[int, ...]) -> np.ndarray:
+    """Per design id, the candidate index of each group: C-order unravel, any space size.
+
+    ``numpy.unravel_index`` refuses spaces beyond 2⁶³ designs (its dims product overflows);
+    here the strides are Python integers and a stride beyond the largest id gives index 0,
+    so the first ids of a 10²⁴-design space unravel exactly.
+
+    Parameters
+    ----------
+    ids : numpy.ndarray
+        Design ids, int64, each below the product of ``sizes``.
+    sizes : tuple of int
+        Candidates per group.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (len(ids), len(sizes)), int64.
+    """
+    ids = np.asarray(ids, dtype=np.int64)
+    out = np.zeros((len(ids), len(sizes)), dtype=np.int64)
+    top = int(ids.max()) if len(ids) else 0
+    stride = 1
+    for k in range(len(sizes) - 1, -1, -1):
+        if stride <= top:
+            out[:, k] = (ids // stride) % sizes[k]
+        stride *= int(sizes[k])
+    return out
+
+
 def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
     import pyarrow as pa
 
@@ -355,7 +472,7 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
     space, kernel = ctx.space, ctx.kernel
     start, stop = plan.bounds(index)
     ids = np.arange(start, stop, dtype=np.int64)
-    groups = np.stack(np.unravel_index(ids, space.group_sizes), axis=1).astype(np.int64)
+    groups = design_groups(ids, space.group_sizes)
     choice = space.mount_indices(groups)
     screen = ctx.evaluator.screen(groups)
     design = plan.problem.design
