@@ -31,11 +31,37 @@ OnResult = Callable[[int, "pa.Table"], None]
 _worker_plan: SweepPlan | None = None
 
 
-def _init_worker(plan: SweepPlan) -> None:
-    """Process-pool initializer: keep the plan; leave Ctrl-C to the parent."""
+#: How often a worker checks that the sweep that started it is still alive [s].
+PARENT_CHECK_SECONDS = 0.5
+
+
+def _init_worker(plan: SweepPlan, parent: int) -> None:
+    """Process-pool initializer: keep the plan; leave Ctrl-C to the parent; die with it.
+
+    With ``forkserver`` a worker is the child of the fork server, not of the sweep, so
+    neither a closed pipe nor ``PR_SET_PDEATHSIG`` tells it that the sweep was killed
+    (``kill -9`` left the workers, the fork server and the resource tracker running, about
+    400 MB). A daemon thread polls the sweep's process id and ends the worker when it is gone.
+    """
     global _worker_plan
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _worker_plan = plan
+    import threading
+
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+
+
+def _exit_with_parent(parent: int) -> None:
+    import time
+
+    while True:
+        time.sleep(PARENT_CHECK_SECONDS)
+        try:
+            os.kill(parent, 0)
+        except ProcessLookupError:
+            os._exit(1)
+        except PermissionError:  # the id now names another user's process: ours is gone
+            os._exit(1)
 
 
 def _pool_chunk(index: int) -> tuple[int, pa.Table]:
@@ -97,7 +123,7 @@ class ProcessExecutor(Executor):
             max_workers=self.workers,
             mp_context=context,
             initializer=_init_worker,
-            initargs=(plan,),
+            initargs=(plan, os.getpid()),
         )
         queue = iter(pending)
         running: set = set()

@@ -373,3 +373,60 @@ def test_disk_full_keeps_finished_chunks_and_says_resume(tmp_path, monkeypatch):
     monkeypatch.undo()
     table = mountopt.sweep(problem, out=out, resume=True)
     assert list(table["design"]) == list(range(81))
+
+
+def _descendants(pid: int) -> set[int]:
+    """Process ids whose parent chain leads to pid (read from /proc)."""
+    children: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as fh:
+                ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        children.setdefault(ppid, []).append(int(entry))
+    out, todo = set(), [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            if child not in out:
+                out.add(child)
+                todo.append(child)
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads /proc")
+def test_workers_exit_when_the_sweep_is_killed(tmp_path):
+    # Before: kill -9 of a --workers 2 sweep left the fork server, the resource tracker and
+    # both workers (about 400 MB) running for good. Now every one of them ends within seconds.
+    out = tmp_path / "skid.parquet"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    args = ["--out", out, "--chunk", SKID_CHUNK, "--limit", 6000, "--workers", 2, "-q"]
+    process = subprocess.Popen(
+        _cli(SKID, *args), cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    try:
+        # fork server, resource tracker and both workers up; then time for the initializers
+        end = time.monotonic() + 120.0
+        while len(_descendants(process.pid)) < 4 and time.monotonic() < end:
+            assert process.poll() is None
+            time.sleep(0.1)
+        time.sleep(3.0)
+        helpers = _descendants(process.pid)
+        assert len(helpers) >= 4
+    finally:
+        process.kill()
+        process.wait(timeout=60)
+    end = time.monotonic() + 20.0
+    while time.monotonic() < end and any(_alive(p) for p in helpers):
+        time.sleep(0.2)
+    assert not [p for p in helpers if _alive(p)]
