@@ -69,7 +69,8 @@ def read_toml(path: PathLike) -> dict[str, Any]:
         raise InputError(
             label,
             f"line {deep}",
-            f"invalid TOML: arrays and inline tables nested more than {MAX_NESTING} deep",
+            f"invalid TOML: arrays, inline tables and dotted keys nested more than "
+            f"{MAX_NESTING} deep",
         )
     try:
         return tomllib.loads(text)
@@ -94,7 +95,7 @@ MAX_NESTING = 100
 """Deepest nesting of arrays and inline tables read from a TOML file."""
 
 _LONG_INTEGER = re.compile(r"(?<![\w.])[+-]?\d[\d_]{4000,}")
-_SCAN = re.compile(r"[\n#\"'\[\]{}]")
+_SCAN = re.compile(r"[\n#\"'\[\]{}.=,]")
 
 
 def _read_file(label: str) -> bytes:
@@ -130,12 +131,18 @@ def _read_file(label: str) -> bytes:
 
 
 def _too_deep(text: str, limit: int) -> int | None:
-    """The line where arrays and inline tables nest deeper than `limit`, or None.
+    """The line where the document nests deeper than `limit`, or None.
 
-    Strings (all four TOML kinds) and comments are skipped; a malformed string ends the scan
-    (``tomllib`` then reports it).
+    Depth counts arrays and inline tables, and the parts of a dotted key (``a.b.c = 1``,
+    ``[a.b.c]``, ``{a.b = 1}``) on top of them: 50 000 dotted levels in a 100 KB file made
+    ``tomllib`` build as many nested tables (14 GB, 83 s). Strings (all four TOML kinds)
+    and comments are skipped; a malformed string ends the scan (``tomllib`` then reports it).
     """
-    depth = 0
+    stack: list[tuple[str, int]] = []  # "[" or "{" of each open level, and its key's dots
+    base = 0  # dots of the keys of the open levels
+    in_key = True  # at a position where a key is written (its dots count)
+    header = False  # inside a [table] or [[array of tables]] header
+    dots = 0
     line = 1
     i = 0
     n = len(text)
@@ -148,17 +155,41 @@ def _too_deep(text: str, limit: int) -> int | None:
         if c == "\n":
             line += 1
             i += 1
+            if not stack:
+                in_key, header, dots = True, False, 0
         elif c == "#":
             i = text.find("\n", i)
             if i < 0:
                 return None
+        elif c == ".":
+            if in_key:
+                dots += 1
+                if len(stack) + base + dots > limit:
+                    return line
+            i += 1
+        elif c == "=":
+            in_key = False
+            i += 1
+        elif c == ",":
+            in_key = bool(stack) and stack[-1][0] == "{"
+            dots = 0 if in_key else dots
+            i += 1
         elif c in "[{":
-            depth += 1
-            if depth > limit:
+            if c == "[" and not stack and in_key and not header:
+                header = True  # a table header: its dotted name counts, no nesting
+                i += 1
+                continue
+            stack.append((c, dots))
+            base += dots
+            dots = 0
+            if len(stack) + base > limit:
                 return line
+            in_key = c == "{"
             i += 1
         elif c in "]}":
-            depth = max(depth - 1, 0)
+            if stack:
+                base -= stack.pop()[1]
+            in_key = False
             i += 1
         elif text.startswith(c * 3, i):  # multi-line string
             end = i + 3

@@ -379,7 +379,7 @@ def test_catalog_outside_the_folder_or_through_a_link_loads(folder: Path, entry:
 
 def test_cli_one_line_for_a_multiline_exception_message() -> None:
     """An exception text with newlines (numpy's, scipy's) is written as one line."""
-    from mountopt.cli import _one_line
+    from mountopt.cli.app import _one_line
 
     assert _one_line(ValueError("first\n  second\n")) == "first second"
     assert _one_line(ValueError("")) == "ValueError"
@@ -411,10 +411,13 @@ points = 2
 
 
 def test_analyze_of_an_overflowing_mount_stiffness_ends(tmp_path: Path) -> None:
-    """A valid file: ``analyze`` must end, with exit code 0 or 1 and one line, not hang.
+    """A valid file: ``analyze`` must end, with one line naming the fault, not hang.
 
     Found by the 10k fuzz run (F15): the stiffness overflowed to inf and ``pinv`` never
-    returned; the assembly now refuses non-finite matrices with a message.
+    returned; the assembly now refuses non-finite matrices with a message. Since issue 15
+    (item 16) that is the model's fault: exit 2, as in ``solve`` and ``sweep``. The timeout
+    is for a hang, not for speed: the interpreter's start alone takes seconds on a loaded
+    machine.
     """
     path = tmp_path / "p.toml"
     path.write_text(HANGING_MOUNT, encoding="utf-8")
@@ -422,9 +425,9 @@ def test_analyze_of_an_overflowing_mount_stiffness_ends(tmp_path: Path) -> None:
         [sys.executable, "-m", "mountopt.cli", "analyze", str(path), "--json"],
         capture_output=True,
         text=True,
-        timeout=10,
+        timeout=60,
         cwd=REPO,
         check=False,
     )
-    assert done.returncode in (0, 1), done.stderr
+    assert done.returncode == 2, done.stderr
     assert "Traceback" not in done.stderr
