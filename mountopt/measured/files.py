@@ -79,16 +79,25 @@ def read_measured(path: str | os.PathLike[str]) -> MeasuredData:
 # ---------------------------------------------------------------------------------------- CSV
 
 
+def _bounded_bytes(name: str, limit: int) -> bytes:
+    """A regular file's bytes under a size cap (no FIFO, no device), or the error naming it."""
+    from ..model.errors import InputError
+    from ..model.loading import read_regular_file
+
+    try:
+        return read_regular_file(name, limit)
+    except InputError as err:
+        raise MeasuredDataError(name, err.field, err.message) from None
+
+
 def _lines(path: str | os.PathLike[str]) -> list[tuple[int, str]]:
+    from ..model.loading import MAX_TABLE_BYTES
+
     name = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise MeasuredDataError(name, "", "file not found") from None
+        text = _bounded_bytes(name, MAX_TABLE_BYTES).decode("utf-8-sig")
     except UnicodeDecodeError:
         raise MeasuredDataError(name, "", "not a UTF-8 text file") from None
-    except OSError as err:
-        raise MeasuredDataError(name, "", f"cannot read: {err.strerror or err}") from None
     return [
         (n, line)
         for n, line in enumerate(text.splitlines(), start=1)
@@ -406,9 +415,18 @@ def read_uff58(path: str | os.PathLike[str]) -> MeasuredData:
     """
     import pyuff
 
+    from ..model.loading import MAX_FILE_BYTES
+
     name = str(path)
-    if not Path(path).is_file():
-        raise MeasuredDataError(name, "", "file not found")
+    raw = _bounded_bytes(name, MAX_FILE_BYTES)
+    delimited = re.search(rb"(?m)^\s*-1\s*$", raw) is not None  # a universal file at all
+    if delimited and raw.rstrip().rsplit(b"\n", 1)[-1].strip() != b"-1":
+        raise MeasuredDataError(
+            name,
+            "end of file",
+            "truncated: a universal file ends with the delimiter line '-1' after its last "
+            "dataset; the last dataset is incomplete",
+        )
     try:
         sets = pyuff.UFF(name).read_sets()
     except Exception as err:  # pyuff raises bare Exceptions on malformed files
@@ -468,6 +486,14 @@ def _uff_channel(name: str, where: str, ds: dict) -> MeasuredFRF:
         raise MeasuredDataError(name, where, str(err)) from None
     freq = np.asarray(ds.get("x"), dtype=float)
     data = np.asarray(ds.get("data"))
+    declared = ds.get("num_pts")
+    if declared is not None and (int(declared) != len(freq) or int(declared) != data.size):
+        raise MeasuredDataError(
+            name,
+            where,
+            f"incomplete: record 7 declares {int(declared)} points, the data hold "
+            f"{min(len(freq), data.size)} (a truncated file?)",
+        )
     if freq.ndim != 1 or freq.shape != data.shape or len(freq) < 3:
         raise MeasuredDataError(name, where, "needs at least 3 (frequency, value) pairs")
     if freq[0] < 0.0 or np.any(np.diff(freq) <= 0.0) or not np.all(np.isfinite(freq)):

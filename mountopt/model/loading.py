@@ -92,14 +92,33 @@ def read_toml(path: PathLike) -> dict[str, Any]:
 MAX_FILE_BYTES = 64 * 2**20
 """Largest problem or catalogue file read [bytes]."""
 MAX_NESTING = 100
-"""Deepest nesting of arrays and inline tables read from a TOML file."""
+"""Deepest nesting of arrays, inline tables and dotted keys read from a TOML file."""
+MAX_TABLE_BYTES = 16 * 2**20
+"""Largest spectrum or measured-data CSV read [bytes] (a 100 000-row spectrum is 3 MB)."""
+EXCERPT_CHARACTERS = 24
+"""Longest excerpt of a line a message quotes from a data file."""
 
 _LONG_INTEGER = re.compile(r"(?<![\w.])[+-]?\d[\d_]{4000,}")
 _SCAN = re.compile(r"[\n#\"'\[\]{}.=,]")
 
 
-def _read_file(label: str) -> bytes:
+def _read_file(label: str, limit: int = MAX_FILE_BYTES) -> bytes:
     """The bytes of a regular file, or an InputError naming it (never blocks on a FIFO)."""
+    return read_regular_file(label, limit)
+
+
+def read_regular_file(label: str, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes; every file mountopt reads.
+
+    ``stat`` first, so a FIFO, a device (``/dev/zero``) or a directory is refused by name
+    without opening it, and a file larger than the cap is refused before it is read (a 1 GB
+    spectrum CSV took 9.5 GB of memory).
+
+    Raises
+    ------
+    InputError
+        Naming the file: not found, not a regular file, too large, unreadable.
+    """
     try:
         info = os.stat(label)
     except FileNotFoundError:
@@ -116,17 +135,17 @@ def _read_file(label: str) -> bytes:
         raise InputError(label, "", "is a directory, not a file")
     if not stat.S_ISREG(info.st_mode):
         raise InputError(label, "", "is not a regular file (a device, FIFO or socket)")
-    if info.st_size > MAX_FILE_BYTES:
+    if info.st_size > limit:
         raise InputError(
-            label, "", f"file too large ({info.st_size} bytes; at most {MAX_FILE_BYTES} are read)"
+            label, "", f"file too large ({info.st_size} bytes; at most {limit} are read)"
         )
     try:
         with open(label, "rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
+            raw = f.read(limit + 1)
     except OSError as exc:
         raise InputError(label, "", f"cannot read the file ({exc.strerror})") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise InputError(label, "", f"file too large (more than {MAX_FILE_BYTES} bytes)")
+    if len(raw) > limit:
+        raise InputError(label, "", f"file too large (more than {limit} bytes)")
     return raw
 
 
@@ -233,10 +252,11 @@ def read_spectrum_csv(path: PathLike) -> tuple[tuple[float, ...], tuple[float, .
         Naming the file and the line for anything else.
     """
     label = str(path)
+    raw = read_regular_file(label, MAX_TABLE_BYTES)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(label, "", f"cannot read the spectrum file: {exc}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(label, "", "cannot read the spectrum file: not UTF-8 text") from None
     freq: list[float] = []
     amp: list[float] = []
     for number, line in enumerate(text.splitlines(), start=1):
@@ -250,11 +270,11 @@ def read_spectrum_csv(path: PathLike) -> tuple[tuple[float, ...], tuple[float, .
             if not freq:
                 continue  # a header line
             raise InputError(
-                label, f"line {number}", f"expected two numbers, got {show(line)}"
+                label, f"line {number}", f"expected two numbers{_excerpt(line, freq)}"
             ) from None
         if len(values) != 2 or not all(map(math.isfinite, values)):
             raise InputError(
-                label, f"line {number}", f"expected two finite numbers, got {show(line)}"
+                label, f"line {number}", f"expected two finite numbers{_excerpt(line, freq)}"
             )
         if values[1] < 0 or values[0] < 0 or (freq and values[0] <= freq[-1]):
             raise InputError(
@@ -265,6 +285,20 @@ def read_spectrum_csv(path: PathLike) -> tuple[tuple[float, ...], tuple[float, .
     if len(freq) < 2:
         raise InputError(label, "", "a spectrum needs at least two rows (frequency, amplitude)")
     return tuple(freq), tuple(amp)
+
+
+def _excerpt(line: str, rows: list[float]) -> str:
+    """A bounded, printable quote of a bad line, only once the file reads as a spectrum.
+
+    ``spectrum_file`` may name any path; a file that is not a spectrum (no two rows of
+    numbers before the bad line) is never quoted, only its line is named, so a line of an
+    arbitrary file does not reach a message.
+    """
+    if len(rows) < 2:
+        return " (this file does not read as a spectrum: two columns of numbers)"
+    text = line.strip()
+    cut = text[:EXCERPT_CHARACTERS] + ("…" if len(text) > EXCERPT_CHARACTERS else "")
+    return f", got {show(cut)}"
 
 
 def load_catalogs(paths: Iterable[PathLike]) -> Catalog:
