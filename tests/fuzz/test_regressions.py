@@ -431,3 +431,153 @@ def test_analyze_of_an_overflowing_mount_stiffness_ends(tmp_path: Path) -> None:
     )
     assert done.returncode == 2, done.stderr
     assert "Traceback" not in done.stderr
+
+
+# --- issue 15: bounded resources (items 10, 11, 13) and quoting (item 15) ------------------
+
+
+def test_dotted_keys_50000_deep_are_refused_before_parsing(tmp_path: Path) -> None:
+    """Was: 14.4 GB and 83 s for a 100 KB file; the depth scan counted brackets only."""
+    (tmp_path / "p.toml").write_text("a." * 50_000 + "b = 1\n" + BLOCK, encoding="utf-8")
+    done = _run_isolated(
+        """
+        import time
+        from mountopt.model import InputError, load_problem
+        start = time.perf_counter()
+        try:
+            load_problem("p.toml")
+        except InputError as err:
+            print(err)
+        print(time.perf_counter() - start < 5.0)
+        """,
+        tmp_path,
+    )
+    lines = done.stdout.strip().splitlines()
+    assert lines[0] == (
+        "p.toml: line 1: invalid TOML: arrays, inline tables and dotted keys nested more "
+        "than 100 deep"
+    ), done.stderr
+    assert lines[1] == "True"
+
+
+@pytest.mark.parametrize(
+    ("text", "refused"),
+    [
+        ("a.b.c.d = 1\n", False),
+        ("[" + ".".join(["t"] * 99) + "]\nk = 1\n", False),
+        ("[" + ".".join(["t"] * 102) + "]\nk = 1\n", True),
+        ("x = {" + ".".join(["t"] * 60) + " = {" + ".".join(["u"] * 45) + " = 1}}\n", True),
+        ("x = [1.5, 2.5, {a.b = 3.25}]\ny = 'a.b.c'\n", False),
+    ],
+)
+def test_dotted_key_depth_adds_to_nesting(text: str, refused: bool) -> None:
+    from mountopt.model.loading import _too_deep
+
+    # Each dot is a level: 101 dots > 100; 1 + 59 + 1 + 44 = 105 > 100; float dots do not count.
+    assert (_too_deep(text, 100) is not None) == refused
+
+
+@pytest.mark.parametrize("target", ["fifo", "/dev/zero", "big"])
+def test_every_data_file_is_a_bounded_regular_file(tmp_path: Path, target: str) -> None:
+    """Was: ``--measured`` from a FIFO hung, from /dev/zero a MemoryError traceback; a 1 GB
+    spectrum CSV used 9.5 GB. Each is refused by name before it is read (2 GB address limit).
+    """
+    os.mkfifo(tmp_path / "fifo")
+    with open(tmp_path / "big", "wb") as fh:
+        fh.truncate(17 * 2**20)  # sparse: over the 16 MiB cap without using the disk
+    done = _run_isolated(
+        f"""
+        from mountopt.model import InputError
+        from mountopt.model.loading import read_spectrum_csv
+        from mountopt.measured import read_measured
+        for read in (read_spectrum_csv, read_measured):
+            for name in ("{target}.csv", "{target}") if read is read_measured else ("{target}",):
+                try:
+                    read(name if "{target}" != "/dev/zero" else "/dev/zero")
+                except InputError as err:
+                    print(err)
+        """,
+        tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip(), done.stderr
+    for line in done.stdout.strip().splitlines():
+        assert (
+            ("not a regular file" in line)
+            or ("too large" in line)
+            or ("unknown kind" in line)
+            or ("file not found" in line)
+        ), line
+
+
+def test_a_secret_line_of_an_arbitrary_file_is_not_quoted(tmp_path: Path) -> None:
+    """Was: about 60 characters of the bad line quoted, from any file ``spectrum_file``
+    named. Now a file that does not read as a spectrum only has its line named, and a
+    spectrum's bad line is quoted to at most 24 printable characters."""
+    from mountopt.model.loading import read_spectrum_csv
+
+    secret = tmp_path / "secret"
+    secret.write_text("root:x:0:0:root:/root:/bin/bash\n1 2\nhunter2-password-line\n")
+    with pytest.raises(InputError) as err:
+        read_spectrum_csv(secret)
+    assert "hunter2" not in str(err.value) and "root" not in err.value.message
+    assert err.value.field == "line 3"
+    spectrum = tmp_path / "s.csv"
+    spectrum.write_text("f,v\n1,2\n2,3\n3,\x1b[2J" + "x" * 100 + "\n")
+    with pytest.raises(InputError) as err:
+        read_spectrum_csv(spectrum)
+    assert err.value.field == "line 4" and "\x1b" not in str(err.value)
+    assert "x" * 25 not in str(err.value) and "…" in str(err.value)
+
+
+def _uff(path: Path, channels: int = 4) -> None:
+    import numpy as np
+    import pyuff
+
+    freq = np.linspace(0.0, 20.0, 41)
+    sets = [
+        pyuff.prepare_58(
+            binary=0,
+            func_type=4,
+            rsp_ent_name=f"M{i}",
+            rsp_node=i,
+            rsp_dir=2,
+            ref_ent_name="hammer",
+            ref_node=9,
+            ref_dir=-2,
+            abscissa_spacing=1,
+            abscissa_spec_data_type=18,
+            abscissa_axis_units_lab="Hz",
+            ordinate_spec_data_type=8,
+            ordinate_axis_units_lab="m",
+            orddenom_spec_data_type=13,
+            orddenom_axis_units_lab="N",
+            data=(1.0 + 2.0j) * 1e-6 / (1.0 + freq),
+            x=freq,
+        )
+        for i in range(1, channels + 1)
+    ]
+    pyuff.UFF(str(path)).write_sets(sets, mode="overwrite")
+
+
+def test_truncated_universal_files_are_refused(tmp_path: Path) -> None:
+    """Was: a truncated UFF accepted and compared on 1 of 4 channels, exit 0."""
+    from mountopt.measured import MeasuredDataError, read_uff58
+
+    whole = tmp_path / "whole.uff"
+    _uff(whole)
+    assert len(read_uff58(whole).frfs) == 4
+    data = whole.read_bytes()
+    for cut in (0.3, 0.55, 0.8, 0.97):
+        part = tmp_path / f"cut{cut}.uff"
+        part.write_bytes(data[: int(len(data) * cut)])
+        with pytest.raises(MeasuredDataError, match=r"truncated|incomplete|cannot read"):
+            read_uff58(part)
+    # a dataset whose data lines were removed but that is delimited again
+    lines = data.decode().splitlines(keepends=True)
+    ends = [i for i, line in enumerate(lines) if line.strip() == "-1"]
+    short = lines[: ends[1] - 5] + lines[ends[1] :]  # drop data lines of the first dataset
+    clipped = tmp_path / "short.uff"
+    clipped.write_text("".join(short))
+    with pytest.raises(MeasuredDataError, match=r"incomplete|cannot read"):
+        read_uff58(clipped)
