@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from mountopt.model import InputError, load_catalogs, load_problem
 
 from . import strategies as fs
+from .degenerate import degenerate_models, resume_faults, run_degenerate_model, run_resume_fault
 from .generated import generated_problems
 from .properties import (
     ANALYSIS_SEEDS,
@@ -324,5 +325,7 @@ TARGETS: tuple[Target, ...] = (
         _cli_catalog,
         0.4,
     ),
+    Target("degenerate_model", degenerate_models(), run_degenerate_model, 1.0),
+    Target("resume_fault", resume_faults(), run_resume_fault, 0.15),
 )
 """Every fuzz target, in report order."""

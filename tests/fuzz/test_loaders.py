@@ -69,3 +69,15 @@ def test_analyze_mutation(workspace: Workspace, example: Any) -> None:
 @given(example=T["hostile_paths"].strategy)
 def test_hostile_paths(workspace: Workspace, example: Any) -> None:
     T["hostile_paths"].run(workspace, example)
+
+
+@fuzz_settings(1.0)
+@given(example=T["degenerate_model"].strategy)
+def test_degenerate_model(workspace: Workspace, example: Any) -> None:
+    T["degenerate_model"].run(workspace, example)
+
+
+@fuzz_settings(0.3)
+@given(example=T["resume_fault"].strategy)
+def test_resume_fault(workspace: Workspace, example: Any) -> None:
+    T["resume_fault"].run(workspace, example)
