@@ -50,7 +50,14 @@ from .support import free_motion_warnings
 if TYPE_CHECKING:
     from ..model import Problem
 
-__all__ = ["MountForces", "analyze", "analyze_study", "mount_forces"]
+__all__ = [
+    "MountForces",
+    "analyze",
+    "analyze_study",
+    "check_response_size",
+    "mount_forces",
+    "response_values",
+]
 
 _AXES = ("x", "y", "z")
 SPEED_GRID_POINTS = 101  # DESIGN §5: the solve objective is evaluated on 101 running speeds
@@ -494,4 +501,51 @@ def analyze(problem: Problem) -> AnalysisResult:
     AnalysisResult
         Typed result; ``result.to_json()`` gives the document of DESIGN §5.
     """
+    check_response_size(problem)
     return analyze_study(build_study(problem))
+
+
+MAX_RESPONSE_VALUES = 20_000_000
+"""Most response values an analysis holds (≈ 50 bytes each in the result and its JSON: 1 GB).
+
+The responses grow as points × excitations × mounts (nine values per mount and point:
+displacement, phase and force ratio per axis) plus the locations; each factor is bounded on
+its own, their product was not (a 36 KB problem took 8 GB)."""
+BYTES_PER_VALUE = 50
+
+
+def response_values(problem: Problem) -> int:
+    """Number of response values an analysis of the problem holds [-]."""
+    points = problem.analysis.points
+    locations = len(problem.locations) + len(problem.relative_motions)
+    per_excitation = 9 * len(problem.mounts) + 4 + 4 * locations
+    per_floor = 8 * locations + 2
+    return points * (
+        len(problem.excitations) * per_excitation + len(problem.floor_excitations) * per_floor
+    )
+
+
+def check_response_size(problem: Problem) -> None:
+    """Refuse an analysis whose responses would exceed :data:`MAX_RESPONSE_VALUES`.
+
+    Raises
+    ------
+    InputError
+        At ``analysis.points``, with the estimate and how to lower it.
+    """
+    from ..model import InputError
+
+    values = response_values(problem)
+    if values <= MAX_RESPONSE_VALUES:
+        return
+    gigabytes = values * BYTES_PER_VALUE / 1e9
+    points = problem.analysis.points
+    fits = max(1, points * MAX_RESPONSE_VALUES // values)
+    raise InputError(
+        str(problem.path) if problem.path is not None else "<problem>",
+        "analysis.points",
+        f"the responses would hold {values:,} values (about {gigabytes:.1f} GB: {points:,} "
+        f"points × {len(problem.excitations)} excitations × {len(problem.mounts)} mounts × 9, "
+        f"plus locations); at most {MAX_RESPONSE_VALUES:,} are computed: lower "
+        f"analysis.points to {fits:,} or fewer, or split the excitations over several files",
+    )

@@ -318,3 +318,32 @@ def test_numerical_failure_is_exit_1_with_its_meaning():
     assert "double precision" in message
     message, code = failure(ValueError("mount M: bad"), "p.toml", "solve")
     assert (message, code) == ("p.toml: mount M: bad", 2)
+
+
+def test_response_memory_is_estimated_and_refused_before_computing(tmp_path):
+    # Before: points × mounts × excitations took a 36 KB problem to 8 GB. Now the product is
+    # bounded: the estimate and how to lower it, exit 2, before anything is computed.
+    from mountopt.analysis.analyze import MAX_RESPONSE_VALUES, response_values
+
+    mounts = [
+        _mount(f"M{i}", (float(round(np.cos(i) * 0.5, 6)), 0.0, float(round(np.sin(i) * 0.5, 6))))
+        for i in range(100)
+    ]
+    path = _file(tmp_path, mounts)
+    text = path.read_text().replace("points = 31", "points = 100000")
+    excitation = text[text.index("[[excitations]]") : text.index("[[mounts]]")]
+    extra = "".join(excitation.replace('name = "f"', f'name = "f{i}"') for i in range(30))
+    path.write_text(text.replace("[[mounts]]", extra + "[[mounts]]", 1))
+    problem = load_problem(path)
+    assert response_values(problem) > MAX_RESPONSE_VALUES
+    assert path.stat().st_size < 40_000
+    done = _cli("analyze", path, "--json")
+    assert done.returncode == 2 and done.stdout == ""
+    (line,) = [x for x in done.stderr.splitlines() if x.startswith("error:")]
+    assert "analysis.points" in line and "GB" in line and "lower analysis.points to" in line
+    # the bound is exact: one point fewer than the suggestion fits
+    fits = int(line.split("lower analysis.points to ")[1].split(" ")[0].replace(",", ""))
+    smaller = load_problem_dict(
+        problem.model_dump(mode="json") | {"analysis": {"band": [0.0, 30.0], "points": fits}}
+    )
+    assert response_values(smaller) <= MAX_RESPONSE_VALUES
