@@ -235,6 +235,8 @@ class BatchEvaluator:
             worst_decoupling(self.layout, shapes) if wants_shapes else np.full(len(choice), np.nan)
         )
         freq = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
+        # Free motions (found from the structure) are exactly 0 Hz: the lowest k of each design.
+        freq[np.arange(freq.shape[1])[None, :] < state.free_count[:, None]] = 0.0
         limits = per_mount(self.candidates.load_range, choice)  # (D, m, 2)
         load_ok = np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1)
         ones = np.ones(len(choice), dtype=bool)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..dynamics.support import free_motions_of, solve_on_complement
 from .candidates import CandidateTables, per_mount
 from .layout import WhitenedLayout
 
@@ -38,12 +39,17 @@ class StaticState:
         Dynamic stiffness of each mount at the operating point, (D, m, 6) [N/m, N m/rad]:
         the catalogue values times the scale; for a curve type the translational axes scaled
         by scale · F'(d) · dynamic_ratio / k_y.
+    free_count : numpy.ndarray
+        Number of free motions of each design (found from the structure,
+        :func:`mountopt.dynamics.support.free_motions_of`), (D,); its lowest that many natural
+        frequencies are exactly 0 Hz.
     """
 
     coordinates: np.ndarray
     load: np.ndarray
     compression: np.ndarray
     stiffness: np.ndarray
+    free_count: np.ndarray
 
 
 def _scale(choice: np.ndarray, scale: np.ndarray | None) -> np.ndarray:
@@ -76,9 +82,10 @@ def static_state(
     k_nominal = per_mount(tables.k, choice) * factor[..., None]
     curved = tables.has_curve(choice)
     k_static = k_nominal.copy()
-    gravity = np.broadcast_to(layout.gravity, (len(choice), layout.n))[..., None]
+    index, bases = _free_motions(layout, k_nominal)
+    free_count = np.array([b.shape[1] for b in bases], dtype=int)[index]
     for _ in range(_SECANT_ITERATIONS if curved.any() else 1):
-        delta = np.linalg.solve(layout.stiffness(k_static, whitened=False), gravity)[..., 0]
+        delta = _static_coordinates(layout, layout.stiffness(k_static, whitened=False), index, bases)
         strain = np.einsum("sai,di->dsa", layout.jacobians[:, :3], delta)  # (D, m, 3)
         compression = -strain[..., 1]
         if not curved.any():
@@ -100,7 +107,54 @@ def static_state(
                 / tables.k[s, t, 1]
             )
             k_dynamic[sel, s, :3] = tables.k[s, t, :3] * ratio[:, None]
-    return StaticState(delta, load, compression, k_dynamic)
+    return StaticState(delta, load, compression, k_dynamic, free_count)
+
+
+def _free_motions(layout: WhitenedLayout, k_mounts: np.ndarray) -> tuple[np.ndarray, list]:
+    """Per design the index of its free-motion basis, and the bases (dynamics.support).
+
+    Free motions depend only on which stiffness entries are zero, so designs are grouped by
+    that pattern and each pattern is analysed once (cached on the layout).
+    """
+    model = layout.model
+    cache = layout.__dict__.setdefault("_free_cache", {})
+    element_k6 = np.array([e.stiffness6 for e in model.elements]).reshape(-1, 6)
+    zero = k_mounts == 0.0
+    if (zero == zero[:1]).all():  # one pattern for the whole batch (the common case)
+        full = element_k6.copy()
+        full[layout.mount_elements] = k_mounts[0] if len(k_mounts) else 0.0
+        patterns = (full != 0.0).reshape(1, -1)
+        index = np.zeros(len(k_mounts), dtype=int)
+    else:
+        full = np.broadcast_to(element_k6, (len(k_mounts), *element_k6.shape)).copy()
+        full[:, layout.mount_elements] = k_mounts
+        nonzero = (full != 0.0).reshape(len(full), -1)
+        patterns, index = np.unique(nonzero, axis=0, return_inverse=True)
+    bases = []
+    for p in patterns:
+        key = p.tobytes()
+        if key not in cache:
+            cache[key] = free_motions_of(model, p.reshape(-1, 6).astype(float)).vectors
+        bases.append(cache[key])
+    return index.reshape(-1), bases
+
+
+def _static_coordinates(
+    layout: WhitenedLayout, c: np.ndarray, index: np.ndarray, bases: list
+) -> np.ndarray:
+    """δ_st = C⁻¹ F_g per design (D, n); nan for a design whose mounts leave a free motion
+    that gravity moves (it cannot carry the machine)."""
+    gravity = layout.gravity
+    delta = np.full((len(c), len(gravity)), np.nan)
+    for p, basis in enumerate(bases):
+        sel = index == p
+        if not sel.any():
+            continue
+        work = np.abs(basis.T @ gravity)
+        if np.any(work > 1e-9 * np.linalg.norm(gravity)):
+            continue  # gravity moves a free motion: no static state
+        delta[sel] = solve_on_complement(c[sel], gravity, basis)
+    return delta
 
 
 def _secant_update(tables, choice, factor, compression, k_static) -> np.ndarray:

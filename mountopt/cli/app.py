@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 
 from .catalog import catalog_app
+from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 from .report import calibrate as _calibrate_command
 from .report import compare as _compare_command
 from .report import report as _report_command
@@ -23,15 +24,25 @@ app = typer.Typer(
 
 app.add_typer(catalog_app, name="catalog")
 
-EXIT_FAILURE = 1
-EXIT_BAD_INPUT = 2
-
 
 def _fail(message: str, code: int) -> None:
     Console(stderr=True, highlight=False, soft_wrap=True).print(
         f"error: {_one_line(message)}", markup=False
     )
     raise typer.Exit(code)
+
+
+def _warn_free_motions(problem, console: Console, file: object, action: str) -> None:
+    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``), and
+    each free motion is named as ``analyze`` names it."""
+    from ..analysis.support import free_motion_warnings, layout_free_motions
+
+    try:
+        free = layout_free_motions(problem)
+    except Exception as err:  # reported without a traceback, one exit code per fault
+        _fail(*failure(err, file, action))
+    for line in free_motion_warnings(free):
+        console.print(f"warning: {line}", markup=False)
 
 
 def _one_line(message: object) -> str:
@@ -60,7 +71,7 @@ def analyze(
     try:
         result = run_analysis(problem)
     except Exception as err:
-        _fail(f"{file}: analysis failed: {_one_line(err)}", EXIT_FAILURE)
+        _fail(*failure(err, file, "analysis"))
     try:
         if json_output:
             document = result.to_json()
@@ -121,6 +132,7 @@ def solve(
         problem = load_problem(file)
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
+    _warn_free_motions(problem, err_console, file, "solve")
     from contextlib import nullcontext
 
     from ..optimize.progress import SolveProgress
@@ -136,12 +148,8 @@ def solve(
                 time_limit=time_limit,
                 report=bar,
             )
-    except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
-    except (ValueError, NotImplementedError) as err:
-        _fail(f"{file}: {_one_line(err)}", EXIT_BAD_INPUT)
-    except Exception as err:  # reported without a traceback
-        _fail(f"{file}: solve failed: {_one_line(err)}", EXIT_FAILURE)
+    except Exception as err:  # reported without a traceback, one exit code per fault
+        _fail(*failure(err, file, "solve"))
     if json_output:
         sys.stdout.write(result.to_json() + "\n")
     else:
@@ -159,3 +167,9 @@ app.command(name="calibrate")(_calibrate_command)
 @app.callback()
 def main() -> None:
     """mountopt: elastic machine mounts chosen by optimisation."""
+    import warnings
+
+    # numpy's and scipy's numerical warnings are not messages for the user: the library names
+    # the model's fault itself (issue 15, item 16); tests still turn every warning into an error.
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
+    warnings.filterwarnings("ignore", module="scipy")

@@ -70,7 +70,8 @@ def read_toml(path: PathLike) -> dict[str, Any]:
         raise InputError(
             label,
             f"line {deep}",
-            f"invalid TOML: arrays and inline tables nested more than {MAX_NESTING} deep",
+            f"invalid TOML: arrays, inline tables and dotted keys nested more than "
+            f"{MAX_NESTING} deep",
         )
     try:
         return tomllib.loads(text)
@@ -92,14 +93,33 @@ def read_toml(path: PathLike) -> dict[str, Any]:
 MAX_FILE_BYTES = 64 * 2**20
 """Largest problem or catalogue file read [bytes]."""
 MAX_NESTING = 100
-"""Deepest nesting of arrays and inline tables read from a TOML file."""
+"""Deepest nesting of arrays, inline tables and dotted keys read from a TOML file."""
+MAX_TABLE_BYTES = 16 * 2**20
+"""Largest spectrum or measured-data CSV read [bytes] (a 100 000-row spectrum is 3 MB)."""
+EXCERPT_CHARACTERS = 24
+"""Longest excerpt of a line a message quotes from a data file."""
 
 _LONG_INTEGER = re.compile(r"(?<![\w.])[+-]?\d[\d_]{4000,}")
-_SCAN = re.compile(r"[\n#\"'\[\]{}]")
+_SCAN = re.compile(r"[\n#\"'\[\]{}.=,]")
 
 
-def _read_file(label: str) -> bytes:
+def _read_file(label: str, limit: int = MAX_FILE_BYTES) -> bytes:
     """The bytes of a regular file, or an InputError naming it (never blocks on a FIFO)."""
+    return read_regular_file(label, limit)
+
+
+def read_regular_file(label: str, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes; every file mountopt reads.
+
+    ``stat`` first, so a FIFO, a device (``/dev/zero``) or a directory is refused by name
+    without opening it, and a file larger than the cap is refused before it is read (a 1 GB
+    spectrum CSV took 9.5 GB of memory).
+
+    Raises
+    ------
+    InputError
+        Naming the file: not found, not a regular file, too large, unreadable.
+    """
     try:
         info = os.stat(label)
     except FileNotFoundError:
@@ -116,27 +136,33 @@ def _read_file(label: str) -> bytes:
         raise InputError(label, "", "is a directory, not a file")
     if not stat.S_ISREG(info.st_mode):
         raise InputError(label, "", "is not a regular file (a device, FIFO or socket)")
-    if info.st_size > MAX_FILE_BYTES:
+    if info.st_size > limit:
         raise InputError(
-            label, "", f"file too large ({info.st_size} bytes; at most {MAX_FILE_BYTES} are read)"
+            label, "", f"file too large ({info.st_size} bytes; at most {limit} are read)"
         )
     try:
         with open(label, "rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
+            raw = f.read(limit + 1)
     except OSError as exc:
         raise InputError(label, "", f"cannot read the file ({exc.strerror})") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise InputError(label, "", f"file too large (more than {MAX_FILE_BYTES} bytes)")
+    if len(raw) > limit:
+        raise InputError(label, "", f"file too large (more than {limit} bytes)")
     return raw
 
 
 def _too_deep(text: str, limit: int) -> int | None:
-    """The line where arrays and inline tables nest deeper than `limit`, or None.
+    """The line where the document nests deeper than `limit`, or None.
 
-    Strings (all four TOML kinds) and comments are skipped; a malformed string ends the scan
-    (``tomllib`` then reports it).
+    Depth counts arrays and inline tables, and the parts of a dotted key (``a.b.c = 1``,
+    ``[a.b.c]``, ``{a.b = 1}``) on top of them: 50 000 dotted levels in a 100 KB file made
+    ``tomllib`` build as many nested tables (14 GB, 83 s). Strings (all four TOML kinds)
+    and comments are skipped; a malformed string ends the scan (``tomllib`` then reports it).
     """
-    depth = 0
+    stack: list[tuple[str, int]] = []  # "[" or "{" of each open level, and its key's dots
+    base = 0  # dots of the keys of the open levels
+    in_key = True  # at a position where a key is written (its dots count)
+    header = False  # inside a [table] or [[array of tables]] header
+    dots = 0
     line = 1
     i = 0
     n = len(text)
@@ -149,17 +175,41 @@ def _too_deep(text: str, limit: int) -> int | None:
         if c == "\n":
             line += 1
             i += 1
+            if not stack:
+                in_key, header, dots = True, False, 0
         elif c == "#":
             i = text.find("\n", i)
             if i < 0:
                 return None
+        elif c == ".":
+            if in_key:
+                dots += 1
+                if len(stack) + base + dots > limit:
+                    return line
+            i += 1
+        elif c == "=":
+            in_key = False
+            i += 1
+        elif c == ",":
+            in_key = bool(stack) and stack[-1][0] == "{"
+            dots = 0 if in_key else dots
+            i += 1
         elif c in "[{":
-            depth += 1
-            if depth > limit:
+            if c == "[" and not stack and in_key and not header:
+                header = True  # a table header: its dotted name counts, no nesting
+                i += 1
+                continue
+            stack.append((c, dots))
+            base += dots
+            dots = 0
+            if len(stack) + base > limit:
                 return line
+            in_key = c == "{"
             i += 1
         elif c in "]}":
-            depth = max(depth - 1, 0)
+            if stack:
+                base -= stack.pop()[1]
+            in_key = False
             i += 1
         elif text.startswith(c * 3, i):  # multi-line string
             end = i + 3
@@ -203,10 +253,11 @@ def read_spectrum_csv(path: PathLike) -> tuple[tuple[float, ...], tuple[float, .
         Naming the file and the line for anything else.
     """
     label = str(path)
+    raw = read_regular_file(label, MAX_TABLE_BYTES)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(label, "", f"cannot read the spectrum file: {exc}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(label, "", "cannot read the spectrum file: not UTF-8 text") from None
     freq: list[float] = []
     amp: list[float] = []
     for number, line in enumerate(text.splitlines(), start=1):
@@ -220,11 +271,11 @@ def read_spectrum_csv(path: PathLike) -> tuple[tuple[float, ...], tuple[float, .
             if not freq:
                 continue  # a header line
             raise InputError(
-                label, f"line {number}", f"expected two numbers, got {show(line)}"
+                label, f"line {number}", f"expected two numbers{_excerpt(line, freq)}"
             ) from None
         if len(values) != 2 or not all(map(math.isfinite, values)):
             raise InputError(
-                label, f"line {number}", f"expected two finite numbers, got {show(line)}"
+                label, f"line {number}", f"expected two finite numbers{_excerpt(line, freq)}"
             )
         if values[1] < 0 or values[0] < 0 or (freq and values[0] <= freq[-1]):
             raise InputError(
@@ -235,6 +286,20 @@ def read_spectrum_csv(path: PathLike) -> tuple[tuple[float, ...], tuple[float, .
     if len(freq) < 2:
         raise InputError(label, "", "a spectrum needs at least two rows (frequency, amplitude)")
     return tuple(freq), tuple(amp)
+
+
+def _excerpt(line: str, rows: list[float]) -> str:
+    """A bounded, printable quote of a bad line, only once the file reads as a spectrum.
+
+    ``spectrum_file`` may name any path; a file that is not a spectrum (no two rows of
+    numbers before the bad line) is never quoted, only its line is named, so a line of an
+    arbitrary file does not reach a message.
+    """
+    if len(rows) < 2:
+        return " (this file does not read as a spectrum: two columns of numbers)"
+    text = line.strip()
+    cut = text[:EXCERPT_CHARACTERS] + ("…" if len(text) > EXCERPT_CHARACTERS else "")
+    return f", got {show(cut)}"
 
 
 def load_catalogs(paths: Iterable[PathLike]) -> Catalog:
