@@ -106,7 +106,7 @@ def report(
         bool, typer.Option("--solve", help="Also optimise, and show the optimum beside it.")
     ] = False,
     units: Annotated[
-        str, typer.Option("--units", help="Length unit of tables and plots: m, mm, um, in.")
+        str, typer.Option("--units", help="Length unit of tables and plots: m, cm, mm, um, in.")
     ] = "mm",
     formats: Annotated[
         str, typer.Option("--formats", help="Comma-separated subset of svg,png,html,md.")
@@ -151,7 +151,7 @@ def compare(
         Path, typer.Option("--measured", "-m", help="Measured data: .uff (dataset 58) or .csv.")
     ],
     units: Annotated[
-        str, typer.Option("--units", help="Length unit of the table: m, mm, um, in.")
+        str, typer.Option("--units", help="Length unit of the table: m, cm, mm, um, in.")
     ] = "mm",
     json_output: Annotated[
         bool, typer.Option("--json", help="Write one JSON document to stdout.")
@@ -255,7 +255,7 @@ def calibrate(
         str, typer.Option("--fit", help="Fit 'peaks' (default) or whole FRF 'curves'.")
     ] = "peaks",
     units: Annotated[
-        str, typer.Option("--units", help="Length unit of the tables: m, mm, um, in.")
+        str, typer.Option("--units", help="Length unit of the tables: m, cm, mm, um, in.")
     ] = "mm",
 ) -> None:
     """Fit mount stiffness and damping scale factors to measured peaks (or FRFs)."""

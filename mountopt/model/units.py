@@ -212,12 +212,149 @@ def _check_unit_numbers(text: str, unit_text: str) -> None:
             )
 
 
+# Units engineers write, by their exact spelling, with what pint should read. A unit name
+# that pint does not know, or that is a case variant of exactly one of these ("KN", "RPM",
+# "Kg", "MM"), is read as that one; "Nm" and "kNm" are newton metres (pint alone reads "Nm"
+# as number·metre, and a torque of "2 kNm" failed as [length]/[mass]).
+_ENGINEERING_UNITS: dict[str, str] = {
+    "m": "m",
+    "mm": "mm",
+    "cm": "cm",
+    "km": "km",
+    "um": "um",
+    "µm": "um",
+    "μm": "um",
+    "nm": "nm",
+    "in": "inch",
+    "inch": "inch",
+    "ft": "ft",
+    "kg": "kg",
+    "g": "g",
+    "t": "t",
+    "tonne": "tonne",
+    "tonnes": "tonne",
+    "lb": "lb",
+    "N": "N",
+    "kN": "kN",
+    "MN": "MN",
+    "mN": "mN",
+    "lbf": "lbf",
+    "Nm": "(N*m)",
+    "kNm": "(kN*m)",
+    "MNm": "(MN*m)",
+    "Nmm": "(N*mm)",
+    "s": "s",
+    "ms": "ms",
+    "min": "min",
+    "h": "h",
+    "Hz": "Hz",
+    "kHz": "kHz",
+    "rpm": "rpm",
+    "rps": "rps",
+    "rad": "rad",
+    "mrad": "mrad",
+    "deg": "deg",
+    "degree": "degree",
+    "degrees": "degree",
+    "Pa": "Pa",
+    "kPa": "kPa",
+    "MPa": "MPa",
+    "GPa": "GPa",
+}
+# Spelled-out names, offered as suggestions for a misspelt unit ("newtn").
+_LONG_NAMES = (
+    "newton",
+    "kilonewton",
+    "metre",
+    "meter",
+    "millimetre",
+    "millimeter",
+    "kilogram",
+    "gram",
+    "second",
+    "hertz",
+    "radian",
+    "degree",
+    "minute",
+    "hour",
+    "pascal",
+    "inch",
+)
+_FOLDED: dict[str, list[str]] = {}
+for _name in _ENGINEERING_UNITS:
+    _FOLDED.setdefault(_name.casefold(), []).append(_name)
+_UNIT_NAME = re.compile(r"[^\W\d]+")
+_SHORT_TON = ("ton", "tons")
+
+
+def _normalise_units(unit_text: str, text: str) -> str:
+    """The unit text as pint should read it: engineering spellings and case variants resolved.
+
+    Raises
+    ------
+    ValueError
+        For ``ton``/``tons`` (pint's US short ton: ambiguous) and for a case variant that
+        could be more than one unit (``"MN"`` or ``"mN"`` for ``"mn"``).
+    """
+
+    def replace(match: re.Match) -> str:
+        name = match.group(0)
+        if name.casefold() in _SHORT_TON:
+            raise ValueError(
+                f"{show(text)}: '{name}' is ambiguous (pint reads it as the US short ton, "
+                f"907.2 kg); write 't' or 'tonne' for 1000 kg"
+            )
+        if name in _ENGINEERING_UNITS:
+            return _ENGINEERING_UNITS[name]
+        spellings = _FOLDED.get(name.casefold(), [])
+        if len(spellings) > 1:
+            listed = " or ".join(repr(v) for v in spellings)
+            raise ValueError(f"unit {show(name)} in {show(text)} is ambiguous: write {listed}")
+        if len(spellings) == 1 and not _pint_knows(name):
+            return _ENGINEERING_UNITS[spellings[0]]
+        if len(spellings) == 1 and name.isupper():  # "MM": megamolar to pint, mm meant
+            return _ENGINEERING_UNITS[spellings[0]]
+        if len(spellings) == 1 and spellings[0] == "kN":  # "kn" is a knot to pint
+            return "kN"
+        return name
+
+    return _UNIT_NAME.sub(replace, unit_text)
+
+
+def _pint_knows(name: str) -> bool:
+    try:
+        unit_registry().parse_units(name)
+    except Exception:
+        return False
+    return True
+
+
+def _did_you_mean(unit_text: str) -> str:
+    """`` (did you mean 'kg'?)`` for the first unknown name in a unit, or ``""``."""
+    import difflib
+
+    for name in _UNIT_NAME.findall(unit_text):
+        if name in _ENGINEERING_UNITS or _pint_knows(name):
+            continue
+        known = list(_ENGINEERING_UNITS) + list(_LONG_NAMES)
+        close = difflib.get_close_matches(name, known, n=2, cutoff=0.5)
+        if not close:
+            folded = [n for n in _ENGINEERING_UNITS if n.casefold().startswith(name.casefold())]
+            close = folded[:2]
+        if close:
+            return " (did you mean " + " or ".join(repr(c) for c in close) + "?)"
+    return ""
+
+
 def _convert(number: float, unit_text: str, text: str, unit: str, expected: str) -> float:
     ureg = unit_registry()
+    pint_text = _normalise_units(unit_text, text)
     try:
-        units = ureg.parse_units(unit_text)
+        units = ureg.parse_units(pint_text)
     except Exception:
-        raise ValueError(f"unknown unit {show(unit_text)} in {show(text)}") from None
+        raise ValueError(
+            f"unknown unit {show(unit_text)} in {show(text)}{_did_you_mean(unit_text)}"
+        ) from None
     quantity_ = ureg.Quantity(number, units)
     target = ureg.parse_units(unit)
     if unit and not unit_text and quantity_.dimensionless and not target.dimensionless:

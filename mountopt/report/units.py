@@ -12,9 +12,9 @@ from dataclasses import dataclass
 __all__ = ["LENGTH_UNITS", "DisplayUnits", "parse_units"]
 
 #: Length units that may be chosen, with their size in metres.
-LENGTH_UNITS: dict[str, float] = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "in": 0.0254}
+LENGTH_UNITS: dict[str, float] = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "in": 0.0254}
 _ALIASES = {"si": "m", "µm": "um", "μm": "um", "micron": "um", "inch": "in"}
-_LABELS = {"m": "m", "mm": "mm", "um": "µm", "in": "in"}
+_LABELS = {"m": "m", "cm": "cm", "mm": "mm", "um": "µm", "in": "in"}
 
 
 @dataclass(frozen=True)
@@ -24,7 +24,7 @@ class DisplayUnits:
     Attributes
     ----------
     length : str
-        Key of :data:`LENGTH_UNITS` (``m``, ``mm``, ``um``, ``in``).
+        Key of :data:`LENGTH_UNITS` (``m``, ``cm``, ``mm``, ``um``, ``in``).
     """
 
     length: str = "mm"
@@ -68,7 +68,8 @@ def parse_units(text: str | None) -> DisplayUnits:
     Parameters
     ----------
     text : str or None
-        ``m`` (or ``si``), ``mm``, ``um`` (or ``µm``), ``in``; None gives the default, mm.
+        ``m`` (or ``si``), ``cm``, ``mm``, ``um`` (or ``µm``), ``in``; None gives the
+        default, mm.
 
     Returns
     -------

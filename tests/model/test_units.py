@@ -149,3 +149,90 @@ def test_pint_is_imported_only_for_unit_strings() -> None:
     if out[0] == "True":
         pytest.skip("another part of mountopt imports pint at import time")
     assert out == ["False", "False", "True"]
+
+
+# -- units people write (DESIGN §8) ------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "unit", "si"),
+    [
+        ("50000 Nm/rad", "N*m/rad", 5.0e4),  # pint alone: number·metre, refused as [length]/[mass]
+        ("2 kNm", "N*m/rad", 2.0e3),
+        ("2 kNm/rad", "N*m/rad", 2.0e3),
+        ("3 N m/rad", "N*m/rad", 3.0),
+        ("3 N*m", "N*m/rad", 3.0),
+        ("1 1/Nm", "rad/(N*m)", 1.0),  # parenthesised: not 1/N·m
+        ("5 N m s/rad", "N*m*s/rad", 5.0),
+        ("600 RPM", "Hz", 10.0),
+        ("600 Rpm", "Hz", 10.0),
+        ("600 rpm", "Hz", 10.0),
+        ("2 KN", "N", 2.0e3),
+        ("2 kn", "N", 2.0e3),  # a knot to pint
+        ("1.5 KN/MM", "N/m", 1.5e6),  # MM: megamolar to pint
+        ("1.5 kN/mm", "N/m", 1.5e6),
+        ("12 Kg", "kg", 12.0),
+        ("2 HZ", "Hz", 2.0),
+        ("3.2 t", "kg", 3200.0),
+        ("3.2 tonne", "kg", 3200.0),
+        ("4 nm", "m", 4e-9),  # lower-case nm stays the nanometre
+    ],
+)
+def test_units_engineers_write(text: str, unit: str, si: float) -> None:
+    assert to_si(text, unit) == pytest.approx(si, rel=1e-12)
+
+
+@pytest.mark.parametrize("text", ["3.2 tons", "3.2 ton", "1 Ton", "2 TONS"])
+def test_short_ton_is_refused_with_a_suggestion(text: str) -> None:
+    with pytest.raises(ValueError, match=r"US short ton.*write 't' or 'tonne'"):
+        to_si(text, "kg")
+
+
+def test_ambiguous_case_variant_is_refused_naming_both() -> None:
+    with pytest.raises(ValueError, match="'mn' in '5 mn' is ambiguous: write 'MN' or 'mN'"):
+        to_si("5 mn", "N")
+
+
+@pytest.mark.parametrize(
+    ("text", "suggestion"),
+    [("5 kgg", "'kg'"), ("5 newtn", "'newton'"), ("3 mmm", "'mm'"), ("2 hertzz", "'hertz'")],
+)
+def test_unknown_unit_gets_did_you_mean(text: str, suggestion: str) -> None:
+    with pytest.raises(ValueError, match=rf"unknown unit .*did you mean {suggestion}"):
+        to_si(text, "kg")
+
+
+def test_torque_in_a_length_field_is_a_dimension_error_not_nanometres() -> None:
+    with pytest.raises(ValueError, match="expected a length"):
+        to_si("4 Nm", "m")
+
+
+def test_torque_units_through_a_problem_file() -> None:
+    from mountopt.model.loading import load_problem_dict
+
+    data = {
+        "name": "t",
+        "bodies": [
+            {
+                "name": "b",
+                "mass": "3.2 t",
+                "cog": [0, 0.3, 0],
+                "inertia": [[100, 0, 0], [0, 120, 0], [0, 0, 90]],
+            }
+        ],
+        "mounts": [
+            {
+                "name": f"M{i}",
+                "body": "b",
+                "at": [x, 0, z],
+                "stiffness": ["1 KN/mm"] * 3,
+                "rotational_stiffness": ["50000 Nm/rad", "2 kNm", "3 N m/rad"],
+            }
+            for i, (x, z) in enumerate([(-1, -1), (-1, 1), (1, -1), (1, 1)])
+        ],
+        "operation": {"speed_range": ["600 RPM", "900 rpm"]},
+    }
+    problem = load_problem_dict(data)
+    assert problem.bodies[0].mass == 3200.0
+    assert problem.mounts[0].rotational_stiffness == (5.0e4, 2.0e3, 3.0)
+    assert tuple(problem.operation.speed_range) == (10.0, 15.0)
