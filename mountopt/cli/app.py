@@ -8,6 +8,12 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from typer.core import TyperGroup
+
+try:  # typer ≥ 0.20 carries its own copy of click
+    from typer._click import exceptions as _click_errors
+except ImportError:  # pragma: no cover - older typer on click
+    from click import exceptions as _click_errors
 
 from .catalog import catalog_app
 from .report import calibrate as _calibrate_command
@@ -15,9 +21,42 @@ from .report import compare as _compare_command
 from .report import report as _report_command
 from .sweep import sweep as _sweep_command
 
+
+class _OneLineUsageErrors(TyperGroup):
+    """The top-level command group: a usage error is one line on stderr, exit code 2.
+
+    click and typer print a usage error as a framed block (usage line, hint, boxed message);
+    scripts and people read one line: ``error: mountopt analyze: No such option: --bogus
+    (see 'mountopt analyze --help')``.
+    """
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, False, **extra)
+        except _click_errors.NoArgsIsHelpError as err:
+            typer.echo(err.ctx.get_help())
+            sys.exit(err.exit_code)
+        except _click_errors.UsageError as err:
+            where = err.ctx.command_path if err.ctx is not None else "mountopt"
+            message = _one_line(err.format_message())
+            typer.echo(f"error: {where}: {message} (see '{where} --help')", err=True)
+            sys.exit(EXIT_BAD_INPUT)
+        except _click_errors.ClickException as err:
+            typer.echo(f"error: {_one_line(err.format_message())}", err=True)
+            sys.exit(err.exit_code)
+        except typer.Abort:
+            typer.echo("error: aborted", err=True)
+            sys.exit(EXIT_FAILURE)
+        sys.exit(code if isinstance(code, int) else 0)
+
+
 app = typer.Typer(
+    cls=_OneLineUsageErrors,
     add_completion=False,
     no_args_is_help=True,
+    rich_markup_mode=None,  # plain help: flags shown as flags (typer's panels print <bool>)
     help="Choose elastic machine mounts by rigid-body dynamics and optimisation.",
 )
 
@@ -146,7 +185,25 @@ app.command(name="compare")(_compare_command)
 app.command(name="calibrate")(_calibrate_command)
 
 
-@app.callback()
-def main() -> None:
-    """mountopt: elastic machine mounts chosen by optimisation."""
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import PackageNotFoundError, version
 
+        try:
+            number = version("mountopt")
+        except PackageNotFoundError:  # run from a source tree
+            from .. import __version__ as number
+        typer.echo(f"mountopt {number}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def main(
+    show_version: Annotated[
+        bool,
+        typer.Option(
+            "--version", help="Print the version and exit.", is_eager=True, callback=_version
+        ),
+    ] = False,
+) -> None:
+    """mountopt: elastic machine mounts chosen by optimisation."""

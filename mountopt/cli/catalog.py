@@ -36,6 +36,7 @@ SOURCE_WIDTH = 40
 catalog_app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
+    rich_markup_mode=None,  # plain help, as the top-level app
     help="List and show the mount types of catalogue files.",
 )
 
