@@ -255,8 +255,15 @@ def from_validation_error(
     if isinstance(error, FieldValueError):
         loc = loc + error.loc
     message = _message(first, loc, model)
-    if len(errors) > 1:
-        more = len(errors) - 1
+    # every key missing from the same table is listed, not counted ("name, bodies, mounts")
+    siblings = [e for e in errors if e["type"] == "missing" and tuple(e["loc"])[:-1] == loc[:-1]]
+    if first["type"] == "missing" and len(siblings) > 1:
+        names = ", ".join(str(tuple(e["loc"])[-1]) for e in siblings)
+        message = f"required keys are missing: {names}"
+        if not loc[:-1] and len(siblings) == len(errors) and exc.errors()[0].get("input") == {}:
+            message = f"the file is empty: {message}"
+    more = len(errors) - (len(siblings) if first["type"] == "missing" else 1)
+    if more > 0:
         message += f" (and {more} more problem{'s' if more > 1 else ''})"
     return InputError(file, format_loc(loc), message)
 
@@ -326,6 +333,11 @@ def _message(err: Any, loc: Loc, model: type[BaseModel] | None) -> str:
     if kind == "model_type" or kind == "dict_type":
         return f"expected a table, got {_describe(value)}"
     if kind in ("tuple_type", "list_type"):
+        if isinstance(value, dict) and loc and isinstance(loc[-1], str):
+            return (
+                f"expected an array of tables, got a table: write [[{loc[-1]}]] (double "
+                f"brackets) before each entry, not [{loc[-1]}]"
+            )
         return f"expected an array, got {_describe(value)}"
     if kind in ("string_type", "str_type"):
         return f"expected a string, got {_describe(value)}"

@@ -243,10 +243,14 @@ def _explain(
         names_r = ", ".join(t.name for t in space.types_of(choice_r).values())
         return Infeasibility(
             "isolation and load range",
-            f"isolation and the load ratings cannot be met together: the {counts['isolation']}"
-            f" isolated designs overload a mount (nearest: {names_i}; {text}, by {worst:.0f} N);"
-            f" the {counts['load range']} designs within their ratings have natural frequencies"
-            f" in the window (nearest: {names_r}; {_window_text(evaluator, row_r)})",
+            f"isolation and the load ratings cannot be met together: "
+            f"{_designs(counts['isolation'], 'isolated')} "
+            f"{'overloads' if counts['isolation'] == 1 else 'overload'} a mount"
+            f" (nearest: {names_i}; {text}, by {worst:.0f} N); "
+            f"{_designs(counts['load range'], 'within the ratings')}"
+            f" {'has' if counts['load range'] == 1 else 'have'} natural frequencies in the window"
+            f" (nearest: {names_r}; "
+            f"{_window_text(evaluator, row_r)})",
             float(worst),
             (
                 "offer softer types with higher load ratings",
@@ -280,6 +284,13 @@ def _explain(
         float(row["tilt_rad"] - (limit or 0.0)),
         ("raise max_tilt", "level with shims"),
     )
+
+
+def _designs(n: int, what: str) -> str:
+    """``the 1 isolated design``, ``the 3 isolated designs`` (mirror images counted once)."""
+    if what.startswith("within"):
+        return f"the {n} design{'' if n == 1 else 's'} {what}"
+    return f"the {n} {what} design{'' if n == 1 else 's'}"
 
 
 def _certified_softest(space: DesignSpace, evaluator: LayoutEvaluator) -> str:

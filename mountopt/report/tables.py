@@ -226,7 +226,8 @@ def render_solve(result, console: Console) -> None:
     if result.infeasibility is not None:
         inf = result.infeasibility
         console.print(f"constraint that cannot be met: {inf.constraint}")
-        console.print(escape(inf.message))
+        if inf.message.strip() not in result.message:  # said once, not twice
+            console.print(escape(inf.message))
         for hint in inf.relax:
             console.print(f"  relax: {escape(hint)}")
         return
@@ -250,7 +251,13 @@ def render_solve(result, console: Console) -> None:
         )
     s = result.search
     console.print(
-        f"search: {s['designs']} designs, {s['evaluated']} evaluated, {s['pruned']} "
-        f"cut by frequency bounds, {s['mirror_images_skipped']} mirror images skipped, "
-        f"{s['feasible']} feasible; positions {s['positions']}; {s['seconds']:.2f} s"
+        f"search: {_count(s['designs'], 'design')}, {s['evaluated']} evaluated, {s['pruned']} "
+        f"cut by frequency bounds, {_count(s['mirror_images_skipped'], 'mirror image')} "
+        f"skipped, {s['feasible']} feasible (a design and its mirror image counted once; "
+        f"sweep lists both); positions {s['positions']}; {s['seconds']:.2f} s"
     )
+
+
+def _count(n: int, noun: str) -> str:
+    """``1 design``, ``2 designs``."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
