@@ -297,7 +297,7 @@ def analyze_study(study: Study) -> AnalysisResult:
     complex_modes = damped_modes(
         matrices.mass, matrices.damping, matrices.stiffness, matrices.hysteretic
     )
-    warnings: list[str] = list(statics.warnings)
+    warnings: list[str] = [*study.notes, *statics.warnings]
     if tables:
         warnings.append(
             "frequency-dependent mounts: undamped modes use each mount's table at the mode's "

@@ -15,6 +15,7 @@ import numpy as np
 from ..dynamics import ElasticElement, Model, RigidBody, box_body
 from ..dynamics.frequency_dependent import PropertyTable
 from ..dynamics.nonlinear import ForceDeflectionCurve
+from ..model.plausibility import plausibility_warnings
 
 if TYPE_CHECKING:
     from ..model import Problem, ResolvedMountType
@@ -172,6 +173,10 @@ class Study:
         Element index → force–deflection curve of the mount's type on its load axis.
     dynamic_ratios : dict
         Element index → dynamic-to-static stiffness ratio of that type [-].
+    design : Design or None
+        The problem's ``[design]`` table (its limits are checked on every analysis).
+    notes : tuple of str
+        Plausibility warnings about the problem (points far outside their body, ...).
     """
 
     name: str
@@ -189,6 +194,7 @@ class Study:
     locations: tuple[Location, ...] = ()
     relative_motions: tuple[tuple[str, int, int], ...] = ()
     design: Design | None = None
+    notes: tuple[str, ...] = ()
 
 
 def _body(spec) -> RigidBody:
@@ -351,4 +357,5 @@ def build_study(
         tables=tables,
         torque_axis=None if analysis.torque_axis is None else np.asarray(analysis.torque_axis),
         design=problem.design,
+        notes=tuple(plausibility_warnings(problem)),
     )

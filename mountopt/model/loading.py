@@ -19,6 +19,7 @@ from pydantic import ValidationError
 
 from mountopt.model.catalog import Catalog
 from mountopt.model.errors import InputError, from_validation_error, printable, show
+from mountopt.model.plausibility import check_connected
 from mountopt.model.problem import Problem, bind_catalog
 
 __all__ = ["load_catalogs", "load_problem", "load_problem_dict", "read_toml"]
@@ -366,6 +367,7 @@ def _load(
         problem = Problem.model_validate(dict(data))
     except ValidationError as exc:
         raise from_validation_error(exc, label, Problem) from None
+    check_connected(problem, label)
     files: list[str] = []
     for i, rel in enumerate(problem.catalogs):
         file = os.path.normpath(base_dir / rel)
