@@ -31,6 +31,7 @@ class _OneLineUsageErrors(TyperGroup):
     """
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        prog_name = "mountopt"  # also under python -m mountopt.cli and in tests
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode, **extra)
         try:

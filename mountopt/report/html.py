@@ -84,6 +84,17 @@ def _fmt(value: float | None, spec: str) -> str:
     return format(value, spec)
 
 
+#: Lengths below this are round-off of a solve, not a displacement: shown as 0 [m].
+ROUND_OFF_M = 1e-12
+
+
+def _length(units: DisplayUnits, metres: float | None, spec: str) -> str:
+    """A length in the display unit; round-off noise (3.47e-15 mm) shown as 0."""
+    if metres is not None and np.isfinite(metres) and abs(metres) < ROUND_OFF_M:
+        metres = 0.0
+    return _fmt(None if metres is None else units.length_value(metres), spec)
+
+
 def _num(n: int) -> tuple[bool, ...]:
     return (False,) + (True,) * (n - 1)
 
@@ -110,7 +121,7 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
             ["mass [kg]", f"{result.mass_kg:.1f}"],
             [
                 "centre of gravity [" + lu + "]",
-                ", ".join(f"{u.length_value(v):.4g}" for v in result.cog_m),
+                ", ".join(_length(u, v, ".4g") for v in result.cog_m),
             ],
             ["coordinates per body", " ".join(result.dofs)],
             ["vertical axis", result.vertical],
@@ -165,10 +176,10 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
                 m.name,
                 m.type or "explicit",
                 _fmt(m.static_load_n, ".0f"),
-                _fmt(u.length_value(m.static_deflection_m), ".4g"),
+                _length(u, m.static_deflection_m, ".4g"),
                 _fmt(u.stiffness_value(m.operating_stiffness_n_per_m[1]), ".4g"),
                 "–" if m.load_utilisation is None else f"{100 * m.load_utilisation:.0f} %",
-                _fmt(u.length_value(m.height_adjustment_m), ".3g"),
+                _length(u, m.height_adjustment_m, ".3g"),
                 _fmt(m.damping_ratio, ".4f"),
                 _fmt(m.peak_force_ratio, ".3f"),
             ]
