@@ -206,3 +206,20 @@ def test_limits_on_running_speeds_without_speeds_are_not_evaluated():
     assert "isolation" not in checks
     assert checks["max_transmissibility"].ok is None
     assert checks["max_transmissibility"].value is None
+
+
+def test_human_view_prints_every_broken_check_with_the_amount():
+    from rich.console import Console
+
+    from mountopt.report.tables import render_analysis
+
+    deflection = MASS * G / (4 * K_Y)
+    design = {"max_static_deflection": 0.8 * deflection, "max_tilt": 1.0}
+    result = analyze(load_problem_dict(_genset(design)))
+    console = Console(record=True, width=200)
+    render_analysis(result, console)
+    text = console.export_text()
+    broken = [line for line in text.splitlines() if line.startswith("design check BROKEN")]
+    assert len(broken) == sum(1 for c in result.design_checks if c.ok is False)
+    assert any("max_static_deflection" in line and "25 %" in line for line in broken)
+    assert not any("max_tilt" in line for line in broken)
