@@ -105,13 +105,13 @@ def plausibility_warnings(problem: Problem) -> list[str]:
             warnings.append(
                 f"speed_range {lo:g}–{hi:g} Hz lies above the analysis band {band[0]:g}–"
                 f"{band[1]:g} Hz{' and above 1 kHz' if hi > MAX_SPEED_HZ else ''}: if these are "
-                f"revolutions per minute, write them as \"{lo:g} rpm\" (= {lo / 60:.4g} Hz)"
+                f'revolutions per minute, write them as "{lo:g} rpm" (= {lo / 60:.4g} Hz)'
             )
     for field, ceiling in _LENGTH_LIMITS.items():
         value = getattr(problem.design, field)
         if value is not None and value > ceiling:
             warnings.append(
                 f"design.{field} = {value:g} m is implausibly large: bare numbers are SI "
-                f"(metres); write \"{1e3 * value:g} mm\" if millimetres were meant"
+                f'(metres); write "{1e3 * value:g} mm" if millimetres were meant'
             )
     return warnings
