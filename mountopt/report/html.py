@@ -188,6 +188,22 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
         (False, False) + (True,) * 7,
     )
     tables = [summary, modes, mounts]
+    if result.design_checks:
+        verdicts = {True: "ok", False: "BROKEN", None: "not evaluated"}
+        tables.append(
+            Table(
+                "Design checks (every limit of the problem)",
+                ["constraint", "value against limit", "verdict"],
+                [
+                    [
+                        c.constraint,
+                        c.text(u.length_label, u.length_factor).split(": ", 1)[1],
+                        verdicts[c.ok],
+                    ]
+                    for c in result.design_checks
+                ],
+            )
+        )
     if result.responses:
         rows = []
         v = result.vertical
