@@ -56,6 +56,8 @@ class DesignCheck:
             unit, factor = length_label, length_factor
 
         def show(v: float) -> str:
+            if unit == "N":  # forces to the newton, never 1.49e+04 N
+                return f"{v:.0f} N"
             return f"{v / factor:.4g}" + (f" {unit}" if unit else "")
 
         if self.constraint == "isolation":
