@@ -19,6 +19,7 @@ from ..dynamics.inclination import tilted_axes
 from ..dynamics.isolation import ForcingRange
 from ..dynamics.nonlinear import ForceDeflectionCurve
 from ..model.excitation import operation_orders
+from ..model.plausibility import plausibility_warnings
 
 if TYPE_CHECKING:
     from ..model import Problem, ResolvedMountType
@@ -208,6 +209,10 @@ class Study:
         excitations [Hz]; None for the default (the operations' speeds).
     dynamic_ratios : dict
         Element index → dynamic-to-static stiffness ratio of that type [-].
+    design : Design or None
+        The problem's ``[design]`` table (its limits are checked on every analysis).
+    notes : tuple of str
+        Plausibility warnings about the problem (points far outside their body, ...).
     """
 
     name: str
@@ -248,6 +253,7 @@ class Study:
             listed = ", ".join(f"{r.operation} × {r.order:g}" for r in self.forcing_ranges)
             out.append(f"several forcing ranges ({listed})")
         return out
+    notes: tuple[str, ...] = ()
 
 
 def _body(spec) -> RigidBody:
@@ -436,6 +442,7 @@ def build_study(
         harmonics=harmonics,
         forcing_ranges=forcing,
         speeds_hz=None if analysis.speeds is None else tuple(analysis.speeds),
+        notes=tuple(plausibility_warnings(problem)),
     )
 
 
