@@ -85,7 +85,8 @@ def static_state(
     index, bases = _free_motions(layout, k_nominal)
     free_count = np.array([b.shape[1] for b in bases], dtype=int)[index]
     for _ in range(_SECANT_ITERATIONS if curved.any() else 1):
-        delta = _static_coordinates(layout, layout.stiffness(k_static, whitened=False), index, bases)
+        c = layout.stiffness(k_static, whitened=False)
+        delta = _static_coordinates(layout, c, index, bases)
         strain = np.einsum("sai,di->dsa", layout.jacobians[:, :3], delta)  # (D, m, 3)
         compression = -strain[..., 1]
         if not curved.any():
