@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +31,25 @@ def cli_error(*args: str | Path) -> tuple[int, str]:
     """Exit code and stderr of a failing ``mountopt ARGS``."""
     result = CliRunner().invoke(app, list(map(str, args)))
     return result.exit_code, result.stderr
+
+
+def edited_copy(source: Path, tmp_path: Path, edit) -> Path:
+    """A problem file with its text edited by `edit`, catalogue paths made absolute."""
+    text = source.read_text().replace('"../catalogs/', f'"{ROOT / "catalogs"}/')
+    out = tmp_path / f"edited-{source.name}"
+    out.write_text(edit(text))
+    return out
+
+
+def set_in_mount(text: str, name: str, key: str, line: str) -> str:
+    """Replace (or add) the line ``key = ...`` in the [[mounts]] table of mount `name`."""
+    start = text.index(f'name = "{name}"')
+    end = text.find("\n[", start)
+    end = len(text) if end < 0 else end
+    block = text[start:end]
+    pattern = re.compile(rf"^{key} = .*$", re.MULTILINE)
+    block = pattern.sub(line, block) if pattern.search(block) else block.rstrip() + f"\n{line}\n\n"
+    return text[:start] + block + text[end:]
 
 
 def _value(value: Any) -> str:

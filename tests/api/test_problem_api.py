@@ -7,7 +7,6 @@ and a bad edit the error the file gives.
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +15,16 @@ import pytest
 import mountopt
 from mountopt import Catalog, InputError, Problem
 
-from .conftest import LATHE, PROBLEMS, ROOT, cli_error, cli_json, to_toml
+from .conftest import (
+    LATHE,
+    PROBLEMS,
+    ROOT,
+    cli_error,
+    cli_json,
+    edited_copy,
+    set_in_mount,
+    to_toml,
+)
 
 SHIPPED_PROBLEMS = sorted(PROBLEMS.glob("*.toml"))
 
@@ -26,27 +34,7 @@ def _analysis(problem: Problem) -> dict:
 
 
 def _edited_lathe(tmp_path: Path, edit) -> Path:
-    """lathe.toml with its text edited, written next to a copy of its catalogue path."""
-    text = LATHE.read_text()
-    text = text.replace('"../catalogs/', f'"{ROOT / "catalogs"}/')
-    out = tmp_path / "edited.toml"
-    out.write_text(edit(text))
-    return out
-
-
-def _mount_block(text: str, name: str) -> tuple[int, int]:
-    start = text.index(f'name = "{name}"')
-    end = text.find("\n[", start)
-    return start, (len(text) if end < 0 else end)
-
-
-def _set_in_mount(text: str, name: str, key: str, line: str) -> str:
-    """Replace (or add) the line ``key = ...`` in the [[mounts]] block of mount `name`."""
-    start, end = _mount_block(text, name)
-    block = text[start:end]
-    pattern = re.compile(rf"^{key} = .*$", re.MULTILINE)
-    block = pattern.sub(line, block) if pattern.search(block) else block.rstrip() + f"\n{line}\n\n"
-    return text[:start] + block + text[end:]
+    return edited_copy(LATHE, tmp_path, edit)
 
 
 # --- round trip ------------------------------------------------------------------------
@@ -84,8 +72,8 @@ def test_with_types_equals_the_edited_file(lathe, tmp_path):
     edited = lathe.with_types({"M1": "ES 1x50", "M3": "ES 4x50"})
     file = _edited_lathe(
         tmp_path,
-        lambda t: _set_in_mount(
-            _set_in_mount(t, "M1", "type", 'type = "ES 1x50"'), "M3", "type", 'type = "ES 4x50"'
+        lambda t: set_in_mount(
+            set_in_mount(t, "M1", "type", 'type = "ES 1x50"'), "M3", "type", 'type = "ES 4x50"'
         ),
     )
     assert cli_json("analyze", file) == _analysis(edited)
@@ -96,14 +84,14 @@ def test_with_types_equals_the_edited_file(lathe, tmp_path):
 
 def test_with_positions_equals_the_edited_file(lathe, tmp_path):
     edited = lathe.with_positions({"M2": (0.8, 0.0, -0.25)})
-    file = _edited_lathe(tmp_path, lambda t: _set_in_mount(t, "M2", "at", "at = [0.8, 0.0, -0.25]"))
+    file = _edited_lathe(tmp_path, lambda t: set_in_mount(t, "M2", "at", "at = [0.8, 0.0, -0.25]"))
     assert cli_json("analyze", file) == _analysis(edited)
 
 
 def test_with_stiffness_scale_equals_the_edited_file(lathe, tmp_path):
     edited = lathe.with_stiffness_scale({"M4": 1.3})
     file = _edited_lathe(
-        tmp_path, lambda t: _set_in_mount(t, "M4", "stiffness_scale", "stiffness_scale = 1.3")
+        tmp_path, lambda t: set_in_mount(t, "M4", "stiffness_scale", "stiffness_scale = 1.3")
     )
     assert cli_json("analyze", file) == _analysis(edited)
 
@@ -184,7 +172,7 @@ def test_a_bad_edit_raises_the_error_of_the_edited_file(lathe, tmp_path, edit, m
         edit(lathe)
     err = info.value
     assert err.file == str(LATHE)  # named as the problem the edit was made to
-    file = _edited_lathe(tmp_path, lambda t: _set_in_mount(t, mount, key, line))
+    file = _edited_lathe(tmp_path, lambda t: set_in_mount(t, mount, key, line))
     code, stderr = cli_error("analyze", file)
     assert code == 2
     assert stderr.strip() == f"error: {file}: {err.field}: {err.message}"
