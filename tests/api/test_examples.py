@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 import runpy
 import sys
 import tomllib
@@ -147,3 +148,20 @@ def test_rocking_study_against_a_rigid_body_model(tmp_path, monkeypatch):
         # Rigid joints constrain the five-body model, so by Courant–Fischer no frequency can
         # fall; the joints (1e9 N/m) are ~1000 times the mounts: within 1e-3 (measured 3e-4).
         assert row["frequency_hz"] * (1 - 1e-12) <= rigid <= row["frequency_hz"] * (1 + 1e-3)
+
+
+def test_the_code_of_docs_api_runs(tmp_path, monkeypatch):
+    """Every ```python block of docs/api.md, in order, in one namespace (as a reader would)."""
+    text = (ROOT / "docs" / "api.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.DOTALL)
+    assert len(blocks) >= 8
+    for name in ("problems", "catalogs"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {}
+    for block in blocks:
+        exec(compile(block, "docs/api.md", "exec"), namespace)
+    assert namespace["same"] == namespace["problem"]
+    assert namespace["solution"].status == "optimal"
+    assert _is_png(tmp_path / "force-ratio.png")
+    assert namespace["with_mine"].mount("M2").type == "X1"
