@@ -3,7 +3,9 @@
 The classes mirror the TOML tables one to one and use the file's key names. After validation
 every number is a plain float in SI units, every vector a tuple. A :class:`Problem` checks its
 own names and references; mount types are checked against the catalogues by
-:func:`bind_catalog`, which the loaders in :mod:`mountopt.model.loading` call.
+:func:`bind_catalog`, which the loaders in :mod:`mountopt.model.loading` call. The library
+API of a problem (``from_dict``, ``to_dict``, ``with_*``) is a separate block at the end of
+:class:`Problem`; its work is in :mod:`mountopt.model.edit`.
 """
 
 from __future__ import annotations
@@ -470,8 +472,11 @@ class Operation(BaseModel):
 class Problem(BaseModel):
     """A whole problem file (DESIGN §3).
 
-    Load it with :func:`mountopt.model.load_problem`, which also loads the catalogues; a
-    ``Problem`` built with ``Problem.model_validate`` alone has an empty catalogue.
+    Load it with :func:`mountopt.model.load_problem` or build it with :meth:`from_dict`;
+    both load the catalogues. A ``Problem`` built directly (``Problem(**data)`` or
+    ``Problem.model_validate``) loads its ``catalogs`` relative to the current folder. It is
+    immutable: :meth:`with_types`, :meth:`with_positions` and :meth:`with_stiffness_scale`
+    return edited, validated copies; :meth:`to_dict` gives its data back.
 
     Attributes
     ----------
@@ -480,7 +485,7 @@ class Problem(BaseModel):
     vertical : {"x", "y", "z"}
         The vertical axis; gravity acts towards minus this axis.
     catalogs : tuple of str
-        Catalogue files, relative to the problem file.
+        Catalogue files, relative to the problem file, or names of shipped catalogues.
     bodies : tuple of Body
         At least one; names unique.
     joints : tuple of Joint
@@ -745,7 +750,8 @@ class Problem(BaseModel):
         relative to the current folder, errors as :class:`InputError` labelled
         ``<problem>``. Prefer :meth:`from_dict`, which takes the folder of the paths.
         """
-        if context is LOADER_CONTEXT or not self.catalogs:
+        loader = isinstance(context, dict) and context.get("mountopt_loader", False)
+        if loader or not self.catalogs:
             return
         from mountopt.model.loading import bind_sources
 

@@ -124,3 +124,20 @@ def test_tolerance_study_takes_ids_and_assignments(lathe_select, table):
         mountopt.tolerance_study(lathe_select, [64], 0.1, 5, 1)
     with pytest.raises(ValueError, match="tolerance"):
         mountopt.tolerance_study(lathe_select, [0], 1.5, 5, 1)
+
+
+def test_sweep_and_solve_honour_stiffness_scale(lathe_select):
+    """A scaled mount is scaled in every route: the sweep's rows and solve's optimum equal
+    ``analyze`` of the same design (numpy kernel), and differ from the unscaled problem."""
+    scaled = lathe_select.with_stiffness_scale({"M1": 1.25, "M4": 1.25, "M2": 0.8, "M3": 0.8})
+    table = mountopt.sweep(scaled)
+    plain = mountopt.sweep(lathe_select)
+    for _, row in table.iloc[[0, 21, 63]].iterrows():
+        types = {m: row[m] for m in ("M1", "M2", "M3", "M4")}
+        result = mountopt.analyze(scaled.with_types(types))
+        assert row["transmissibility"] == pytest.approx(result.transmissibility, rel=1e-9)
+        assert row["f1_hz"] == pytest.approx(result.modes[0].frequency_hz, rel=1e-9)
+    assert not np.allclose(table["f1_hz"], plain["f1_hz"], rtol=1e-3)
+    solution = mountopt.solve(scaled)
+    best = table[table["feasible"]].sort_values("objective").iloc[0]
+    assert solution.objective == pytest.approx(best["objective"], rel=1e-9)
