@@ -19,6 +19,7 @@ from pydantic import ValidationError
 
 from mountopt.model.catalog import Catalog
 from mountopt.model.errors import InputError, from_validation_error, printable, show
+from mountopt.model.plausibility import check_connected
 from mountopt.model.problem import LOADER_CONTEXT, Problem, bind_catalog
 from mountopt.model.shipped import is_catalog_name, shipped_catalogs
 
@@ -447,6 +448,7 @@ def bind_sources(
     InputError
         Naming `label` and the ``catalogs`` entry (or the file) at fault.
     """
+    check_connected(problem, label)
     objects = objects or []
     problem_file = None if path is None else str(path)
     files: list[str] = []
