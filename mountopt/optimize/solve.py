@@ -87,7 +87,7 @@ class SolveResult:
         Constraint margins of the chosen design (positive = satisfied).
     search : dict
         Search statistics: designs in the space, evaluated, pruned, symmetric images skipped,
-        feasible, seconds.
+        feasible, seconds (wall time; not in the JSON).
     infeasibility : Infeasibility or None
         For an infeasible problem.
     message : str
@@ -108,8 +108,14 @@ class SolveResult:
     message: str
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON document as Python objects."""
-        return to_jsonable(self)
+        """The JSON document of ``solve --json`` as Python objects.
+
+        The search's wall time (``search["seconds"]``, printed by the CLI) is left out, so
+        the same problem gives the same document every time, from Python and from the CLI.
+        """
+        document = to_jsonable(self)
+        document["search"].pop("seconds", None)
+        return document
 
     def to_json(self, indent: int | None = None) -> str:
         """The JSON document of ``solve --json``."""

@@ -17,12 +17,6 @@ from ..sweep.test_pareto import brute_force
 from .conftest import LATHE_SELECT, cli_json
 
 
-def _without_timing(document: dict) -> dict:
-    document = dict(document, search=dict(document["search"]))
-    document["search"].pop("seconds")
-    return document
-
-
 @pytest.fixture(scope="module")
 def table(lathe_select) -> pd.DataFrame:
     return mountopt.sweep(lathe_select)
@@ -33,7 +27,8 @@ def test_solve_from_python_equals_the_cli_json(lathe_select):
     assert isinstance(result, mountopt.SolveResult)
     assert result.status == "optimal"
     document = cli_json("solve", LATHE_SELECT)
-    assert _without_timing(result.to_dict()) == _without_timing(document)
+    assert result.to_dict() == document  # the wall time is not in the document
+    assert "seconds" in result.search
     assert result.objective == document["objective"]
     assert [m.type for m in result.mounts] == [m["type"] for m in document["mounts"]]
 
