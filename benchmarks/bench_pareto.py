@@ -68,7 +68,7 @@ def streamed(values: np.ndarray) -> np.ndarray:
 
 
 def main() -> None:
-    print("| N | k | front | brute force | nondominated | ratio | streamed (chunks of 10⁴) | same rows |")
+    print("| N | k | front | brute force | nondominated | ratio | streamed | same rows |")
     print("|---|---|---|---|---|---|---|---|")
     for n, k in ((2_000, 2), (10_000, 2), (10_000, 3)):
         values = table(n, k, seed=n + k)
