@@ -148,8 +148,14 @@ def _check_excitations(problem: Problem) -> None:
     from ..analysis import build_study
 
     beyond = build_study(problem).beyond_constant_forces
+    beyond += [
+        f"a free tilt on mount {m.name!r} (evaluated only at its design angle; "
+        "mountopt.symbolic.focal.decouple_roll chooses angles)"
+        for m in problem.mounts
+        if m.tilt is not None and (m.tilt.min is not None or m.tilt.angles is not None)
+    ]
     if beyond:
         raise NotImplementedError(
-            "solve and sweep handle constant forces at order 1 over one speed "
-            f"range; this problem has {'; '.join(beyond)}. analyze handles them"
+            "solve and sweep handle constant forces at order 1 over one speed range and "
+            f"fixed mount angles; this problem has {'; '.join(beyond)}. analyze handles them"
         )

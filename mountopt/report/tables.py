@@ -144,9 +144,34 @@ def render_analysis(result: AnalysisResult, console: Console) -> None:
         ratio = "none below the running speeds" if iso.ratio is None else f"{iso.ratio:.3f}"
         verdict = "[green]isolated[/green]" if iso.ok else "[red]NOT isolated[/red]"
         lo, hi = iso.window_hz
+        if len(iso.ranges) <= 1:
+            console.print(
+                f"isolation: {verdict}; Ω_min/ω = {ratio} (required ≥ {iso.required:.4g}); "
+                f"no natural frequency may lie in [{lo:.2f}, {hi:.2f}] Hz"
+            )
+        else:
+            console.print(f"isolation: {verdict}; required ratio {iso.required:.4g}, per range:")
+            for r in iso.ranges:
+                state = (
+                    "ok"
+                    if r.ok
+                    else "[red]BROKEN[/red] by " + ", ".join(f"{f:.2f} Hz" for f in r.offending_hz)
+                )
+                console.print(
+                    f"  {escape(r.operation)} × {r.order:g}: forcing {r.forcing_hz[0]:.2f}–"
+                    f"{r.forcing_hz[1]:.2f} Hz, window [{r.window_hz[0]:.2f}, "
+                    f"{r.window_hz[1]:.2f}] Hz: {state}"
+                )
+    for figures in result.operations:
+        ratio_text = (
+            ""
+            if figures.transmissibility is None
+            else (f", floor-force ratio {figures.transmissibility:.4f}")
+        )
         console.print(
-            f"isolation: {verdict}; Ω_min/ω = {ratio} (required ≥ {iso.required:.4g}); "
-            f"no natural frequency may lie in [{lo:.2f}, {hi:.2f}] Hz"
+            f"{escape(figures.operation)} × {figures.order:g}, {escape(figures.excitation)}: "
+            f"largest floor force {figures.floor_force_n:.1f} N at "
+            f"{figures.at_speed_hz * 60:.0f} rpm{ratio_text}"
         )
     if result.transmissibility is not None:
         console.print(

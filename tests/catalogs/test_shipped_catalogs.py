@@ -52,10 +52,11 @@ def test_every_shipped_catalogue_loads_together() -> None:
     files = sorted(CATALOGS.glob("*.toml"))
     assert {p.name for p in files} >= {"es.toml", "es-hardness.toml"}
     catalog = load_catalogs(files)
-    assert len(catalog) == 10
+    es = [t for t in catalog if t.family == "ES"]
+    assert len(es) == 10
+    assert {t.family for t in catalog} <= {"ES", "EM"}  # EM: the genset example's mounts
     for t in catalog:
         assert t.source.strip()
-        assert t.family == "ES"
         assert t.price is None  # no source gives prices
 
 
