@@ -222,7 +222,9 @@ def _coupling(c, mass: np.ndarray, psi: np.ndarray, rows: np.ndarray, kind: str)
     raise ValueError(f"kind must be 'focal' or 'roll', got {kind!r}")
 
 
-def decouple_roll(problem, kind: str = "focal", omega_max: float | None = None) -> RollResult:
+def decouple_roll(
+    problem, kind: str = "focal", omega_max: float | None = None, starts: int = 9
+) -> RollResult:
     """Choose the free tilt angles (and positions in regions) that decouple roll about the TRA.
 
     Parameters
@@ -235,11 +237,17 @@ def decouple_roll(problem, kind: str = "focal", omega_max: float | None = None) 
     omega_max : float, optional
         Highest allowed suspension frequency [rad/s]; by default the lowest forcing range's
         window edge (its f_lo / required ratio), so that every mode lies below every window.
+    starts : int
+        IPOPT runs from angles spread evenly over each free angle's range (the same fraction
+        for all); the best answer that passes the kernel's re-check is returned. The feasible
+        angles need not form one interval (frequencies rise and fall with the angle), so one
+        start can end on the wrong piece.
 
     Returns
     -------
     RollResult
-        A locally optimal design re-checked with the numpy kernel.
+        The best of the starts, re-checked with the numpy kernel: locally optimal, not proven
+        global (the starts sample the angle ranges; a dense scan is the check, see the tests).
 
     Raises
     ------
@@ -299,25 +307,32 @@ def decouple_roll(problem, kind: str = "focal", omega_max: float | None = None) 
         omega_max,
     )
     positions0 = np.array([model.elements[s].position for s in free])
-    x0 = program.initial_point(positions0, np.zeros(len(free)))
-    t, p, success, status, iterations = program.solve(x0)
-    angles = {
-        specs[j].name: float(offsets[i] + t[i])
-        for i, j in enumerate(free_j)
-        if specs[j].tilt is not None
-    }
-    positions = {specs[j].name: tuple(float(v) for v in p[i]) for i, j in enumerate(free_j)}
-    return _checked(
-        problem,
-        kind,
-        angles,
-        positions,
-        success,
-        status,
-        iterations,
-        omega_max,
-        time.perf_counter() - start,
-    )
+    bounds = np.array(bounds)
+    best = None
+    for fraction in np.linspace(0.0, 1.0, starts):
+        t0 = bounds[:, 0] + fraction * (bounds[:, 1] - bounds[:, 0])
+        t, p, success, status, iterations = program.solve(program.initial_point(positions0, t0))
+        angles = {
+            specs[j].name: float(offsets[i] + t[i])
+            for i, j in enumerate(free_j)
+            if specs[j].tilt is not None
+        }
+        positions = {specs[j].name: tuple(float(v) for v in p[i]) for i, j in enumerate(free_j)}
+        outcome = _checked(
+            problem,
+            kind,
+            angles,
+            positions,
+            success,
+            status,
+            iterations,
+            omega_max,
+            time.perf_counter() - start,
+        )
+        rank = (outcome.status != "locally optimal", outcome.coupling)
+        if best is None or rank < best[0]:
+            best = (rank, outcome)
+    return best[1]
 
 
 def _kernel_coupling(model, torque_axis, kind: str) -> tuple[float, np.ndarray]:
