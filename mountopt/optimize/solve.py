@@ -35,6 +35,7 @@ class MountDesign:
     at: tuple[float, float, float]
     static_load_n: float
     load_range_n: tuple[float, float] | None
+    tilt_rad: float | None = None
 
 
 @dataclass(frozen=True)
@@ -428,6 +429,21 @@ def solve(
         The chosen design re-analysed with the numpy kernel, or an explained infeasibility.
     """
     say = progress or (lambda message: None)
+    if any(
+        m.tilt is not None and (m.tilt.min, m.tilt.angles) != (None, None) for m in problem.mounts
+    ):
+        from .angles import solve_over_angles  # free mount angles: an outer search
+
+        return solve_over_angles(
+            problem,
+            solve,
+            say,
+            progress=progress,
+            robust=robust,
+            yield_samples=yield_samples,
+            seed=seed,
+            time_limit=time_limit,
+        )
     started = time.perf_counter()
     space = design_space(problem)
     objective = problem.design.objective

@@ -149,8 +149,7 @@ def _check_excitations(problem: Problem) -> None:
 
     beyond = build_study(problem).beyond_constant_forces
     beyond += [
-        f"a free tilt on mount {m.name!r} (evaluated only at its design angle; "
-        "mountopt.symbolic.focal.decouple_roll chooses angles)"
+        f"a free tilt on mount {m.name!r} (solve chooses angles, sweep does not)"
         for m in problem.mounts
         if m.tilt is not None and (m.tilt.min is not None or m.tilt.angles is not None)
     ]
