@@ -78,6 +78,23 @@ class Section:
     notes: list[str] = field(default_factory=list)
 
 
+def _range_rows(iso) -> list[list[str]]:
+    """One summary row per operating range and order when there are several."""
+    if len(iso.ranges) <= 1:
+        return []
+    rows = []
+    for r in iso.ranges:
+        state = "ok" if r.ok else "BROKEN by " + ", ".join(f"{f:.2f} Hz" for f in r.offending_hz)
+        rows.append(
+            [
+                f"range {r.operation} × {r.order:g} [Hz]",
+                f"forcing {r.forcing_hz[0]:.2f} – {r.forcing_hz[1]:.2f}, window "
+                f"{r.window_hz[0]:.2f} – {r.window_hz[1]:.2f}: {state}",
+            ]
+        )
+    return rows
+
+
 def _fmt(value: float | None, spec: str) -> str:
     if value is None or not np.isfinite(value):
         return "–"
@@ -123,6 +140,8 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
                 else f"{iso.window_hz[0]:.2f} – {iso.window_hz[1]:.2f}",
             ],
             ["largest floor-force ratio, running", _fmt(result.transmissibility, ".4f")],
+            ["largest floor force, running [N]", _fmt(result.floor_force_n, ".1f")],
+            *_range_rows(iso),
         ],
     )
     shown = len(result.modes)
