@@ -76,7 +76,8 @@ def test_list_json_is_one_document_in_si_units() -> None:
     done = run("list", "--json")
     assert done.returncode == 0, done.stderr
     types = json.loads(done.stdout)
-    assert isinstance(types, list) and len(types) == 10
+    assert isinstance(types, list)
+    assert len([t for t in types if t["family"] == "ES"]) == 10  # and EM: the genset example's
     assert all(set(t) == FIELDS for t in types)
     es3 = next(t for t in types if t["name"] == "ES 3x50")
     assert es3["stiffness"] == pytest.approx([8e5, 1.5e6, 1e6], rel=1e-12)
