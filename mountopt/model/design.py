@@ -21,8 +21,11 @@ class Design(BaseModel):
 
     Attributes
     ----------
-    objective : {"transmissibility", "displacement", "cost"}
-        What ``solve`` minimises.
+    objective : {"transmissibility", "displacement", "cost", "floor_transmissibility", \
+"floor_motion", "decoupling", "focalisation", "roll_decoupling"}
+        What ``solve`` minimises; ``focalisation`` (elastic centre on the torque-roll axis)
+        and ``roll_decoupling`` (roll about it a mode) choose free tilt angles and positions
+        for the types as written (:mod:`mountopt.optimize.roll`).
     isolation_ratio : float
         Required speed_range[0] / f for every suspension mode, > 1 [-].
     max_static_deflection : float or None
@@ -57,6 +60,8 @@ class Design(BaseModel):
         "floor_transmissibility",
         "floor_motion",
         "decoupling",
+        "focalisation",
+        "roll_decoupling",
     ] = "transmissibility"
     isolation_ratio: Annotated[Dimensionless, Field(gt=1.0)] = math.sqrt(2.0)
     max_static_deflection: Annotated[Length, Field(gt=0.0)] | None = None

@@ -92,14 +92,28 @@ class Tilt(BaseModel):
         return 0.0
 
 
-def check_tilts(mounts, vertical: str) -> None:
-    """Every tilt axis is horizontal: perpendicular to the problem's vertical (to 1e-9).
+def check_tilts(mounts, vertical: str, objective: str = "", torque_axis=None) -> None:
+    """Every tilt axis is horizontal: perpendicular to the problem's vertical (to 1e-9); the
+    roll-decoupling objectives have a torque axis and something free to choose.
 
     Raises
     ------
     FieldValueError
-        Located at ``mounts[i].tilt.axis``.
+        Located at ``mounts[i].tilt.axis`` or ``design.objective``.
     """
+    if objective in ("focalisation", "roll_decoupling"):
+        if torque_axis is None:
+            raise FieldValueError(
+                f"the {objective} objective needs analysis.torque_axis (the crank or spindle axis)",
+                ("design", "objective"),
+            )
+        if not any(
+            m.region is not None or (m.tilt is not None and m.tilt.min is not None) for m in mounts
+        ):
+            raise FieldValueError(
+                f"the {objective} objective needs a mount with tilt min/max or a region",
+                ("design", "objective"),
+            )
     index = "xyz".index(vertical)
     for i, mount in enumerate(mounts):
         if mount.tilt is not None and abs(mount.tilt.axis[index]) > 1e-9:

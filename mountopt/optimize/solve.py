@@ -429,6 +429,10 @@ def solve(
         The chosen design re-analysed with the numpy kernel, or an explained infeasibility.
     """
     say = progress or (lambda message: None)
+    if problem.design.objective in ("focalisation", "roll_decoupling"):
+        from .roll import solve_roll  # angles and positions by IPOPT, types as written
+
+        return solve_roll(problem, say)
     if any(
         m.tilt is not None and (m.tilt.min, m.tilt.angles) != (None, None) for m in problem.mounts
     ):

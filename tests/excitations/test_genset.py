@@ -202,3 +202,28 @@ def test_free_inclination_matches_a_dense_angle_scan():
     (chosen,) = angles
     assert abs(chosen - best[1]) <= math.radians(0.05)  # within one scan step
     assert result.coupling <= best[0] * (1 + 1e-9)  # the continuous optimum is not worse
+
+
+def test_solve_on_the_genset_focalises_through_the_cli():
+    # [design] objective = "focalisation": solve runs the roll program and re-analyses.
+    result = CliRunner().invoke(app, ["solve", str(GENSET), "--json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["status"] == "feasible" and "not proven" in doc["message"]
+    angles = {m["tilt_rad"] for m in doc["mounts"]}
+    assert len(angles) == 1 and math.degrees(angles.pop()) == pytest.approx(38.01, abs=0.01)
+    assert doc["objective"] < 1e-12
+    assert doc["isolation"]["ok"] is True and len(doc["isolation"]["ranges"]) == 4
+
+
+def test_roll_objective_needs_a_torque_axis():
+    import tomllib
+
+    from mountopt.model import InputError
+    from mountopt.model.loading import load_problem_dict
+
+    data = tomllib.loads(GENSET.read_text())
+    del data["analysis"]["torque_axis"]
+    with pytest.raises(InputError) as info:
+        load_problem_dict(data, base_dir=GENSET.parent)
+    assert info.value.field == "design.objective"
