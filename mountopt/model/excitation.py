@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import re
-from itertools import pairwise
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -31,7 +30,15 @@ from pydantic import (
 )
 
 from mountopt.model.errors import FieldValueError, _most_helpful_first, from_validation_error
-from mountopt.model.fields import STRICT, Direction, Name, Point, array_of, check_unique
+from mountopt.model.fields import (
+    STRICT,
+    Direction,
+    Name,
+    Point,
+    array_of,
+    check_amplitude_table,
+    check_unique,
+)
 from mountopt.model.units import Dimensionless, Force, Frequency, Mass, quantity
 
 __all__ = [
@@ -99,15 +106,7 @@ class AmplitudeTable(BaseModel):
 
     @model_validator(mode="after")
     def _check_table(self) -> AmplitudeTable:
-        if len(self.amplitude) != len(self.speed_hz):
-            raise FieldValueError("amplitude needs one value per speed", ("amplitude",))
-        if any(b <= a for a, b in pairwise(self.speed_hz)):
-            raise FieldValueError("speeds must increase strictly", ("speed_hz",))
-        if self.speed_hz[0] < 0:
-            raise FieldValueError("speeds must be ≥ 0", ("speed_hz", 0))
-        for i, a in enumerate(self.amplitude):
-            if not (math.isfinite(a) and a >= 0):
-                raise FieldValueError("amplitudes must be finite and ≥ 0", ("amplitude", i))
+        check_amplitude_table(self.speed_hz, self.amplitude, "speed_hz", "speeds", "speed")
         return self
 
 

@@ -247,3 +247,38 @@ def check_unique(names: list[tuple[str, tuple[str | int, ...]]], what: str) -> N
                 f"duplicate {what} {show(name)} (also at {format_loc(seen[name])})", loc
             )
         seen[name] = loc
+
+
+def check_amplitude_table(
+    abscissa: tuple[float, ...], amplitude: tuple[float, ...], key: str, what: str, one: str
+) -> None:
+    """A table of amplitudes against frequency or speed: one amplitude per row, `abscissa`
+    strictly increasing from ≥ 0, amplitudes finite and ≥ 0.
+
+    Parameters
+    ----------
+    abscissa, amplitude : tuple of float
+        The two columns.
+    key : str
+        Field name of `abscissa` (``frequency_hz``, ``speed_hz``).
+    what, one : str
+        Plural and singular noun for messages (``frequencies``, ``frequency``).
+
+    Raises
+    ------
+    FieldValueError
+        Located at the offending field (and row).
+    """
+    from itertools import pairwise
+
+    from mountopt.model.errors import FieldValueError
+
+    if len(amplitude) != len(abscissa):
+        raise FieldValueError(f"amplitude needs one value per {one}", ("amplitude",))
+    if any(b <= a for a, b in pairwise(abscissa)):
+        raise FieldValueError(f"{what} must increase strictly", (key,))
+    if abscissa[0] < 0:
+        raise FieldValueError(f"{what} must be ≥ 0", (key, 0))
+    for i, a in enumerate(amplitude):
+        if not (math.isfinite(a) and a >= 0):
+            raise FieldValueError("amplitudes must be finite and ≥ 0", ("amplitude", i))

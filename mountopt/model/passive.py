@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import math
-from itertools import pairwise
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, BeforeValidator, Field, model_validator
 
 from mountopt.model.errors import FieldValueError
-from mountopt.model.fields import STRICT, Direction, Name, Point, array_of
+from mountopt.model.fields import STRICT, Direction, Name, Point, array_of, check_amplitude_table
 from mountopt.model.units import Acceleration, Frequency, Length, Velocity
 
 __all__ = ["FloorExcitation", "FloorSpectrum", "Location", "RelativeMotion"]
@@ -40,15 +38,9 @@ class FloorSpectrum(BaseModel):
 
     @model_validator(mode="after")
     def _check_table(self) -> FloorSpectrum:
-        if len(self.amplitude) != len(self.frequency_hz):
-            raise FieldValueError("amplitude needs one value per frequency", ("amplitude",))
-        if any(b <= a for a, b in pairwise(self.frequency_hz)):
-            raise FieldValueError("frequencies must increase strictly", ("frequency_hz",))
-        if self.frequency_hz[0] < 0:
-            raise FieldValueError("frequencies must be ≥ 0", ("frequency_hz", 0))
-        for i, a in enumerate(self.amplitude):
-            if not (math.isfinite(a) and a >= 0):
-                raise FieldValueError("amplitudes must be finite and ≥ 0", ("amplitude", i))
+        check_amplitude_table(
+            self.frequency_hz, self.amplitude, "frequency_hz", "frequencies", "frequency"
+        )
         return self
 
 

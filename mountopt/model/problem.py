@@ -570,9 +570,7 @@ class Problem(BaseModel):
             if name not in bodies:
                 raise FieldValueError(unknown_name_message("body", name, bodies), loc)
         check_operations(self.operation, self.excitations)
-        check_tilts(
-            self.mounts, self.vertical, self.design.objective, self.analysis.torque_axis
-        )
+        check_tilts(self.mounts, self.vertical, self.design.objective, self.analysis.torque_axis)
         mounts = [m.name for m in self.mounts]
         for i, pair in enumerate(self.design.pairs):
             for k, name in enumerate(pair):
