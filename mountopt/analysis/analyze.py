@@ -47,6 +47,7 @@ from .speed import (
     excitation_grid,
     isolation_result,
     mount_response,
+    ratio_scale,
     running_figures,
 )
 from .statics import static_summary
@@ -282,9 +283,7 @@ def _excitation_response(study, model, matrices, modal, excitation, forces_at) -
     omega = 2 * np.pi * frequency
     amplitude = excitation.amplitude_at(frequency if speed is None else speed)
     mf = forces_at(excitation, omega)
-    reference = amplitude * excitation.reference_norm
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scale = np.where(reference > 0, 1.0 / reference, np.nan)
+    scale = ratio_scale(amplitude)
     force = mf.force * amplitude[:, None, None]
     displacement = mf.displacement * amplitude[:, None, None]
     per_mount = tuple(

@@ -177,7 +177,7 @@ class OperationFigures:
     speed_range_hz : tuple of float
         Running speeds [Hz].
     transmissibility : float or None
-        Largest |Σ_s f_s| / (a·|v|) over the range's 101 speeds [-]; None for a torque.
+        Largest |Σ_s f_s| / A over the range's 101 speeds [-]; None for a torque.
     floor_force_n : float
         Largest total floor force over a cycle, over the range's 101 speeds [N].
     at_speed_hz : float
@@ -247,9 +247,8 @@ class MountResponse:
 
     Dictionaries are keyed by global axis ``x``, ``y``, ``z``; each value has one entry per
     point of the grid. ``displacement_m`` [m] and ``force_n`` [N] are amplitudes for the
-    excitation's amplitude at that point; ``force_ratio`` is |f_s component| / (a · |v|), a the
-    excitation's amplitude and |v| the Euclidean norm of its complex unit vector (1, or √2 for
-    a rotating unbalance) [-], per N m for a torque [1/m].
+    excitation's amplitude A at that point; ``force_ratio`` is |f_s component| / A [-], per N m
+    for a torque [1/m].
     """
 
     name: str
@@ -272,8 +271,9 @@ class ResponseResult:
     mounts : tuple of MountResponse
         One per mount.
     total_force_ratio : tuple of float
-        |Σ_s f_s| / (a · |v|), the Euclidean norm of the total complex force to the floor over
-        that of the excitation [-] (per N m for a torque [1/m]).
+        |Σ_s f_s| / A, the Euclidean norm of the total complex force to the floor over the
+        excitation's amplitude [-] (per N m for a torque [1/m]); for a rotating unbalance it
+        tends to √2 on a rigid path (a circular force's complex vector has norm √2 A).
     method : str
         ``"modal"`` (eq. 28) or ``"direct"``.
     locations : tuple of LocationMotion

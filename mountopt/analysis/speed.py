@@ -29,6 +29,7 @@ __all__ = [
     "excitation_grid",
     "isolation_result",
     "mount_response",
+    "ratio_scale",
     "running_figures",
 ]
 
@@ -73,11 +74,10 @@ def excitation_grid(
     return speed, excitation.frequency_hz(speed)
 
 
-def _ratio_scale(amplitude: np.ndarray, excitation: HarmonicExcitation) -> np.ndarray:
-    """1 / (a · |v|), nan where the amplitude is 0 or undefined."""
-    reference = amplitude * excitation.reference_norm
+def ratio_scale(amplitude: np.ndarray) -> np.ndarray:
+    """1 / A, the excitation's amplitude at each point; nan where it is 0 or undefined."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(reference > 0, 1.0 / reference, np.nan)
+        return np.where(amplitude > 0, 1.0 / amplitude, np.nan)
 
 
 def mount_response(
@@ -92,7 +92,7 @@ def mount_response(
     displacement, force : numpy.ndarray
         u(P_s) [m] and f_s [N] for the excitation's amplitude, (nf, 3), complex.
     scale : numpy.ndarray
-        1 / (a · |v|) per grid point, (nf,).
+        1 / A per grid point (:func:`ratio_scale`), (nf,).
     """
     return MountResponse(
         name,
@@ -160,11 +160,11 @@ class RunningFigures:
     per_range : tuple of OperationFigures
         Per operation, order and excitation acting at it.
     transmissibility : float or None
-        Largest T over them, forces and unbalances only [-].
+        Largest T = |Σ_s f_s| / A over them, forces and unbalances only [-].
     floor_force_n : float or None
         Largest total floor force over a cycle [N].
     peak_kpy : numpy.ndarray
-        Per mount, largest |f_s,vertical| / (a·|v|) over forces and unbalances (eq. 31) [-].
+        Per mount, largest |f_s,vertical| / A over forces and unbalances (eq. 31) [-].
     """
 
     per_range: tuple[OperationFigures, ...]
@@ -201,14 +201,13 @@ def running_figures(
             mf = forces_at(h, 2 * np.pi * h.frequency_hz(speed))
             total = mf.force.sum(axis=1)  # (F, 3) per unit amplitude
             floor = peak_force(total) * amplitude
-            scale = _ratio_scale(amplitude, h)
             ratio = None
-            defined = np.isfinite(scale)
+            defined = np.isfinite(ratio_scale(amplitude))
             if not h.is_moment and defined.any():
-                unit_scale = (amplitude * scale)[defined]  # 1/|v|
-                ratio = float((np.linalg.norm(total[defined], axis=1) * unit_scale).max())
+                # ratios per unit amplitude: the unit response itself
+                ratio = float(np.linalg.norm(total[defined], axis=1).max())
                 t_values.append(ratio)
-                kpy = np.abs(mf.force[defined][:, :, vertical]) * unit_scale[:, None]
+                kpy = np.abs(mf.force[defined][:, :, vertical])
                 peak_kpy = np.fmax(peak_kpy, kpy.max(axis=0))
             best = int(np.argmax(np.where(np.isfinite(floor), floor, -np.inf)))
             figures.append(

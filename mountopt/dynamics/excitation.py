@@ -199,12 +199,3 @@ class HarmonicExcitation:
             return moment_load(model, self.body, self.vector.astype(complex))
         jac = model.point_jacobian(self.body, self.point)
         return jac.T @ self.vector.astype(complex)
-
-    @property
-    def reference_norm(self) -> float:
-        """Euclidean norm of the unit vector: 1, or √2 for a rotating force [-].
-
-        Ratios divide by a(s) · this, the Euclidean norm of the complex excitation vector,
-        as the floor-force ratio's numerator is the Euclidean norm of the complex total force.
-        """
-        return float(np.linalg.norm(self.vector))

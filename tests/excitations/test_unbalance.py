@@ -64,6 +64,11 @@ def test_response_over_speed_is_the_closed_form_to_1e_10():
     np.testing.assert_allclose(response.amplitude, U * omega**2, rtol=1e-14)
     floor = np.abs((K_VERTICAL + 1j * C_VERTICAL * omega) * expected)
     np.testing.assert_allclose(response.floor_force_n, floor, rtol=1e-10)
+    # Ratios divide by the amplitude U Ω² (DESIGN §5's "excitation amplitude").
+    np.testing.assert_allclose(
+        response.mounts[0].force_ratio["y"], floor / (U * omega**2), rtol=1e-10
+    )
+    np.testing.assert_allclose(response.total_force_ratio, floor / (U * omega**2), rtol=1e-10)
 
 
 def test_it_is_not_the_constant_force_curve():
