@@ -260,64 +260,29 @@ def decouple_roll(
     if problem.analysis.torque_axis is None:
         raise ValueError("decoupling roll needs analysis.torque_axis (the crank or spindle axis)")
     study = build_study(problem)
-    model = study.model
-    mount_rows = [s for s, e in enumerate(model.elements) if e.is_mount]
-    specs = list(problem.mounts)
-    free_j = [
-        j
-        for j, spec in enumerate(specs)
-        if spec.region is not None or (spec.tilt is not None and spec.tilt.min is not None)
-    ]
-    if not free_j:
-        raise ValueError("no mount has a free tilt (tilt min/max) or a region")
-    free = [mount_rows[j] for j in free_j]
-    axes, bounds, offsets, boxes, ranges = [], [], [], [], []
-    for j in free_j:
-        spec = specs[j]
-        tilt = spec.tilt
-        angle0 = 0.0 if tilt is None else tilt.design_angle
-        offsets.append(angle0)
-        axes.append(None if tilt is None else np.asarray(tilt.axis))
-        if tilt is not None and tilt.min is not None:
-            bounds.append((tilt.min - angle0, tilt.max - angle0))
-        else:
-            bounds.append((0.0, 0.0))
-        at = np.asarray(spec.at, float)
-        if spec.region is not None:
-            boxes.append(np.stack([spec.region.min, spec.region.max], axis=1))
-        else:
-            boxes.append(np.stack([at, at], axis=1))
-        ranges.append(study.mounts[j].load_range)
+    free = _FreeMounts.of(problem, study)
     if omega_max is None and study.forcing_ranges:
         lowest = min(r.frequency_range_hz[0] for r in study.forcing_ranges)
         omega_max = 2 * np.pi * lowest / study.isolation_ratio
-    index = {specs[j].name: i for i, j in enumerate(free_j)}
-    pairs = [(index[a], index[b]) for a, b in problem.design.pairs if a in index and b in index]
     program = RollProgram(
-        model,
-        free,
-        axes,
-        np.array(bounds),
-        np.array(boxes),
+        study.model,
+        free.elements,
+        free.axes,
+        free.bounds,
+        free.boxes,
         np.asarray(problem.analysis.torque_axis),
         kind,
-        ranges,
-        pairs,
-        np.array(offsets),
+        free.load_ranges,
+        free.pairs,
+        free.offsets,
         omega_max,
     )
-    positions0 = np.array([model.elements[s].position for s in free])
-    bounds = np.array(bounds)
+    positions0 = np.array([study.model.elements[s].position for s in free.elements])
     best = None
     for fraction in np.linspace(0.0, 1.0, starts):
-        t0 = bounds[:, 0] + fraction * (bounds[:, 1] - bounds[:, 0])
+        t0 = free.bounds[:, 0] + fraction * (free.bounds[:, 1] - free.bounds[:, 0])
         t, p, success, status, iterations = program.solve(program.initial_point(positions0, t0))
-        angles = {
-            specs[j].name: float(offsets[i] + t[i])
-            for i, j in enumerate(free_j)
-            if specs[j].tilt is not None
-        }
-        positions = {specs[j].name: tuple(float(v) for v in p[i]) for i, j in enumerate(free_j)}
+        angles, positions = free.design(t, p)
         outcome = _checked(
             problem,
             kind,
@@ -333,6 +298,75 @@ def decouple_roll(
         if best is None or rank < best[0]:
             best = (rank, outcome)
     return best[1]
+
+
+@dataclass(frozen=True)
+class _FreeMounts:
+    """The mounts whose angle or position the program chooses, and their bounds."""
+
+    names: tuple[str, ...]
+    tilted: tuple[bool, ...]
+    elements: tuple[int, ...]
+    axes: tuple[np.ndarray | None, ...]
+    bounds: np.ndarray  # (m, 2) angle relative to the design angle [rad]
+    offsets: np.ndarray  # (m,) design angle [rad]
+    boxes: np.ndarray  # (m, 3, 2) position bounds [m]
+    load_ranges: tuple[tuple[float, float] | None, ...]
+    pairs: tuple[tuple[int, int], ...]
+
+    @classmethod
+    def of(cls, problem, study) -> _FreeMounts:
+        mount_rows = [s for s, e in enumerate(study.model.elements) if e.is_mount]
+        chosen = [
+            j
+            for j, m in enumerate(problem.mounts)
+            if m.region is not None or (m.tilt is not None and m.tilt.min is not None)
+        ]
+        if not chosen:
+            raise ValueError("no mount has a free tilt (tilt min/max) or a region")
+        specs = [problem.mounts[j] for j in chosen]
+        offsets = np.array([0.0 if m.tilt is None else m.tilt.design_angle for m in specs])
+        bounds = np.array(
+            [
+                (m.tilt.min - a, m.tilt.max - a)
+                if m.tilt is not None and m.tilt.min is not None
+                else (0.0, 0.0)
+                for m, a in zip(specs, offsets, strict=True)
+            ]
+        )
+        boxes = np.array(
+            [
+                np.stack([m.region.min, m.region.max], axis=1)
+                if m.region is not None
+                else np.stack([m.at, m.at], axis=1)
+                for m in specs
+            ],
+            dtype=float,
+        )
+        index = {m.name: i for i, m in enumerate(specs)}
+        return cls(
+            tuple(m.name for m in specs),
+            tuple(m.tilt is not None for m in specs),
+            tuple(mount_rows[j] for j in chosen),
+            tuple(None if m.tilt is None else np.asarray(m.tilt.axis) for m in specs),
+            bounds,
+            offsets,
+            boxes,
+            tuple(study.mounts[j].load_range for j in chosen),
+            tuple(
+                (index[a], index[b]) for a, b in problem.design.pairs if a in index and b in index
+            ),
+        )
+
+    def design(self, t: np.ndarray, p: np.ndarray) -> tuple[dict, dict]:
+        """(mount → absolute angle, mount → position) of program variables t, p (m, 3)."""
+        angles = {
+            name: float(self.offsets[i] + t[i])
+            for i, name in enumerate(self.names)
+            if self.tilted[i]
+        }
+        positions = {name: tuple(float(v) for v in p[i]) for i, name in enumerate(self.names)}
+        return angles, positions
 
 
 def _kernel_coupling(model, torque_axis, kind: str) -> tuple[float, np.ndarray]:
