@@ -17,9 +17,8 @@ import itertools
 import numpy as np
 
 import mountopt
-from mountopt.model.loading import load_problem_dict
-
 from mountopt.model import Catalog
+from mountopt.model.loading import load_problem_dict
 
 MASS = 600.0
 SIZE = (1.4, 0.7, 0.9)

@@ -37,9 +37,7 @@ def test_floor_forces_on_inclined_mounts_sum_to_the_weight():
 def test_floor_forces_on_inclined_mounts_have_no_moment_about_the_cog():
     forces = _forces(mountopt.analyze(machine()))
     arms = np.array([at for _, at, *_ in MOUNTS]) - np.array(COG)
-    np.testing.assert_allclose(
-        np.cross(arms, forces).sum(axis=0), 0.0, atol=TOL * WEIGHT * 1.0
-    )
+    np.testing.assert_allclose(np.cross(arms, forces).sum(axis=0), 0.0, atol=TOL * WEIGHT * 1.0)
 
 
 def test_static_load_is_the_force_along_each_load_axis():
@@ -125,6 +123,4 @@ def test_a_mechanism_under_gravity_gets_no_false_equilibrium():
         assert any(w.startswith("static state:") for w in result.warnings)
     else:
         total = MASS + 150.0
-        np.testing.assert_allclose(
-            forces.sum(axis=0), [0.0, -total * G, 0.0], atol=TOL * total * G
-        )
+        np.testing.assert_allclose(forces.sum(axis=0), [0.0, -total * G, 0.0], atol=TOL * total * G)
