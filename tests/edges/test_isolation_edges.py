@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import mountopt
-from mountopt.dynamics import isolation_verdict
+from mountopt.dynamics import isolation_verdict, mount_damping_ratio
 
 from .machines import machine, typed_machine
 
@@ -178,3 +178,35 @@ def test_sweep_ratio_with_modes_on_both_sides_equals_analyze():
     assert row["isolation_ratio"] == pytest.approx(speed[0] / freqs[2], rel=1e-12)
     assert row["isolation_ratio"] == pytest.approx(result.isolation.ratio, rel=1e-12)
     assert not row["isolation_ok"] and result.isolation.ok is False
+
+
+# -- the damping ratio of one mount (eq. 34) --------------------------------------------------
+
+
+def test_mount_damping_ratio_closed_form():
+    # ζ = b / (2√(c m)): b = 400 N s/m, c = 4e6 N/m, m = 100 kg → 400 / (2·2e4) = 0.01
+    assert mount_damping_ratio(400.0, 4.0e6, 100.0) == pytest.approx(0.01, rel=1e-15)
+    # below 1 kg and 1 N/m the formula still holds (no threshold but zero)
+    assert mount_damping_ratio(1.0, 0.5, 2.0) == pytest.approx(0.5, rel=1e-15)
+    assert mount_damping_ratio(1.0, 2.0, 0.5) == pytest.approx(0.5, rel=1e-15)
+
+
+@pytest.mark.parametrize(("stiffness", "mass"), [(4.0e5, 0.0), (0.0, 100.0), (4.0e5, -5.0)])
+def test_mount_without_mass_or_stiffness_has_no_damping_ratio(stiffness, mass):
+    assert np.isnan(mount_damping_ratio(400.0, stiffness, mass))
+
+
+def test_analyze_reports_each_mounts_damping_ratio_from_its_static_load():
+    from .machines import MOUNTS
+
+    result = mountopt.analyze(machine())
+    for (_, _, _, k), mount in zip(MOUNTS, result.mounts, strict=True):
+        share = mount.static_load_n / 9.80665  # m = static load / g (eq. 34)
+        damping = 0.002 * k[1]  # machine_dict's damping along the load axis
+        expected = damping / (2.0 * np.sqrt(k[1] * share))
+        assert mount.damping_ratio == pytest.approx(expected, rel=1e-12)
+
+
+def test_required_ratio_is_a_float():
+    verdict = isolation_verdict(np.array([1.0]), (10.0, 20.0), 2)
+    assert type(verdict.required) is float and verdict.required == 2.0
