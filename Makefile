@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench clean mutate
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -28,3 +28,9 @@ bench: $(VENV)/.installed-test
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
+
+# Mutation testing (not in CI: about 15 s per mutant here). FILES= limits it to some modules,
+# e.g. `make mutate FILES=mountopt/dynamics/static.py`; see tests/README.md.
+FILES ?=
+mutate: $(VENV)/.installed-test
+	$(BIN)/python tests/mutation/mutate.py $(FILES)

@@ -1,8 +1,14 @@
 """Speed of the lathe analysis: modes + 501-point FRF at all mounts.
 
-Baseline, measured in the same process: a plain loop of ``scipy.linalg.solve`` of the dynamic
-stiffness at each frequency. Prints the ratio; see benchmarks/README.md for recorded figures.
-Run: ``make bench`` (or ``.venv/bin/python benchmarks/bench_analysis.py``).
+Baselines, measured in the same process on the same model, each doing the same work (assembly,
+undamped modes, displacement and floor force at every mount on every frequency):
+
+1. **competent** (leads): one stacked ``numpy.linalg.solve`` of the dynamic stiffness over
+   all frequencies at once, the project's own direct path ``mount_forces(modes=None)``;
+2. naive: a Python loop of ``scipy.linalg.solve`` per frequency.
+
+Prints both ratios and the agreement of the three results; see benchmarks/README.md for the
+recorded figures. Run: ``make bench`` (or ``.venv/bin/python benchmarks/bench_analysis.py``).
 """
 
 from __future__ import annotations
@@ -46,6 +52,11 @@ def measure(name: str) -> None:
         modes = damped_modes(m.mass, m.damping, m.stiffness, m.hysteretic)
         return mount_forces(model, m, modes, excitation, omega)
 
+    def stacked_direct():
+        m = assemble(dataclasses.replace(model))
+        undamped_modes(m.mass, m.stiffness)
+        return mount_forces(model, m, None, excitation, omega)
+
     def scipy_loop():
         m = assemble(dataclasses.replace(model))
         undamped_modes(m.mass, m.stiffness)
@@ -54,9 +65,15 @@ def measure(name: str) -> None:
         return np.array([output @ scipy.linalg.solve(m.dynamic_stiffness(w), load) for w in omega])
 
     fast = modal_pipeline()
+    direct = stacked_direct()
     slow = scipy_loop()
     agree = np.max(np.abs(fast.displacement.reshape(len(omega), -1) - slow)) / np.max(np.abs(slow))
+    agree_direct = np.max(np.abs(fast.displacement - direct.displacement)) / np.max(
+        np.abs(direct.displacement)
+    )
+    agree_force = np.max(np.abs(fast.force - direct.force)) / np.max(np.abs(direct.force))
     t_fast = best_of(modal_pipeline)
+    t_direct = best_of(stacked_direct, repeats=10)
     t_slow = best_of(scipy_loop, repeats=5)
     t_full = best_of(
         lambda: mountopt.analyze(mountopt.load_problem(ROOT / "problems" / name)), repeats=10
@@ -65,11 +82,15 @@ def measure(name: str) -> None:
         f"{name}: n = {model.n_dofs} coordinates, {len(omega)} frequencies, "
         f"{len(model.mounts)} mounts"
     )
-    print(f"  modes + FRF (modal sum, eq. 28): {1e3 * t_fast:8.3f} ms")
-    print(f"  modes + FRF (scipy solve loop) : {1e3 * t_slow:8.3f} ms")
-    print(f"  ratio loop / modal             : {t_slow / t_fast:8.1f} x")
-    print(f"  max relative difference        : {agree:8.1e}")
-    print(f"  whole `analyze` incl. loading  : {1e3 * t_full:8.3f} ms")
+    print(f"  modes + FRF (modal sum, eq. 28)       : {1e3 * t_fast:8.3f} ms")
+    print(f"  modes + FRF (stacked numpy solve)     : {1e3 * t_direct:8.3f} ms")
+    print(f"  modes + FRF (scipy solve loop)        : {1e3 * t_slow:8.3f} ms")
+    print(f"  ratio stacked solve / modal (leading) : {t_direct / t_fast:8.1f} x")
+    print(f"  ratio scipy loop / modal              : {t_slow / t_fast:8.1f} x")
+    print(f"  max rel. difference, modal vs stacked : {agree_direct:8.1e} (displacement)")
+    print(f"                                        : {agree_force:8.1e} (floor force)")
+    print(f"  max rel. difference, modal vs loop    : {agree:8.1e}")
+    print(f"  whole `analyze` incl. loading         : {1e3 * t_full:8.3f} ms")
 
 
 def main() -> None:

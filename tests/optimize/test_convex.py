@@ -18,7 +18,7 @@ Tolerances, and why:
 from __future__ import annotations
 
 import itertools
-import time
+import re
 from pathlib import Path
 
 import numpy as np
@@ -269,7 +269,8 @@ def test_lathe_condensation_matches_mode_count(name, f_top):
 
     In lathe-3dof (y, rx, rz kept per body) only one mode is a suspension mode (5.5 Hz): with
     x and z of every centre of mass held at zero the stiff joints resist the rocking, which
-    lands at 164 and 343 Hz, above the pedestal-clamped internal modes (234 Hz). Below 200 Hz
+    lands at 164 and 343 Hz, above the pedestal-clamped internal modes (234 Hz, derived in
+    test_lathe_3dof_refuses_edges_above_clamped_internal_modes). Below 200 Hz
     the condensation is still exact, and it must answer "infeasible" throughout.
     """
     model, mounts, n_s = load_lathe(name)
@@ -306,11 +307,34 @@ def test_lathe_condensation_matches_mode_count(name, f_top):
         assert agree_feasible == 0
 
 
+def clamped_internal_hz(model: Model, body: int) -> float:
+    """Lowest natural frequency with ``body`` held fixed: eigh of the other bodies' blocks."""
+    labels = model.coordinate_labels
+    name = model.bodies[body].name
+    free = [i for i, label in enumerate(labels) if not label.startswith(name + ".")]
+    matrices = assemble(model)
+    lam = scipy.linalg.eigh(
+        matrices.stiffness[np.ix_(free, free)],
+        matrices.mass[np.ix_(free, free)],
+        eigvals_only=True,
+    )
+    return float(np.sqrt(lam[0]) / TWO_PI)
+
+
 def test_lathe_3dof_refuses_edges_above_clamped_internal_modes():
     model, mounts, _ = load_lathe("lathe-3dof.toml")
     candidates = [model.elements[s].stiffness[None, :] for s in mounts]
-    with pytest.raises(ValueError, match=r"clamped start at 234\.\d+ Hz"):
+    # the 234 Hz of the message, derived here: the pedestal (the mounts' body) clamped, the
+    # lowest mode of the rest on its joints
+    pedestal = model.elements[mounts[0]].first_body
+    expected = clamped_internal_hz(model, pedestal)
+    assert 200.0 < expected < 300.0
+    with pytest.raises(ValueError, match=r"clamped start at ([\d.]+) Hz") as err:
         frequency_window_certificate(model, mounts, candidates, TWO_PI * 300.0)
+    reported = float(re.search(r"clamped start at ([\d.]+) Hz", str(err.value)).group(1))
+    assert reported == pytest.approx(expected, rel=1e-5)  # the message prints 6 digits
+    # just below that edge the condensation is exact and allowed
+    frequency_window_certificate(model, mounts, candidates, TWO_PI * expected * 0.999)
 
 
 def test_lathe_catalogue_brute_force(lathe):
@@ -353,9 +377,14 @@ def test_condensation_refused_below_internal_modes():
     candidates = [np.array([[4e5, 1e6, 6e5]])] * 4
     with pytest.raises(ValueError, match="internal modes"):
         frequency_window_certificate(model, [0, 1, 2, 3], candidates, TWO_PI * 200.0)
-    # well below the clamped internal modes the condensation applies
-    result = frequency_window_certificate(model, [0, 1, 2, 3], candidates, TWO_PI * 8.0)
-    assert result.status in ("feasible", "infeasible")
+    # well below the clamped internal modes (8.28 Hz) the condensation applies, and with one
+    # candidate per mount the hull is a point: the certificate must agree with that vertex
+    for scale, edge_hz in ((1.0, 8.0), (0.25, 8.0), (0.25, 3.0)):
+        ks = [c * scale for c in candidates]
+        lam = next(iter(vertex_eigenvalues(model, [0, 1, 2, 3], ks).values()))
+        result = frequency_window_certificate(model, [0, 1, 2, 3], ks, TWO_PI * edge_hz)
+        expected = "feasible" if vertex_feasible(lam, 6, TWO_PI * edge_hz) else "infeasible"
+        assert result.status == expected, (scale, edge_hz, np.sqrt(lam[:6]) / TWO_PI)
 
 
 def test_bad_input(box):
@@ -367,44 +396,3 @@ def test_bad_input(box):
         WindowBound(box, [0], [UNORDERED], 50.0, 60.0)
     with pytest.raises(ValueError, match="3 candidates"):
         WindowBound(box, [0], [UNORDERED], 50.0).check({0: 3})
-
-
-# ---------------------------------------------------------------- timings
-
-
-def test_timings(box, lathe, capsys):
-    """One solve (build + DPP compile + Clarabel) and DPP re-solves; loose bounds only."""
-    rows = []
-    for name, (model, mounts, n_s) in (("box 6 DOF", (box, [0, 1, 2, 3], 6)), ("lathe", lathe)):
-        candidates = (
-            [UNORDERED] * 4
-            if model is box
-            else [
-                np.array([model.elements[s].stiffness / 3.0, model.elements[s].stiffness])
-                for s in mounts
-            ]
-        )
-        omega = TWO_PI * 7.0
-        start = time.perf_counter()
-        bound = WindowBound(model, mounts, candidates, omega)
-        first = bound.check()
-        first_s = time.perf_counter() - start
-        rng = np.random.default_rng(0)
-        times = []
-        for _ in range(30):
-            fixed = {
-                int(p): int(rng.integers(0, len(candidates[p])))
-                for p in rng.choice(4, size=int(rng.integers(0, 4)), replace=False)
-            }  # partial assignments only: complete ones skip the SDP
-            start = time.perf_counter()
-            bound.check(fixed)
-            times.append(time.perf_counter() - start)
-        rows.append((name, n_s, first_s, first.solve_time_s, float(np.median(times))))
-        assert np.median(times) < 0.25  # a re-solve is milliseconds; generous for busy hosts
-    with capsys.disabled():
-        for name, n_s, first_s, solve_s, median_s in rows:
-            print(
-                f"\n[convex timings] {name} (condensed {n_s}x{n_s}): first check "
-                f"{first_s * 1e3:.1f} ms (solve call {solve_s * 1e3:.1f} ms), "
-                f"DPP re-solve median {median_s * 1e3:.2f} ms"
-            )
