@@ -16,36 +16,26 @@ from mountopt.analysis import analyze_study, build_study
 from mountopt.optimize import design_space, solve
 from mountopt.optimize.discrete import search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
-from mountopt.optimize.solve import _checked
 
+from .plain_reference import BoxCase, every_design
 from .small_problems import box_problem
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def brute_force(problem, objective="transmissibility"):
-    """Every assignment through the numpy kernel's full analysis (the independent reference)."""
-    space = design_space(problem)
-    best = (np.inf, None)
-    for choice in itertools.product(*(range(n) for n in space.group_sizes)):
-        types = space.types_of(np.array(choice))
-        result = analyze_study(build_study(problem, types=types))
-        if not _checked(result, problem):
-            continue
-        value = (
-            result.transmissibility
-            if objective == "transmissibility"
-            else sum(t.price for t in types.values())
-        )
-        if value < best[0]:
-            best = (value, {k: t.name for k, t in types.items()})
-    return best
+def brute_force(case: BoxCase, objective="transmissibility"):
+    """Best feasible design by the plain reference (shares no code with the search)."""
+    feasible = [d for d in every_design(case) if d.feasible]
+    if not feasible:
+        return np.inf, None
+    best = min(feasible, key=lambda d: getattr(d, objective))
+    return getattr(best, objective), dict(zip(("M1", "M2", "M3", "M4"), best.types, strict=True))
 
 
 @pytest.mark.parametrize("objective", ["transmissibility", "cost"])
 def test_optimum_equals_brute_force(objective):
     problem = box_problem(objective=objective)
-    value, design = brute_force(problem, objective)
+    value, design = brute_force(BoxCase(), objective)
     assert design is not None
     result = solve(problem)
     assert result.status == "optimal"
@@ -54,25 +44,47 @@ def test_optimum_equals_brute_force(objective):
         assert {m.name: m.type for m in result.mounts} == design
 
 
-def test_evaluator_matches_kernel_design_by_design():
-    # Batched screen and objective against the kernel's analyze on all 81 designs:
-    # frequencies to 1e-9 relative (eigvalsh of the whitened pencil vs eigh), loads and T to 1e-9.
+def test_evaluator_matches_plain_reference_on_every_design():
+    # Batched screen and objective against the plain per-design reference on all 81 designs:
+    # frequencies to 1e-9 relative (batched eigvalsh of the whitened pencil vs scipy eigh),
+    # static loads and T to 1e-9 (one 6×6 solve each), every feasibility verdict equal.
     problem = box_problem()
     space = design_space(problem)
     evaluator = LayoutEvaluator(space)
     choices = np.array(list(itertools.product(range(3), repeat=4)))
+    names = [[c.name for c in m.candidates] for m in space.mounts]
     screen = evaluator.screen(choices)
     objective = evaluator.transmissibility(choices)
-    for i in range(0, len(choices), 7):
-        result = analyze_study(build_study(problem, types=space.types_of(choices[i])))
+    reference = every_design(BoxCase())
+    assert len(reference) == len(choices)
+    for i, (choice, plain) in enumerate(zip(choices, reference, strict=True)):
+        assert tuple(names[s][c] for s, c in enumerate(choice)) == plain.types
+        np.testing.assert_allclose(screen.frequency_hz[i], plain.frequency_hz, rtol=1e-9)
+        np.testing.assert_allclose(screen.load[i], plain.load_n, rtol=1e-9)
+        assert bool(screen.isolation_ok[i]) == plain.isolation_ok
+        assert bool(screen.load_ok[i]) == plain.load_ok
+        assert bool(screen.feasible[i]) == plain.feasible
+        assert objective[i] == pytest.approx(plain.transmissibility, rel=1e-9)
+    # the verdicts are not all alike, so the comparison can fail
+    assert 0 < sum(d.feasible for d in reference) < len(reference)
+    assert 0 < sum(d.isolation_ok for d in reference) and 0 < sum(d.load_ok for d in reference)
+
+
+def test_analyze_matches_plain_reference_on_every_design():
+    problem = box_problem()
+    space = design_space(problem)
+    for choice, plain in zip(
+        itertools.product(range(3), repeat=4), every_design(BoxCase()), strict=True
+    ):
+        result = analyze_study(build_study(problem, types=space.types_of(np.array(choice))))
         np.testing.assert_allclose(
-            screen.frequency_hz[i], [m.frequency_hz for m in result.modes], rtol=1e-9
+            [m.frequency_hz for m in result.modes], plain.frequency_hz, rtol=1e-9
         )
         np.testing.assert_allclose(
-            screen.load[i], [m.static_load_n for m in result.mounts], rtol=1e-9
+            [m.static_load_n for m in result.mounts], plain.load_n, rtol=1e-9
         )
-        assert objective[i] == pytest.approx(result.transmissibility, rel=1e-9)
-        assert bool(screen.feasible[i]) == _checked(result, problem)
+        assert result.isolation.ok == plain.isolation_ok
+        assert result.transmissibility == pytest.approx(plain.transmissibility, rel=1e-9)
 
 
 def test_point_displacement_matches_kernel_direct_solve():
@@ -119,7 +131,12 @@ def test_mirror_pairs_take_the_same_type():
     types = {m.name: m.type for m in result.mounts}
     assert types["M1"] == types["M2"] and types["M3"] == types["M4"]
     # brute force over paired designs only (the space already ties them)
-    value, _ = brute_force(problem)
+    paired = [
+        d
+        for d in every_design(BoxCase())
+        if d.feasible and d.types[0] == d.types[1] and d.types[2] == d.types[3]
+    ]
+    value = min(d.transmissibility for d in paired)
     assert result.objective == pytest.approx(value, rel=1e-9)
     assert result.search["designs"] == 9
 
@@ -191,10 +208,10 @@ def test_displacement_objective_and_response_bounds_against_brute_force():
     space = design_space(problem)
     evaluator = LayoutEvaluator(space)
     best = np.inf
-    for choice in itertools.product(range(3), repeat=4):
-        types = space.types_of(np.array(choice))
-        result = analyze_study(build_study(problem, types=types))
-        if not _checked(result, problem) or result.transmissibility > 0.2:
+    for choice, plain in zip(
+        itertools.product(range(3), repeat=4), every_design(BoxCase()), strict=True
+    ):
+        if not plain.feasible or plain.transmissibility > 0.2:
             continue
         best = min(best, float(evaluator.responses(np.array([choice]))[1][0]))
     solved = solve(problem)
