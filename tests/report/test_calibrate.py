@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from mountopt.analysis import build_study
 from mountopt.measured import (
     calibrate,
     read_csv,
@@ -17,6 +18,7 @@ from mountopt.measured import (
 )
 
 from .conftest import DAMPING_FACTOR, LATHE_3DOF, LATHE_MEASURED, STIFFNESS_FACTOR
+from .peaks_reference import true_vertical_peaks
 
 
 @pytest.fixture(scope="module")
@@ -72,8 +74,11 @@ def test_only_stiffness_from_frequencies(lathe, tmp_path):
     path.write_text("mount,peak frequency [Hz]\nM1,5.3\nM2,5.25\nM3,6\nM4,5.6\n")
     fit = calibrate(lathe, read_measured(path), parameters=("stiffness",))
     assert len(fit.parameters) == 1
-    # f ∝ √k: the mean measured frequency over the computed 5.49 Hz, squared
-    assert fit.parameters[0].value == pytest.approx((5.5375 / 5.49) ** 2, rel=0.02)
+    # f ∝ √k: the mean measured frequency over the model's, squared. The model's (5.49 Hz)
+    # is derived here: the peak of the vertical displacement at each mount by direct solve.
+    computed = np.mean(list(true_vertical_peaks(build_study(lathe)).values()))
+    measured = np.mean([5.3, 5.25, 6.0, 5.6])  # the file written above (Table 1)
+    assert fit.parameters[0].value == pytest.approx((measured / computed) ** 2, rel=0.02)
     with_damping = calibrate(lathe, read_measured(path))
     assert any("damping factor of ES 3x50 is poorly determined" in w for w in with_damping.warnings)
 

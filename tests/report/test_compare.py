@@ -12,6 +12,7 @@ from mountopt.measured import MeasuredData, MeasuredFRF, ModelFRF, compare, read
 from mountopt.report.units import DisplayUnits
 
 from .conftest import LATHE_3DOF, LATHE_MEASURED
+from .peaks_reference import true_vertical_peaks
 
 TABLE_1_COLUMNS = [
     "value",
@@ -28,7 +29,7 @@ def lathe_result(lathe):
     return mountopt.analyze(lathe)
 
 
-def test_lathe_table_1_layout(lathe_result):
+def test_lathe_table_1_layout(lathe_result, lathe_study):
     table = compare(lathe_result, read_measured(LATHE_MEASURED))
     columns, rows = table.layout(DisplayUnits("mm"))
     assert columns == TABLE_1_COLUMNS
@@ -44,9 +45,22 @@ def test_lathe_table_1_layout(lathe_result):
         disp = np.array(next(m for m in response.mounts if m.name == row.mount).displacement_m["y"])
         assert row.computed == pytest.approx(disp.max(), rel=2e-3)
         assert row.deviation == pytest.approx((row.measured - row.computed) / row.computed)
+    # computed frequency: the peak of the vertical displacement at each mount, derived here
+    # by a second method (kernel direct solve, eq. 28 not used, maximised on a continuous
+    # frequency by scipy) instead of the 5.49 Hz once written here. compare picks the peak on
+    # the 0.1 Hz grid of the analysis and refines it by a parabola: within 5 mHz of the true
+    # peak for a resonance about 1 Hz wide.
+    peaks = true_vertical_peaks(lathe_study)
     for row in table.block("frequency"):
-        assert row.computed == pytest.approx(5.49, abs=0.02)
-    assert table.max_abs_deviation == pytest.approx(0.121, abs=0.01)
+        assert row.computed == pytest.approx(peaks[row.mount], abs=5e-3)
+        assert row.computed == pytest.approx(5.49, abs=0.02)  # the model's bounce, not 5.37
+    # the largest deviation is the measured 6 Hz of support 3 against the computed peak, or
+    # an amplitude row: recomputed from the rows' measured values and the independent peaks
+    deviations = [
+        abs(r.measured - peaks[r.mount]) / peaks[r.mount] for r in table.block("frequency")
+    ]
+    deviations += [abs(r.deviation) for r in table.block("amplitude")]
+    assert table.max_abs_deviation == pytest.approx(max(deviations), rel=2e-3)
 
 
 def test_unperturbed_synthetic_measurement_matches(lathe, lathe_study, lathe_result):
