@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test lint bench clean mutate
+.PHONY: demo test lint bench clean mutate planted
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -34,3 +34,7 @@ clean:
 FILES ?=
 mutate: $(VENV)/.installed-test
 	$(BIN)/python tests/mutation/mutate.py $(FILES)
+
+# The planted bugs of issue 19, each applied to a copy of the tree: the suite must catch all.
+planted: $(VENV)/.installed-test
+	$(BIN)/python tests/mutation/planted.py

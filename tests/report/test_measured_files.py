@@ -129,7 +129,7 @@ def test_pick_peak_interpolates_a_parabola_exactly():
     edge = pick_peak(f, f)  # rising to the end: no interior maximum
     assert not edge.interpolated and edge.frequency_hz == 10.0
     assert pick_peak(f, y, band_hz=(6.0, 10.0)).frequency_hz == 6.0
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="no sample in the frequency band"):
         pick_peak(f, y, band_hz=(20.0, 30.0))
 
 

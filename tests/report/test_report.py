@@ -145,6 +145,6 @@ def test_parse_units_and_formats():
     assert parse_units("µm").length_label == "µm"
     assert parse_units(None).length == "mm"
     assert parse_formats("png, HTML") == ("png", "html")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"unknown format \(none given\); choose from svg"):
         parse_formats(",")
     assert np.isclose(DisplayUnits("mm").stiffness_value(1.5e6), 1500.0)
