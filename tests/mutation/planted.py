@@ -54,7 +54,7 @@ BUGS = (
     Planted(
         "symmetry: excitation-mirror check dropped",
         "if not _excitations_map(study.excitations, reflect, q, tol):\n            continue\n",
-        "",
+        "pass\n",
         ("tests/edges/test_symmetry_guards.py",),
     ),
     Planted(
