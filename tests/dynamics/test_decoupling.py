@@ -63,3 +63,27 @@ def test_torque_roll_axis_is_the_inertia_weighted_axis():
     model = box_on_four_mounts()
     direction, _ = torque_roll_axis(model, [1.0, 0.0, 0.0])
     np.testing.assert_allclose(direction, [1.0, 0.0, 0.0], atol=1e-14)
+
+
+def test_kinetic_energy_shares_of_the_asymmetric_machine_against_a_second_eigen_solver():
+    # The raised off-centre machine with products of inertia and 30° mounts (test_closed_form):
+    # no mode is pure. Reference: eigenvectors of M⁻¹C by numpy's unsymmetric eig, scaled to
+    # φᵀMφ = 1, and E_jr = φ_jr (M φ_r)_j written out; shares may be negative where products
+    # of inertia couple rotations, but each mode's sum to 1. Sign-free, so eig's arbitrary
+    # signs do not matter.
+    from .test_closed_form import _asymmetric_model, _reference_mass, _reference_stiffness
+
+    model = _asymmetric_model()
+    modes, ked = _ked(model)
+    mass, stiffness = _reference_mass(), _reference_stiffness()
+    values, vectors = np.linalg.eig(np.linalg.solve(mass, stiffness))
+    order = np.argsort(values.real)
+    vectors = vectors[:, order].real
+    vectors /= np.sqrt(np.einsum("ir,ij,jr->r", vectors, mass, vectors))
+    reference = vectors * (mass @ vectors)
+    for j, name in enumerate(("x", "y", "z", "rx", "ry", "rz")):
+        # well-separated modes: eig and eigh agree on the shapes to ~1e-10
+        np.testing.assert_allclose(ked[name], reference[j], atol=1e-8)
+    np.testing.assert_allclose(np.array(list(ked.values())).sum(axis=0), 1.0, atol=1e-12)
+    assert np.max(np.array(list(ked.values()))) < 0.99  # really coupled
+    assert np.all(np.diff(modes.omega) > 1e-3 * modes.omega[-1])  # separated, shapes unique
