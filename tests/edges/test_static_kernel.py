@@ -1,0 +1,79 @@
+"""`dynamics.static_state` on its edges: singular stiffness that gravity does or does not load.
+
+Hand calculations on a box on four vertical mounts with their load axes vertical:
+- with only vertical stiffness k_y (x, z and yaw free, C singular, Cholesky refused) the box
+  still sinks by W / Σk_y (the singular directions are not loaded by gravity);
+- with no vertical stiffness at all the weight cannot be carried: UnderSupportedError.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mountopt.dynamics import (
+    ElasticElement,
+    Model,
+    UnderSupportedError,
+    assemble,
+    box_body,
+    static_state,
+)
+
+G = 9.80665
+POINTS = ((0.5, 0.0, 0.3), (0.5, 0.0, -0.3), (-0.5, 0.0, 0.3), (-0.5, 0.0, -0.3))
+
+
+def _box(stiffness, cog_x: float = 0.0) -> Model:
+    body = box_body("box", (1.2, 0.6, 0.8), (cog_x, 0.5, 0.0), 2000.0)
+    mounts = [
+        ElasticElement(f"M{i}", 0, None, p, stiffness=stiffness) for i, p in enumerate(POINTS)
+    ]
+    return Model((body,), tuple(mounts))
+
+
+def test_vertical_only_mounts_carry_the_weight_by_least_squares():
+    ky = 3.0e5
+    model = _box((0.0, ky, 0.0))
+    matrices = assemble(model)
+    assert np.linalg.matrix_rank(matrices.stiffness) == 3  # y, rx, rz only: singular
+    state = static_state(model, matrices)
+    weight = model.bodies[0].mass * G
+    # symmetric layout, CoG over the centroid: a pure sink of W / (4 k_y)
+    np.testing.assert_allclose(state.compression, weight / (4 * ky), rtol=1e-12)
+    np.testing.assert_allclose(state.force.sum(axis=0), [0.0, -weight, 0.0], atol=1e-9 * weight)
+    np.testing.assert_allclose(state.coordinates[[0, 2, 3, 4, 5]], 0.0, atol=1e-12)
+    np.testing.assert_allclose(state.load(np.full(4, ky)), weight / 4, rtol=1e-12)
+
+
+def test_vertical_only_mounts_share_an_offset_weight_by_the_lever_rule():
+    # CoG at x = 0.2 between mounts at x = ±0.5: front pair 0.7 W / 2 each, rear 0.3 W / 2
+    ky = 3.0e5
+    model = _box((0.0, ky, 0.0), cog_x=0.2)
+    state = static_state(model, assemble(model))
+    weight = model.bodies[0].mass * G
+    expected = weight * np.array([0.35, 0.35, 0.15, 0.15])
+    np.testing.assert_allclose(state.load(np.full(4, ky)), expected, rtol=1e-9)
+    np.testing.assert_allclose(-state.force[:, 1], expected, rtol=1e-9)
+
+
+def test_load_is_stiffness_times_compression():
+    model = _box((2.0e5, 5.0e5, 3.0e5), cog_x=0.1)
+    state = static_state(model, assemble(model))
+    k = np.array([4.0e5, 5.0e5, 6.0e5, 7.0e5])  # any stiffness: the product, element-wise
+    np.testing.assert_allclose(state.load(k), k * state.compression, rtol=1e-15)
+    assert np.all(state.compression > 0.0)  # compressed under gravity
+    np.testing.assert_allclose(state.compression, -state.deformation[:, 1], rtol=1e-15)
+
+
+def test_no_vertical_stiffness_cannot_carry_the_weight():
+    model = _box((2.0e5, 0.0, 3.0e5))
+    with pytest.raises(UnderSupportedError, match="the mounts cannot carry the weight"):
+        static_state(model, assemble(model))
+
+
+def test_no_mounts_at_all_cannot_carry_the_weight():
+    body = box_body("box", (1.2, 0.6, 0.8), (0.0, 0.5, 0.0), 2000.0)
+    model = Model((body,), ())
+    with pytest.raises(UnderSupportedError, match="stiffness matrix is singular"):
+        static_state(model, assemble(model))
