@@ -134,9 +134,7 @@ def _mount_deformations(delta: np.ndarray):
 
 
 def _strain_energy(delta: np.ndarray) -> float:
-    return sum(
-        0.5 * (k @ e**2 + kr @ t**2) for e, t, k, kr, _ in _mount_deformations(delta)
-    )
+    return sum(0.5 * (k @ e**2 + kr @ t**2) for e, t, k, kr, _ in _mount_deformations(delta))
 
 
 def _reference_stiffness() -> np.ndarray:
@@ -210,3 +208,63 @@ def test_asymmetric_static_mount_forces_equal_hand_calculation():
     np.testing.assert_allclose(moment, 0.0, atol=1e-9 * ASYM_MASS * G)
     # the inclined mounts carry shear in global axes: R vs Rᵀ changes these
     assert abs(state.force[0, 0]) > 10.0 and abs(state.force[2, 2]) > 10.0
+
+
+def _energy_matrix(values_of) -> np.ndarray:
+    """Σ_s of the quadratic form ½ Σ_i v_i e_i² by polarisation, v_i = values_of(s) (6,)."""
+
+    def energy(delta):
+        total = 0.0
+        for s, (e, t, *_rest) in enumerate(_mount_deformations(delta)):
+            v = values_of(s)
+            total += 0.5 * (v[:3] @ e**2 + v[3:] @ t**2)
+        return total
+
+    unit = np.eye(6)
+    return np.array(
+        [
+            [energy(unit[i] + unit[j]) - energy(unit[i]) - energy(unit[j]) for j in range(6)]
+            for i in range(6)
+        ]
+    )
+
+
+def test_asymmetric_damping_and_hysteretic_matrices_equal_hand_calculation():
+    damping = [(900.0, 3000.0, 1200.0), (500.0, 2100.0, 800.0), (1300.0, 4000.0, 600.0),
+               (700.0, 2500.0, 1500.0)]  # fmt: skip
+    rotational_damping = (20.0, 35.0, 15.0)
+    loss = [(0.1, 0.15, 0.05), (0.0, 0.0, 0.0), (0.2, 0.1, 0.3), (0.05, 0.05, 0.05)]
+    body = RigidBody("frame", ASYM_MASS, ASYM_COG, ASYM_INERTIA)
+    mounts = [
+        ElasticElement(name, 0, None, at, axes, k, b, kr, rotational_damping, eta)
+        for (name, at, axes, k, kr), b, eta in zip(ASYM_MOUNTS, damping, loss, strict=True)
+    ]
+    matrices = assemble(Model((body,), tuple(mounts)))
+    b_ref = _energy_matrix(lambda s: np.concatenate([damping[s], rotational_damping]))
+    # hysteretic: η k on the translational axes only (the rotational stiffness is elastic)
+    h_ref = _energy_matrix(
+        lambda s: np.concatenate([np.multiply(loss[s], ASYM_MOUNTS[s][3]), np.zeros(3)])
+    )
+    np.testing.assert_allclose(matrices.damping, b_ref, rtol=0, atol=1e-9 * np.abs(b_ref).max())
+    np.testing.assert_allclose(matrices.hysteretic, h_ref, rtol=0, atol=1e-9 * np.abs(h_ref).max())
+    assert abs(b_ref[0, 5]) > 1.0 and abs(h_ref[1, 3]) > 1.0  # lever-arm terms present
+    # the dynamic stiffness is C + iH − Ω²M + iΩB
+    omega = 2 * np.pi * 7.3
+    expected = matrices.stiffness + 1j * h_ref - omega**2 * _reference_mass() + 1j * omega * b_ref
+    np.testing.assert_allclose(
+        matrices.dynamic_stiffness(omega), expected, rtol=0, atol=1e-9 * np.abs(expected).max()
+    )
+
+
+def test_stiffness_beyond_float_range_names_the_element():
+    body = RigidBody("frame", ASYM_MASS, ASYM_COG, ASYM_INERTIA)
+    mounts = [
+        ElasticElement("soft", 0, None, (0.5, 0.0, 0.3), stiffness=(1e5, 1e5, 1e5)),
+        ElasticElement("huge", 0, None, (-1.9, 0.0, 1.3), stiffness=(1e308, 1e308, 1e308)),
+    ]
+    # numpy warns of the overflow on the way (counted, not an error, in the product)
+    with (
+        np.errstate(over="ignore", invalid="ignore"),
+        pytest.raises(ValueError, match=r"the assembled stiffness matrix overflows.*huge"),
+    ):
+        assemble(Model((body,), tuple(mounts)))
