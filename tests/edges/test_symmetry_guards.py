@@ -16,8 +16,6 @@ a false mirror then returns its worse image.
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import pytest
 
@@ -155,16 +153,48 @@ def test_symmetric_joints_keep_the_mirror():
     _check_against_brute_force(_with_head((0.2, -0.2)), expect_skipped=True)
 
 
-def test_off_plane_response_point_breaks_the_mirror():
+@pytest.mark.parametrize("side", [0.3, -0.3])
+def test_off_plane_response_point_breaks_the_mirror(side):
     # Fails on the code of this commit: group_symmetries does not look at design.point, so
     # 34 of 81 designs are skipped as mirror images although their displacement at a point
-    # off the plane differs from their image's.
+    # off the plane differs from their image's. With the point at z = −0.3 m solve returns
+    # "optimal" 9.208e-6 m where the optimum (search without the mirror) is 8.866e-6 m.
     data = box_dict()
     data["design"].update(
-        {"objective": "displacement", "point": [0.5, 0.7, 0.3], "point_body": "box"}
+        {"objective": "displacement", "point": [0.5, 0.7, side], "point_body": "box"}
     )
     result = solve(problem(data))
     assert result.search["mirror_images_skipped"] == 0
-    symmetric = copy.deepcopy(data)
-    symmetric["design"]["point"] = [0.5, 0.7, 0.0]
-    assert solve(problem(symmetric)).search["mirror_images_skipped"] > 0
+
+
+def test_response_point_on_the_plane_keeps_the_mirror():
+    data = box_dict()
+    data["design"].update(
+        {"objective": "displacement", "point": [0.5, 0.7, 0.0], "point_body": "box"}
+    )
+    assert solve(problem(data)).search["mirror_images_skipped"] > 0
+
+
+def _floor_case(direction, wave=None) -> dict:
+    data = box_dict()
+    floor = {"name": "tram", "direction": list(direction), "displacement": 1e-5}
+    if wave is not None:
+        floor.update({"wave_speed": 150.0, "wave_direction": list(wave)})
+    data["floor_excitations"] = [floor]
+    data["design"].update(
+        {"objective": "floor_motion", "point": [0.12, 0.9, 0.0], "point_body": "box"}
+    )
+    return data
+
+
+@pytest.mark.parametrize(
+    ("direction", "wave"),
+    [((0.0, 1.0, 0.3), None), ((0.0, 1.0, -0.3), None), ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0))],
+    ids=["floor-motion-+z", "floor-motion--z", "wave-along-z"],
+)
+def test_off_plane_floor_excitation_breaks_the_mirror(direction, wave):
+    # Fails on the code of this commit: group_symmetries does not look at the floor
+    # excitations. With the floor moving along (0, 1, −0.3) solve returns "optimal"
+    # 9.558e-5 m where the optimum (search without the mirror) is 8.957e-5 m.
+    result = solve(problem(_floor_case(direction, wave)))
+    assert result.search["mirror_images_skipped"] == 0
