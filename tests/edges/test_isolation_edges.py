@@ -64,6 +64,11 @@ def test_mode_at_the_lowest_speed_is_not_below_it():
     assert verdict.ratio == 2.0
 
 
+def test_a_mode_below_1_hz_counts():
+    # any positive frequency is a suspension mode: 0.5 Hz below 10 Hz gives the ratio 20
+    assert isolation_verdict(np.array([0.5]), (10.0, 20.0)).ratio == 20.0
+
+
 def test_free_motions_do_not_give_a_ratio():
     # a zero frequency (free motion) is not a suspension mode below the speeds
     assert isolation_verdict(np.array([0.0]), (10.0, 20.0)).ratio is None
