@@ -1,6 +1,7 @@
 """Plant the bugs of issue 19 one at a time and check that the suite catches each.
 
     python tests/mutation/planted.py [--only NAME]   (or `make planted`; not in CI)
+    python tests/mutation/planted.py --mutant MUTMUT_NAME --tests PATH [PATH ...]
 
 The six one-line bugs that the suite once let through, and the lever-arm sign flip that only
 a degenerate-model test caught. Each is applied to a copy of the tree (the working tree is
@@ -8,6 +9,10 @@ never touched) and the tests named for it are run there; the bug counts as caugh
 fail. The code is found by its text anywhere under mountopt/, so the check survives files
 being moved; a bug whose text no longer exists is reported as "code changed" (update the
 entry). Exit code 1 if a planted bug is not caught.
+
+``--mutant`` does the same for one mutant of a `make mutate` run (its changed line, from
+``mutmut show``): the quick way to check that a new test kills a survivor without a mutmut
+rerun.
 """
 
 from __future__ import annotations
@@ -117,12 +122,24 @@ def check(bug: Planted) -> str:
         return f"error (pytest exit {run.returncode}): {run.stdout[-300:]}"
 
 
+def mutant_bug(name: str, tests: list[str]) -> Planted:
+    """The one-line change of a mutmut mutant as a planted bug."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    from mutate import diff_of  # the driver's reading of `mutmut show`
+
+    removed, added = diff_of(name)
+    return Planted(name, removed, added, tuple(tests))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", help="run the bugs whose name contains this text")
+    parser.add_argument("--mutant", action="append", help="a mutmut mutant name (repeatable)")
+    parser.add_argument("--tests", nargs="+", default=["tests/edges", "tests/dynamics"])
     args = parser.parse_args(argv)
+    bugs = [mutant_bug(m, args.tests) for m in args.mutant] if args.mutant else BUGS
     missed = 0
-    for bug in BUGS:
+    for bug in bugs:
         if args.only and args.only not in bug.name:
             continue
         verdict = check(bug)
