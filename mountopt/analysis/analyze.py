@@ -163,7 +163,7 @@ def _damped_results(modes: DampedModes, mass: np.ndarray) -> tuple[list[DampedMo
     """
     lam = modes.eigenvalues
     real = {int(i) for i in modes.overdamped()}
-    roots = sorted([int(i) for i in modes.oscillating()] + sorted(real), key=lambda i: abs(lam[i]))
+    roots = sorted([*(int(i) for i in modes.oscillating()), *real], key=lambda i: abs(lam[i]))
     position = {i: p for p, i in enumerate(roots)}
     partners = overdamped_partners(modes, mass)
     entries = []
