@@ -77,3 +77,12 @@ def test_no_mounts_at_all_cannot_carry_the_weight():
     model = Model((body,), ())
     with pytest.raises(UnderSupportedError, match="stiffness matrix is singular"):
         static_state(model, assemble(model))
+
+
+def test_no_stiffness_at_all_is_refused_even_without_gravity():
+    # with no gravity nothing is loaded, but a model without any stiffness is not a machine
+    # on mounts: static_state refuses it rather than returning a zero state
+    body = box_body("box", (1.2, 0.6, 0.8), (0.0, 0.5, 0.0), 2000.0)
+    model = Model((body,), (), gravity=0.0)
+    with pytest.raises(UnderSupportedError, match="the mounts cannot carry the weight"):
+        static_state(model, assemble(model))
