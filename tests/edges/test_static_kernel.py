@@ -86,3 +86,26 @@ def test_no_stiffness_at_all_is_refused_even_without_gravity():
     model = Model((body,), (), gravity=0.0)
     with pytest.raises(UnderSupportedError, match="the mounts cannot carry the weight"):
         static_state(model, assemble(model))
+
+
+def test_unloaded_singular_directions_without_gravity_give_a_zero_state():
+    # nothing loads the model: the least-squares state is zero with a zero residual, which
+    # is an equilibrium (the residual test is strict: 0 is not above 1e-8 × 0)
+    ky = 3.0e5
+    body = box_body("box", (1.2, 0.6, 0.8), (0.0, 0.5, 0.0), 2000.0)
+    mounts = [
+        ElasticElement(f"M{i}", 0, None, p, stiffness=(0.0, ky, 0.0)) for i, p in enumerate(POINTS)
+    ]
+    model = Model((body,), tuple(mounts), gravity=0.0)
+    state = static_state(model, assemble(model))
+    np.testing.assert_array_equal(state.coordinates, 0.0)
+    np.testing.assert_array_equal(state.force, 0.0)
+
+
+def test_under_support_message_is_exact():
+    model = _box((2.0e5, 0.0, 3.0e5))
+    with pytest.raises(
+        UnderSupportedError,
+        match=r"^the mounts cannot carry the weight: the stiffness matrix is singular$",
+    ):
+        static_state(model, assemble(model))
