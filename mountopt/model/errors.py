@@ -331,6 +331,11 @@ def _message(err: Any, loc: Loc, model: type[BaseModel] | None) -> str:
     if kind == "literal_error":
         return f"must be {ctx.get('expected')} (got {_show(value)})"
     if kind == "model_type" or kind == "dict_type":
+        if isinstance(value, list) and value and all(isinstance(v, dict) for v in value) and loc:
+            return (
+                f"expected a table, got an array of tables: write [{loc[-1]}] (single "
+                f"brackets), not [[{loc[-1]}]]"
+            )
         return f"expected a table, got {_describe(value)}"
     if kind in ("tuple_type", "list_type"):
         if isinstance(value, dict) and loc and isinstance(loc[-1], str):

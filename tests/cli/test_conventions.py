@@ -108,3 +108,16 @@ def test_solve_says_mirror_images_are_counted_once():
     done = CliRunner().invoke(app, ["solve", str(ROOT / "problems" / "lathe-select.toml")])
     assert done.exit_code == 0
     assert "mirror image counted once" in " ".join(done.stdout.split())
+
+
+def test_double_brackets_for_a_table_get_a_hint(tmp_path):
+    path = tmp_path / "double.toml"
+    path.write_text(
+        'name = "x"\n[[bodies]]\nname = "b"\nmass = 3.0\ncog = [0, 0, 0]\n'
+        "inertia = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+        '[[mounts]]\nname = "M1"\nbody = "b"\nat = [0, 0, 0]\nstiffness = [1, 1, 1]\n'
+        "[[operation]]\nspeed_range = [1, 2]\n"
+    )
+    done = CliRunner().invoke(app, ["analyze", str(path)])
+    assert done.exit_code == 2
+    assert "write [operation] (single brackets), not [[operation]]" in done.output
