@@ -312,9 +312,14 @@ def test_casadi_only_in_the_symbolic_package():
             for line in path.read_text(encoding="utf-8").splitlines()
         )
     ]
-    assert sorted(importers) == ["mountopt/symbolic/model.py", "mountopt/symbolic/program.py"]
+    assert sorted(importers) == [
+        "mountopt/symbolic/focal.py",
+        "mountopt/symbolic/model.py",
+        "mountopt/symbolic/program.py",
+    ]
     code = (
         "import sys, mountopt, mountopt.dynamics, mountopt.analysis, "
-        "mountopt.optimize.positions; assert 'casadi' not in sys.modules"
+        "mountopt.optimize.positions, mountopt.optimize.angles, mountopt.optimize.roll; "
+        "assert 'casadi' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
