@@ -76,6 +76,7 @@ class DiscreteResult:
     timed_out: bool = False
     blocking: dict = field(default_factory=dict)
     response_cut: int = 0
+    symmetries: list = field(default_factory=list)
 
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
@@ -204,6 +205,7 @@ def search_types(
     n_groups = len(sizes)
     total = int(np.prod(sizes))
     perms = group_symmetries(space, evaluator) if use_symmetry else []
+
     k_lo, k_hi = _stiffness_ranges(evaluator)
     members = [np.array(g) for g in space.groups]
     # Softest / stiffest value each group can contribute, over its candidates (per mount).
@@ -216,7 +218,7 @@ def search_types(
             (2 * np.pi * speed[0] / evaluator.study.isolation_ratio) ** 2,
             (2 * np.pi * speed[1] * evaluator.study.isolation_ratio) ** 2,
         )
-    result = DiscreteResult(best=None, objective=np.inf)
+    result = DiscreteResult(best=None, objective=np.inf, symmetries=perms)
     result.violations = {
         "isolation": 0,
         "load range": 0,

@@ -19,7 +19,7 @@ from .discrete import DiscreteResult, search_types
 from .evaluate import LayoutEvaluator
 from .robust import feasible_share, robust_margins
 from .space import DesignSpace, design_space
-from .symmetry import MIRROR_TOLERANCE, group_symmetries, mirror_mismatch
+from .symmetry import MIRROR_TOLERANCE, mirror_mismatch
 
 if TYPE_CHECKING:
     from ..model import Problem
@@ -233,7 +233,7 @@ def _mirror_guard(space, evaluator, search, say) -> DiscreteResult:
     """Re-run without symmetry if the chosen design and its mirror images disagree."""
     if search.best is None or not search.orbits_skipped:
         return search
-    perms = group_symmetries(space, evaluator)
+    perms = search.symmetries
     worst = max((mirror_mismatch(evaluator, search.best[None], p) for p in perms), default=0.0)
     if worst <= MIRROR_TOLERANCE:
         return search

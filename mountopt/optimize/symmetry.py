@@ -211,7 +211,7 @@ def _outputs(evaluator, choices: np.ndarray) -> list[np.ndarray]:
     """Every quantity the problem's objective and constraints read, per design (mount-order
     free): the responses only where the objective or a response bound uses them."""
     design = evaluator.space.problem.design
-    screen = evaluator.screen(choices)
+    screen = evaluator.screen(choices)  # its operating point is reused by the responses
     out = [
         screen.frequency_hz**2,  # ∝ eigenvalues: round-off relative to the largest
         np.sort(screen.load, axis=1),
@@ -222,9 +222,9 @@ def _outputs(evaluator, choices: np.ndarray) -> list[np.ndarray]:
     if kind in ("transmissibility", "displacement") or (
         design.max_transmissibility is not None or design.max_displacement is not None
     ):
-        out.extend(evaluator.responses(choices))
+        out.extend(evaluator.responses(screen=screen))
     if kind.startswith("floor") or design.max_floor_motion is not None:
-        out.extend(evaluator.floor_responses(choices))
+        out.extend(evaluator.floor_responses(screen=screen))
     if screen.decoupling is not None:
         out.append(screen.decoupling)
     return out
@@ -237,10 +237,10 @@ def mirror_mismatch(evaluator, choices: np.ndarray, perm: np.ndarray) -> float:
     displacement, floor motion and decoupling of each design and of its image under ``perm``.
     """
     choices = np.atleast_2d(choices)
-    a = _outputs(evaluator, choices)
-    b = _outputs(evaluator, mirror_image(choices, perm))
+    both = _outputs(evaluator, np.vstack([choices, mirror_image(choices, perm)]))  # one batch
     worst = 0.0
-    for x, y in zip(a, b, strict=True):
+    for value in both:
+        x, y = value[: len(choices)], value[len(choices) :]
         both = np.isfinite(x) & np.isfinite(y)
         if not np.array_equal(np.isfinite(x), np.isfinite(y)):
             return np.inf
