@@ -67,6 +67,58 @@ def _oblique_wave_bound():
     return data
 
 
+def _tables_catalog():
+    from mountopt.model import Catalog
+
+    from .small_problems import TYPES
+
+    entries = [
+        {"name": n, "stiffness": k, "damping": b, "load_range": r, "price": p, "source": "test"}
+        for n, (k, b, r, p) in TYPES.items()
+    ]
+    k = TYPES["medium"][0]
+    entries.append(
+        {
+            "name": "medium-table",  # the same static stiffness, rising with frequency
+            "stiffness": k,
+            "load_range": TYPES["medium"][2],
+            "frequency_table": {
+                "frequency_hz": [0.0, 50.0, 100.0],
+                "stiffness": [k, [1.3 * v for v in k], [1.6 * v for v in k]],
+                "loss_factor": [[0.1] * 3, [0.15] * 3, [0.2] * 3],
+            },
+            "source": "test",
+        }
+    )
+    return Catalog.from_data([("test.toml", {"family": "T", "types": entries})])
+
+
+def _table_on_one_side():
+    # Two fixed mounts on the plane x = 0 at z = ±0.4: one with a frequency table. The x
+    # mirror maps each onto itself (kept), the z mirror swaps them (dropped).
+    data = symmetric_data()
+    data["mounts"] += [
+        {"name": "F1", "body": "base", "at": [0.0, 0.0, 0.4], "type": "medium"},
+        {"name": "F2", "body": "base", "at": [0.0, 0.0, -0.4], "type": "medium-table"},
+    ]
+    return data
+
+
+def test_a_frequency_table_on_one_side_disables_that_mirror_only():
+    from mountopt.model.loading import load_problem_dict
+
+    problem = load_problem_dict(_table_on_one_side(), catalog=_tables_catalog())
+    space = design_space(problem)
+    perms = group_symmetries(space, LayoutEvaluator(space))
+    assert len(perms) == 1
+    value, design = best_design(problem)
+    result = solve(problem)
+    assert result.status == "optimal"
+    # 1e-9: the engine's table interpolation and the kernel's, per speed.
+    assert result.objective == pytest.approx(value, rel=1e-9)
+    assert {m.name: m.type for m in result.mounts} == design
+
+
 BROKEN = {
     "design point off the mirror planes": (_point_off_plane, 0),
     "floor wave along x": (_travelling_wave, 1),  # the z mirror still holds
