@@ -216,6 +216,8 @@ def render_solve(result, console: Console) -> None:
         for hint in inf.relax:
             console.print(f"  relax: {escape(hint)}")
         return
+    if not result.mounts:  # time_limit: no design was found, nothing to show
+        return
     table = Table(title="Chosen design", title_justify="left")
     for column in ("mount", "type", "x [m]", "y [m]", "z [m]", "load [N]", "rating [N]"):
         table.add_column(escape(column), justify="left" if column in ("mount", "type") else "right")
