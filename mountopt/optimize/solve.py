@@ -570,5 +570,10 @@ def _solve_regions(run: _Run, evaluator: LayoutEvaluator) -> SolveResult:
     notes = list(found.notes)
     if optimal and objective != "cost":
         notes.append("positions locally optimal (IPOPT), types exhaustive over the rest")
+    elif optimal:
+        notes.append(
+            "every cheaper assignment got a local position search (sampled positions and "
+            "IPOPT) that found no feasible positions"
+        )
     status = "optimal" if optimal else "feasible"
     return _result(run, status, found.best, found.positions, verified, notes, {}, None)
