@@ -339,11 +339,11 @@ class BatchEvaluator:
         b = per_mount(self.candidates.b, choice)
         eta = per_mount(self.candidates.eta, choice)
         tabled = self.candidates.has_table(choice).any(axis=1)
-        step = chunk or self.kernel._batch(len(omega))
-        for rows in (np.flatnonzero(~tabled), np.flatnonzero(tabled)):
+        for rows, is_tabled in ((np.flatnonzero(~tabled), False), (np.flatnonzero(tabled), True)):
+            step = chunk or self.kernel._batch(len(omega), "direct" if is_tabled else chosen)
             for start in range(0, len(rows), step):
                 sl = rows[start : start + step]
-                if tabled[sl[0]]:
+                if is_tabled:
                     z = self.kernel.mount_coefficients(
                         choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega
                     )

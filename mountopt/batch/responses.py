@@ -128,7 +128,11 @@ class ResponseKernel:
         pb = np.einsum("dsa,sabi->dbi", b[..., :3], lay.force_basis_hat)
         return k_hat, h_hat, b_hat, pk, pb
 
-    def _batch(self, n_freq: int) -> int:
+    def _batch(self, n_freq: int, method: str = "modal") -> int:
+        """Designs per step: work arrays near WORK_BYTES (numpy methods); the compiled
+        solve keeps only per-design operators, (3 n² + 6 n) · 8 bytes each."""
+        if method == "compiled":
+            return max(1, 8 * WORK_BYTES // ((3 * self.n * self.n + 6 * self.n) * 8))
         n_exc = len(self.layout.amplitudes)
         per_design = n_freq * max(n_exc, 1) * max(2 * self.n * 6, self.n * self.n * 2) * 16
         return max(1, WORK_BYTES // per_design)

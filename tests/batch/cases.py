@@ -65,9 +65,9 @@ def catalog(kind: str) -> Catalog:
     return Catalog.from_data([("test.toml", {"family": "T", "types": entries})])
 
 
-def box(kind: str = "linear", point: bool = True, **design) -> mountopt.Problem:
+def box(kind: str = "linear", point: bool = True, speed=(25.0, 60.0), **design):
     """The 600 kg box of tests/optimize with candidates of one kind."""
-    data = box_problem().model_dump()
+    data = box_problem(speed=speed).model_dump()
     if point:
         data["design"].update(point=[0.5, 0.9, 0.2], point_body="box")
     data["design"].update(design)
