@@ -5,7 +5,10 @@ designs; stiffness graded ×1.4, load ratings and prices growing with it), objec
 ``transmissibility`` over 22–60 Hz (101 speeds), one excitation. Every figure is measured in
 this run:
 
-1. **naive loop**: per design, build the model from the problem (``build_study``), assemble
+1. **competent baseline** (the reference): per design, build the model (``build_study``),
+   assemble, ``scipy.linalg.eigh``, the static solve, and the 101 speeds as one stacked
+   ``numpy.linalg.solve``; timed on 500 designs and extrapolated;
+   **naive loop** (second baseline): per design, build the model (``build_study``), assemble
    (``mountopt.dynamics.assemble``), ``scipy.linalg.eigh`` of (C, M), static solve
    (``scipy.linalg.solve``), then the floor force by one ``scipy.linalg.solve`` per speed;
    timed on 500 designs spread over the space and extrapolated to 78 125;
@@ -138,6 +141,51 @@ def write_toml(folder: Path, n_types: int, objective: str) -> Path:
     return path
 
 
+def competent(prob, ids: np.ndarray) -> tuple[float, np.ndarray]:
+    """The competent per-design baseline: seconds per design and T of each sampled design.
+
+    Per design: build the model (``build_study``), assemble, ``scipy.linalg.eigh(C, M)``,
+    the static solve, then the 101 speeds as one stacked ``numpy.linalg.solve`` and the
+    floor force of all speeds by one vectorised product (no Python loop over speeds).
+    """
+    space = design_space(prob)
+    speed = prob.operation.speed_range
+    omega = 2 * np.pi * np.linspace(speed[0], speed[1], SPEED_POINTS)
+    w = omega[:, None, None]
+    out_t = []
+    start = time.perf_counter()
+    for flat in ids:
+        groups = np.array(np.unravel_index(flat, space.group_sizes))
+        study = build_study(prob, types=space.types_of(groups))
+        model = study.model
+        mats = assemble(model)
+        scipy.linalg.eigh(mats.stiffness, mats.mass, eigvals_only=True)
+        scipy.linalg.solve(mats.stiffness, model.gravity_load(), assume_a="pos")
+        z = mats.stiffness + 1j * mats.hysteretic - w**2 * mats.mass + 1j * w * mats.damping
+        jac = model.element_jacobians
+        mounts = [s for s, e in enumerate(model.elements) if e.is_mount]
+        pk = sum(
+            model.elements[s].axes.T
+            @ (
+                (model.elements[s].stiffness * (1 + 1j * model.elements[s].loss_factor))[:, None]
+                * jac[s, :3]
+            )
+            for s in mounts
+        )
+        pb = sum(
+            model.elements[s].axes.T @ (model.elements[s].damping[:, None] * jac[s, :3])
+            for s in mounts
+        )
+        worst = 0.0
+        for e in study.excitations:
+            load = model.point_load(e.body, e.point, e.force).astype(complex)
+            x = np.linalg.solve(z, np.broadcast_to(load, z.shape[:-1])[..., None])[..., 0]
+            force = x @ pk.T + 1j * omega[:, None] * (x @ pb.T)
+            worst = max(worst, float(np.linalg.norm(force, axis=1).max()) / e.amplitude)
+        out_t.append(worst)
+    return (time.perf_counter() - start) / len(ids), np.array(out_t)
+
+
 def naive(prob, ids: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     """Seconds per design, T and lowest frequency of each sampled design."""
     space = design_space(prob)
@@ -197,18 +245,34 @@ def cli(args: list[str]) -> tuple[float, float]:
 
 def main() -> None:
     quick = "--quick" in sys.argv
+    core = "--core" in sys.argv  # only the baselines, the sweeps and the screen rate
     prob = problem()
     space = design_space(prob)
     total = space.size
     print(f"problem: 1 body, 7 free mounts x 5 types = {total:,} designs, 6 coordinates\n")
 
     sample = np.linspace(0, total - 1, 500).astype(np.int64)
+    per_competent, t_competent = competent(prob, sample)
+    competent_total = per_competent * total
+    print(
+        f"competent baseline (stacked solve of the 101 speeds): {1e3 * per_competent:.2f} "
+        f"ms/design on 500 designs → {competent_total:,.0f} s for all (extrapolated)"
+    )
     per_design, t_naive, f_naive = naive(prob, sample)
     naive_total = per_design * total
     print(
         f"naive loop: {1e3 * per_design:.2f} ms/design ({1 / per_design:,.0f} designs/s) on "
         f"500 designs → {naive_total:,.0f} s for all (extrapolated)"
     )
+    from mountopt.batch import compiled
+
+    if compiled.available:
+        start = time.perf_counter()
+        run_sweep(prob, limit=200, load=False)  # compiles (or loads the cached) kernel
+        print(
+            f"compiled kernel warm-up (first use compiles, later runs load the cache): "
+            f"{time.perf_counter() - start:.1f} s"
+        )
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -219,16 +283,19 @@ def main() -> None:
         rows = table.loc[sample]
         diff_t = np.max(np.abs(rows["transmissibility"].to_numpy() - t_naive) / t_naive)
         diff_f = np.max(np.abs(rows["f1_hz"].to_numpy() - f_naive) / f_naive)
+        diff_c = np.max(np.abs(rows["transmissibility"].to_numpy() - t_competent) / t_competent)
         print(
             f"sweep (library, in-process, to Parquet): {t_sweep:.2f} s = "
-            f"{total / t_sweep:,.0f} designs/s incl. start-up → {naive_total / t_sweep:.0f}× "
-            f"the naive loop (max rel. diff. T {diff_t:.1e}, f1 {diff_f:.1e}; "
+            f"{total / t_sweep:,.0f} designs/s → {competent_total / t_sweep:.1f}× the competent "
+            f"baseline, {naive_total / t_sweep:.0f}× the naive loop (max rel. diff. T "
+            f"{max(diff_t, diff_c):.1e}, f1 {diff_f:.1e}; "
             f"{int(table['feasible'].sum()):,} feasible)"
         )
         path = write_toml(tmp, 5, "transmissibility")
         t_cli1, rss1 = cli(["sweep", str(path), "--out", str(tmp / "c1.parquet"), "--quiet"])
         print(
             f"sweep (CLI subprocess, --workers 1): {t_cli1:.2f} s incl. imports → "
+            f"{competent_total / t_cli1:.1f}× the competent baseline, "
             f"{naive_total / t_cli1:.0f}× the naive loop; peak RSS {rss1:.0f} MB"
         )
         t_cli2, rss2 = cli(
@@ -297,6 +364,8 @@ def main() -> None:
             f"screen-only sweep, CLI --workers 2: {total / t_screen2:,.0f} designs/s incl. start-up"
         )
 
+        if core:
+            return
         # memory: screen-only sweeps of growing size, same chunk size
         big = write_toml(tmp, 10, "cost")
         sizes = [10**5, 10**6] + ([] if quick else [10**7])

@@ -284,8 +284,8 @@ def _explain(
 
 def _certified_softest(space: DesignSpace, evaluator: LayoutEvaluator) -> str:
     """An SDP lower bound on the highest suspension mode over every assignment, as text."""
-    if evaluator._curves:
-        return ""  # operating stiffness depends on the load split: no fixed candidate set
+    if evaluator._curves or evaluator.has_tables:
+        return ""  # operating stiffness depends on the load split or the frequency
     try:
         from .convex import softest_reachable_frequency
 
@@ -355,8 +355,8 @@ def _robust_margins(
         "tolerance": tolerance,
         "static_scenarios": scenarios,
         "isolation": "exact (Loewner corners)"
-        if not evaluator._curves
-        else "scenario set (nonlinear mounts)",
+        if evaluator.exact_corners
+        else "scenario set (nonlinear or frequency-dependent mounts)",
     }
     speed = evaluator.study.speed_range_hz
     if speed is not None:
