@@ -27,7 +27,6 @@ Run: ``.venv/bin/python benchmarks/bench_sweep.py [--quick]`` (``--quick`` skips
 
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
 import tempfile
@@ -39,106 +38,46 @@ import scipy.linalg
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import instances  # noqa: E402
 
 from mountopt.analysis import build_study  # noqa: E402
 from mountopt.dynamics import assemble  # noqa: E402
-from mountopt.model import Catalog  # noqa: E402
-from mountopt.model.loading import load_problem_dict  # noqa: E402
 from mountopt.optimize import design_space  # noqa: E402
 from mountopt.optimize.evaluate import SPEED_POINTS, LayoutEvaluator  # noqa: E402
 from mountopt.sweep import run_sweep  # noqa: E402
 
-POINTS = [(-0.9, -0.45), (-0.9, 0.45), (0.0, -0.45), (0.0, 0.45), (0.9, -0.45), (0.9, 0.45)]
-POINTS.append((0.3, 0.0))
 LONG = 400_000  # designs of the both-cores run with responses
 
 
-def types(n_types: int, loss: float = 0.0) -> list[dict]:
-    out = []
-    for t in range(n_types):
-        f = 1.4 ** (t * 4 / max(n_types - 1, 1))
-        entry = {
-            "name": f"T{t}",
-            "stiffness": [1.2e5 * f, 3.0e5 * f, 1.6e5 * f],
-            "damping": [300.0 * f**0.5, 900.0 * f**0.5, 300.0 * f**0.5],
-            "load_range": [600.0 * f, 5000.0 * f],
-            "price": 20.0 + 6.0 * t,
-            "source": "benchmark",
-        }
-        if loss:
-            entry["loss_factor"] = [loss] * 3
-            del entry["damping"]
-        out.append(entry)
-    return out
-
-
-def problem_data(n_types: int = 5, objective: str = "transmissibility", loss: float = 0.0):
-    names = [t["name"] for t in types(n_types)]
-    mass = 1800.0
-    return {
-        "name": f"bench sweep 7 x {n_types}",
-        "bodies": [
-            {
-                "name": "m",
-                "mass": mass,
-                "cog": [0.13, 0.5, 0.0],
-                "inertia": [[mass * 0.12, 0, 0], [0, mass * 0.3, 0], [0, 0, mass * 0.25]],
-            }
-        ],
-        "mounts": [
-            {"name": f"M{i + 1}", "body": "m", "at": [x, 0.0, z], "types": names}
-            for i, (x, z) in enumerate(POINTS)
-        ],
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "f",
-                "body": "m",
-                "at": [0.4, 1.0, 0.0],
-                "direction": [0.0, 1.0, 0.2],
-                "amplitude": 100.0,
-            }
-        ],
-        "operation": {"speed_range": [22.0, 60.0]},
-        "design": {"objective": objective, "isolation_ratio": 2.0},
-    }
-
-
 def problem(n_types: int = 5, objective: str = "transmissibility", loss: float = 0.0):
-    catalog = Catalog.from_data([("bench.toml", {"family": "B", "types": types(n_types, loss)})])
-    return load_problem_dict(problem_data(n_types, objective, loss), catalog=catalog)
+    """The benchmark's single body on 7 mounts (``instances.single_body``)."""
+    return instances.load(instances.single_body(7, n_types, objective=objective, loss=loss))
 
 
 def write_toml(folder: Path, n_types: int, objective: str) -> Path:
     """The same problem as files, for the CLI runs."""
+    data = instances.single_body(7, n_types, objective=objective)
+    return instances.write_files(folder, data, f"bench-{n_types}-{objective}")
 
-    def value(v) -> str:
-        if isinstance(v, str):
-            return json.dumps(v)
-        if isinstance(v, list | tuple):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(float(v)) if isinstance(v, float) else str(v)
 
-    def table(d: dict) -> str:
-        return "{ " + ", ".join(f"{k} = {value(v)}" for k, v in d.items()) + " }"
-
-    cat = ['family = "B"']
-    for t in types(n_types):
-        cat.append("[[types]]")
-        cat += [f"{k} = {value(v)}" for k, v in t.items()]
-    (folder / "bench.toml").write_text("\n".join(cat) + "\n")
-    data = problem_data(n_types, objective)
-    lines = [f"name = {value(data['name'])}", 'catalogs = ["bench.toml"]']
-    for key in ("bodies", "mounts", "excitations"):
-        for item in data[key]:
-            lines.append(f"[[{key}]]")
-            lines += [f"{k} = {value(v)}" for k, v in item.items()]
-    for key in ("analysis", "operation", "design"):
-        lines.append(f"[{key}]")
-        lines += [f"{k} = {value(v)}" for k, v in data[key].items()]
-    path = folder / f"bench-{n_types}-{objective}.toml"
-    path.write_text("\n".join(lines) + "\n")
-    return path
+def _force_operators(model):
+    """Σ_s R_sᵀ k_s(1 + iη_s) G_s and Σ_s R_sᵀ b_s G_s: the total floor force per coordinate."""
+    jac = model.element_jacobians
+    mounts = [s for s, e in enumerate(model.elements) if e.is_mount]
+    pk = sum(
+        model.elements[s].axes.T
+        @ (
+            (model.elements[s].stiffness * (1 + 1j * model.elements[s].loss_factor))[:, None]
+            * jac[s, :3]
+        )
+        for s in mounts
+    )
+    pb = sum(
+        model.elements[s].axes.T @ (model.elements[s].damping[:, None] * jac[s, :3]) for s in mounts
+    )
+    return pk, pb
 
 
 def competent(prob, ids: np.ndarray) -> tuple[float, np.ndarray]:
@@ -162,20 +101,7 @@ def competent(prob, ids: np.ndarray) -> tuple[float, np.ndarray]:
         scipy.linalg.eigh(mats.stiffness, mats.mass, eigvals_only=True)
         scipy.linalg.solve(mats.stiffness, model.gravity_load(), assume_a="pos")
         z = mats.stiffness + 1j * mats.hysteretic - w**2 * mats.mass + 1j * w * mats.damping
-        jac = model.element_jacobians
-        mounts = [s for s, e in enumerate(model.elements) if e.is_mount]
-        pk = sum(
-            model.elements[s].axes.T
-            @ (
-                (model.elements[s].stiffness * (1 + 1j * model.elements[s].loss_factor))[:, None]
-                * jac[s, :3]
-            )
-            for s in mounts
-        )
-        pb = sum(
-            model.elements[s].axes.T @ (model.elements[s].damping[:, None] * jac[s, :3])
-            for s in mounts
-        )
+        pk, pb = _force_operators(model)
         worst = 0.0
         for e in study.excitations:
             load = model.point_load(e.body, e.point, e.force).astype(complex)
@@ -199,20 +125,7 @@ def naive(prob, ids: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         mats = assemble(model)
         w2 = scipy.linalg.eigh(mats.stiffness, mats.mass, eigvals_only=True)
         scipy.linalg.solve(mats.stiffness, model.gravity_load(), assume_a="pos")
-        jac = model.element_jacobians
-        mounts = [s for s, e in enumerate(model.elements) if e.is_mount]
-        pk = sum(
-            model.elements[s].axes.T
-            @ (
-                (model.elements[s].stiffness * (1 + 1j * model.elements[s].loss_factor))[:, None]
-                * jac[s, :3]
-            )
-            for s in mounts
-        )
-        pb = sum(
-            model.elements[s].axes.T @ (model.elements[s].damping[:, None] * jac[s, :3])
-            for s in mounts
-        )
+        pk, pb = _force_operators(model)
         worst = 0.0
         for e in study.excitations:
             load = model.point_load(e.body, e.point, e.force)

@@ -5,7 +5,8 @@ in-memory catalogue), so ``bench_sweep.py``, ``bench_solve.py`` and the CLI (via
 :func:`write_files`) time the same spaces:
 
 - :func:`single_body` — one rigid body on ``mounts`` mounts × ``types`` linear types, the
-  centre of gravity off-centre in x and z (asymmetric); ``isolation_binds=False`` puts the
+  centre of gravity off-centre in x and a seventh mount off the symmetry
+  lines (asymmetric); ``isolation_binds=False`` puts the
   running speeds far above every suspension mode (the frequency bounds prune nothing);
 - :func:`genset` — the two-body kind: an engine on a base frame (joined by stiff joints),
   the frame on ``mounts`` mounts × ``types`` types with force–deflection curves.
@@ -89,7 +90,7 @@ def single_body(
             {
                 "name": "m",
                 "mass": mass,
-                "cog": [0.13, 0.5, 0.04],
+                "cog": [0.13, 0.5, 0.0],
                 "inertia": [[mass * 0.12, 0, 0], [0, mass * 0.3, 0], [0, 0, mass * 0.25]],
             }
         ],
