@@ -9,8 +9,9 @@ Entry point: :class:`BatchEvaluator` (``BatchEvaluator(space, positions)``), one
   tilt, isolation/load/deflection/tilt/decoupling flags, and the operating-point stiffness.
 - ``responses(groups | screen=..., method="auto", speeds=None)`` → (T, displacement): the
   DESIGN §5 floor-force objective over the 101 running speeds by the fastest exact method
-  (real modal sum with pole pairs; direct solve with loss factors; direct with per-speed
-  table values for frequency tables). ``speeds`` restricts the max to a subset of the 101
+  (compiled verified L D Lᵀ solve with numba; else the real modal sum with pole pairs, or the
+  batched direct solve with loss factors; direct with per-speed table values for frequency
+  tables). ``speeds`` restricts the max to a subset of the 101
   (a lower bound of the full objective).
 - ``floor_responses(groups | screen=...)`` → (motion transmissibility, floor motion).
 - ``robust_screen`` / ``feasible_share``: tolerance box (``mountopt.batch.tolerance``).
@@ -18,7 +19,8 @@ Entry point: :class:`BatchEvaluator` (``BatchEvaluator(space, positions)``), one
   ``exact_corners`` tells whether the tolerance corners bound every frequency.
 
 Modules: ``layout`` (whitened bases, :func:`contract`), ``candidates`` (catalogue tables),
-``statics``, ``modes``, ``responses`` (:class:`ResponseKernel`), ``tolerance``, ``engine``.
+``statics``, ``modes``, ``responses`` (:class:`ResponseKernel`), ``compiled`` (numba kernel),
+``tolerance``, ``engine``.
 """
 
 from .candidates import CandidateTables, per_mount
