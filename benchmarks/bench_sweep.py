@@ -5,7 +5,10 @@ designs; stiffness graded ×1.4, load ratings and prices growing with it), objec
 ``transmissibility`` over 22–60 Hz (101 speeds), one excitation. Every figure is measured in
 this run:
 
-1. **naive loop**: per design, build the model from the problem (``build_study``), assemble
+1. **competent baseline** (the reference): per design, build the model (``build_study``),
+   assemble, ``scipy.linalg.eigh``, the static solve, and the 101 speeds as one stacked
+   ``numpy.linalg.solve``; timed on 500 designs and extrapolated;
+   **naive loop** (second baseline): per design, build the model (``build_study``), assemble
    (``mountopt.dynamics.assemble``), ``scipy.linalg.eigh`` of (C, M), static solve
    (``scipy.linalg.solve``), then the floor force by one ``scipy.linalg.solve`` per speed;
    timed on 500 designs spread over the space and extrapolated to 78 125;
@@ -24,7 +27,6 @@ Run: ``.venv/bin/python benchmarks/bench_sweep.py [--quick]`` (``--quick`` skips
 
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
 import tempfile
@@ -36,106 +38,78 @@ import scipy.linalg
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import instances  # noqa: E402
 
 from mountopt.analysis import build_study  # noqa: E402
 from mountopt.dynamics import assemble  # noqa: E402
-from mountopt.model import Catalog  # noqa: E402
-from mountopt.model.loading import load_problem_dict  # noqa: E402
 from mountopt.optimize import design_space  # noqa: E402
 from mountopt.optimize.evaluate import SPEED_POINTS, LayoutEvaluator  # noqa: E402
 from mountopt.sweep import run_sweep  # noqa: E402
 
-POINTS = [(-0.9, -0.45), (-0.9, 0.45), (0.0, -0.45), (0.0, 0.45), (0.9, -0.45), (0.9, 0.45)]
-POINTS.append((0.3, 0.0))
 LONG = 400_000  # designs of the both-cores run with responses
 
 
-def types(n_types: int, loss: float = 0.0) -> list[dict]:
-    out = []
-    for t in range(n_types):
-        f = 1.4 ** (t * 4 / max(n_types - 1, 1))
-        entry = {
-            "name": f"T{t}",
-            "stiffness": [1.2e5 * f, 3.0e5 * f, 1.6e5 * f],
-            "damping": [300.0 * f**0.5, 900.0 * f**0.5, 300.0 * f**0.5],
-            "load_range": [600.0 * f, 5000.0 * f],
-            "price": 20.0 + 6.0 * t,
-            "source": "benchmark",
-        }
-        if loss:
-            entry["loss_factor"] = [loss] * 3
-            del entry["damping"]
-        out.append(entry)
-    return out
-
-
-def problem_data(n_types: int = 5, objective: str = "transmissibility", loss: float = 0.0):
-    names = [t["name"] for t in types(n_types)]
-    mass = 1800.0
-    return {
-        "name": f"bench sweep 7 x {n_types}",
-        "bodies": [
-            {
-                "name": "m",
-                "mass": mass,
-                "cog": [0.13, 0.5, 0.0],
-                "inertia": [[mass * 0.12, 0, 0], [0, mass * 0.3, 0], [0, 0, mass * 0.25]],
-            }
-        ],
-        "mounts": [
-            {"name": f"M{i + 1}", "body": "m", "at": [x, 0.0, z], "types": names}
-            for i, (x, z) in enumerate(POINTS)
-        ],
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "f",
-                "body": "m",
-                "at": [0.4, 1.0, 0.0],
-                "direction": [0.0, 1.0, 0.2],
-                "amplitude": 100.0,
-            }
-        ],
-        "operation": {"speed_range": [22.0, 60.0]},
-        "design": {"objective": objective, "isolation_ratio": 2.0},
-    }
-
-
 def problem(n_types: int = 5, objective: str = "transmissibility", loss: float = 0.0):
-    catalog = Catalog.from_data([("bench.toml", {"family": "B", "types": types(n_types, loss)})])
-    return load_problem_dict(problem_data(n_types, objective, loss), catalog=catalog)
+    """The benchmark's single body on 7 mounts (``instances.single_body``)."""
+    return instances.load(instances.single_body(7, n_types, objective=objective, loss=loss))
 
 
 def write_toml(folder: Path, n_types: int, objective: str) -> Path:
     """The same problem as files, for the CLI runs."""
+    data = instances.single_body(7, n_types, objective=objective)
+    return instances.write_files(folder, data, f"bench-{n_types}-{objective}")
 
-    def value(v) -> str:
-        if isinstance(v, str):
-            return json.dumps(v)
-        if isinstance(v, list | tuple):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(float(v)) if isinstance(v, float) else str(v)
 
-    def table(d: dict) -> str:
-        return "{ " + ", ".join(f"{k} = {value(v)}" for k, v in d.items()) + " }"
+def _force_operators(model):
+    """Σ_s R_sᵀ k_s(1 + iη_s) G_s and Σ_s R_sᵀ b_s G_s: the total floor force per coordinate."""
+    jac = model.element_jacobians
+    mounts = [s for s, e in enumerate(model.elements) if e.is_mount]
+    pk = sum(
+        model.elements[s].axes.T
+        @ (
+            (model.elements[s].stiffness * (1 + 1j * model.elements[s].loss_factor))[:, None]
+            * jac[s, :3]
+        )
+        for s in mounts
+    )
+    pb = sum(
+        model.elements[s].axes.T @ (model.elements[s].damping[:, None] * jac[s, :3]) for s in mounts
+    )
+    return pk, pb
 
-    cat = ['family = "B"']
-    for t in types(n_types):
-        cat.append("[[types]]")
-        cat += [f"{k} = {value(v)}" for k, v in t.items()]
-    (folder / "bench.toml").write_text("\n".join(cat) + "\n")
-    data = problem_data(n_types, objective)
-    lines = [f"name = {value(data['name'])}", 'catalogs = ["bench.toml"]']
-    for key in ("bodies", "mounts", "excitations"):
-        for item in data[key]:
-            lines.append(f"[[{key}]]")
-            lines += [f"{k} = {value(v)}" for k, v in item.items()]
-    for key in ("analysis", "operation", "design"):
-        lines.append(f"[{key}]")
-        lines += [f"{k} = {value(v)}" for k, v in data[key].items()]
-    path = folder / f"bench-{n_types}-{objective}.toml"
-    path.write_text("\n".join(lines) + "\n")
-    return path
+
+def competent(prob, ids: np.ndarray) -> tuple[float, np.ndarray]:
+    """The competent per-design baseline: seconds per design and T of each sampled design.
+
+    Per design: build the model (``build_study``), assemble, ``scipy.linalg.eigh(C, M)``,
+    the static solve, then the 101 speeds as one stacked ``numpy.linalg.solve`` and the
+    floor force of all speeds by one vectorised product (no Python loop over speeds).
+    """
+    space = design_space(prob)
+    speed = prob.operation.speed_range
+    omega = 2 * np.pi * np.linspace(speed[0], speed[1], SPEED_POINTS)
+    w = omega[:, None, None]
+    out_t = []
+    start = time.perf_counter()
+    for flat in ids:
+        groups = np.array(np.unravel_index(flat, space.group_sizes))
+        study = build_study(prob, types=space.types_of(groups))
+        model = study.model
+        mats = assemble(model)
+        scipy.linalg.eigh(mats.stiffness, mats.mass, eigvals_only=True)
+        scipy.linalg.solve(mats.stiffness, model.gravity_load(), assume_a="pos")
+        z = mats.stiffness + 1j * mats.hysteretic - w**2 * mats.mass + 1j * w * mats.damping
+        pk, pb = _force_operators(model)
+        worst = 0.0
+        for e in study.excitations:
+            load = model.point_load(e.body, e.point, e.force).astype(complex)
+            x = np.linalg.solve(z, np.broadcast_to(load, z.shape[:-1])[..., None])[..., 0]
+            force = x @ pk.T + 1j * omega[:, None] * (x @ pb.T)
+            worst = max(worst, float(np.linalg.norm(force, axis=1).max()) / e.amplitude)
+        out_t.append(worst)
+    return (time.perf_counter() - start) / len(ids), np.array(out_t)
 
 
 def naive(prob, ids: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -151,20 +125,7 @@ def naive(prob, ids: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         mats = assemble(model)
         w2 = scipy.linalg.eigh(mats.stiffness, mats.mass, eigvals_only=True)
         scipy.linalg.solve(mats.stiffness, model.gravity_load(), assume_a="pos")
-        jac = model.element_jacobians
-        mounts = [s for s, e in enumerate(model.elements) if e.is_mount]
-        pk = sum(
-            model.elements[s].axes.T
-            @ (
-                (model.elements[s].stiffness * (1 + 1j * model.elements[s].loss_factor))[:, None]
-                * jac[s, :3]
-            )
-            for s in mounts
-        )
-        pb = sum(
-            model.elements[s].axes.T @ (model.elements[s].damping[:, None] * jac[s, :3])
-            for s in mounts
-        )
+        pk, pb = _force_operators(model)
         worst = 0.0
         for e in study.excitations:
             load = model.point_load(e.body, e.point, e.force)
@@ -197,18 +158,34 @@ def cli(args: list[str]) -> tuple[float, float]:
 
 def main() -> None:
     quick = "--quick" in sys.argv
+    core = "--core" in sys.argv  # only the baselines, the sweeps and the screen rate
     prob = problem()
     space = design_space(prob)
     total = space.size
     print(f"problem: 1 body, 7 free mounts x 5 types = {total:,} designs, 6 coordinates\n")
 
     sample = np.linspace(0, total - 1, 500).astype(np.int64)
+    per_competent, t_competent = competent(prob, sample)
+    competent_total = per_competent * total
+    print(
+        f"competent baseline (stacked solve of the 101 speeds): {1e3 * per_competent:.2f} "
+        f"ms/design on 500 designs → {competent_total:,.0f} s for all (extrapolated)"
+    )
     per_design, t_naive, f_naive = naive(prob, sample)
     naive_total = per_design * total
     print(
         f"naive loop: {1e3 * per_design:.2f} ms/design ({1 / per_design:,.0f} designs/s) on "
         f"500 designs → {naive_total:,.0f} s for all (extrapolated)"
     )
+    from mountopt.batch import compiled
+
+    if compiled.available:
+        start = time.perf_counter()
+        run_sweep(prob, limit=200, load=False)  # compiles (or loads the cached) kernel
+        print(
+            f"compiled kernel warm-up (first use compiles, later runs load the cache): "
+            f"{time.perf_counter() - start:.1f} s"
+        )
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -219,16 +196,19 @@ def main() -> None:
         rows = table.loc[sample]
         diff_t = np.max(np.abs(rows["transmissibility"].to_numpy() - t_naive) / t_naive)
         diff_f = np.max(np.abs(rows["f1_hz"].to_numpy() - f_naive) / f_naive)
+        diff_c = np.max(np.abs(rows["transmissibility"].to_numpy() - t_competent) / t_competent)
         print(
             f"sweep (library, in-process, to Parquet): {t_sweep:.2f} s = "
-            f"{total / t_sweep:,.0f} designs/s incl. start-up → {naive_total / t_sweep:.0f}× "
-            f"the naive loop (max rel. diff. T {diff_t:.1e}, f1 {diff_f:.1e}; "
+            f"{total / t_sweep:,.0f} designs/s → {competent_total / t_sweep:.1f}× the competent "
+            f"baseline, {naive_total / t_sweep:.0f}× the naive loop (max rel. diff. T "
+            f"{max(diff_t, diff_c):.1e}, f1 {diff_f:.1e}; "
             f"{int(table['feasible'].sum()):,} feasible)"
         )
         path = write_toml(tmp, 5, "transmissibility")
         t_cli1, rss1 = cli(["sweep", str(path), "--out", str(tmp / "c1.parquet"), "--quiet"])
         print(
             f"sweep (CLI subprocess, --workers 1): {t_cli1:.2f} s incl. imports → "
+            f"{competent_total / t_cli1:.1f}× the competent baseline, "
             f"{naive_total / t_cli1:.0f}× the naive loop; peak RSS {rss1:.0f} MB"
         )
         t_cli2, rss2 = cli(
@@ -297,6 +277,8 @@ def main() -> None:
             f"screen-only sweep, CLI --workers 2: {total / t_screen2:,.0f} designs/s incl. start-up"
         )
 
+        if core:
+            return
         # memory: screen-only sweeps of growing size, same chunk size
         big = write_toml(tmp, 10, "cost")
         sizes = [10**5, 10**6] + ([] if quick else [10**7])

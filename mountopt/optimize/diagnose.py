@@ -247,8 +247,8 @@ def _blocking_explanation(space, evaluator, search) -> Infeasibility | None:
 
 def _certified_softest(space: DesignSpace, evaluator: LayoutEvaluator) -> str:
     """An SDP lower bound on the highest suspension mode over every assignment, as text."""
-    if evaluator._curves:
-        return ""  # operating stiffness depends on the load split: no fixed candidate set
+    if evaluator._curves or evaluator.has_tables:
+        return ""  # operating stiffness depends on the load split or the frequency
     try:
         from .convex import softest_reachable_frequency
 
