@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from ..report.terminal import SafeConsole
 from .catalog import catalog_app
 from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 from .report import calibrate as _calibrate_command
@@ -26,7 +27,7 @@ app.add_typer(catalog_app, name="catalog")
 
 
 def _fail(message: str, code: int) -> None:
-    Console(stderr=True, highlight=False, soft_wrap=True).print(
+    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(
         f"error: {_one_line(message)}", markup=False
     )
     raise typer.Exit(code)
@@ -78,7 +79,9 @@ def analyze(
         else:
             from ..report.tables import render_analysis
 
-            render_analysis(result, Console(highlight=False, width=max(130, Console().width)))
+            render_analysis(
+                result, SafeConsole(highlight=False, width=max(130, SafeConsole().width))
+            )
             return
     except Exception as err:  # reported without a traceback
         _fail(f"{file}: cannot write the result: {_one_line(err)}", EXIT_FAILURE)
@@ -124,7 +127,7 @@ def solve(
     from ..model import InputError, load_problem
     from ..optimize import solve as run_solve
 
-    err_console = Console(stderr=True, highlight=False, soft_wrap=True)
+    err_console = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
     try:
         problem = load_problem(file)
     except InputError as err:
@@ -145,7 +148,7 @@ def solve(
     else:
         from ..report.tables import render_solve
 
-        render_solve(result, Console(highlight=False, width=max(130, Console().width)))
+        render_solve(result, SafeConsole(highlight=False, width=max(130, SafeConsole().width)))
 
 
 app.command(name="sweep")(_sweep_command)

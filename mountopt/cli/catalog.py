@@ -23,6 +23,8 @@ from rich.text import Text
 import mountopt
 from mountopt.model import Catalog, InputError, ResolvedMountType, UnknownTypeError, load_catalogs
 
+from ..report.terminal import SafeConsole
+
 __all__ = ["DEFAULT_CATALOG_DIR", "catalog_app", "default_catalog_files", "type_to_dict"]
 
 EXIT_BAD_INPUT = 2
@@ -53,7 +55,9 @@ JsonOption = Annotated[
 
 
 def _fail(message: str) -> NoReturn:
-    Console(stderr=True, highlight=False, soft_wrap=True).print(f"error: {message}", markup=False)
+    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(
+        f"error: {message}", markup=False
+    )
     raise typer.Exit(EXIT_BAD_INPUT)
 
 
@@ -147,7 +151,7 @@ def _truncate(text: str, width: int) -> str:
 
 
 def _console() -> Console:
-    return Console(highlight=False, width=max(160, Console().width))
+    return SafeConsole(highlight=False, width=max(160, SafeConsole().width))
 
 
 @catalog_app.command("list")
@@ -197,7 +201,7 @@ def list_types(
     console = _console()
     width = console.measure(table, options=console.options.update_width(10_000)).maximum
     if width > console.width:  # a wide table is printed whole rather than squeezed
-        console = Console(highlight=False, width=width)
+        console = SafeConsole(highlight=False, width=width)
     console.print(table)
 
 

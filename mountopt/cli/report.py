@@ -17,6 +17,8 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table as RichTable
 
+from ..report.terminal import SafeConsole
+
 if TYPE_CHECKING:
     from ..measured import ComparisonTable, MeasuredData
     from ..model import Problem
@@ -28,12 +30,14 @@ from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 
 
 def _fail(message: str, code: int) -> NoReturn:
-    Console(stderr=True, highlight=False, soft_wrap=True).print(f"error: {message}", markup=False)
+    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(
+        f"error: {message}", markup=False
+    )
     raise typer.Exit(code)
 
 
 def _console() -> Console:
-    return Console(highlight=False, width=max(130, Console().width))
+    return SafeConsole(highlight=False, width=max(130, SafeConsole().width))
 
 
 def _units(text: str) -> DisplayUnits:
@@ -120,7 +124,7 @@ def report(
     except ValueError as err:
         _fail(f"--formats: {err}", EXIT_BAD_INPUT)
     problem = _problem(file)
-    err_console = Console(stderr=True, highlight=False, soft_wrap=True)
+    err_console = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
     try:
         output = build_report(
             problem,

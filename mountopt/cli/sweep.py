@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
 
+from ..report.terminal import SafeConsole
 from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 
 EXIT_INTERRUPTED = 130
@@ -26,7 +26,7 @@ _PRINT_ROWS = 25
 def _fail(message: str, code: int) -> None:
     """One line on stderr (an exception's text may hold newlines), then exit with ``code``."""
     text = " ".join(line.strip() for line in str(message).splitlines() if line.strip())
-    Console(stderr=True, highlight=False, soft_wrap=True).print(f"error: {text}", markup=False)
+    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(f"error: {text}", markup=False)
     raise typer.Exit(code)
 
 
@@ -113,7 +113,7 @@ def sweep(
     """Evaluate every combination of the mounts' candidate types; one row per design."""
     from ..model import InputError, load_problem
 
-    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    err = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
     try:
         problem = load_problem(file)
         from ..sweep.store import output_format
@@ -142,7 +142,10 @@ def sweep(
     from .app import _warn_free_motions
 
     _warn_free_motions(
-        problem, Console(stderr=True, highlight=False, soft_wrap=True, quiet=quiet), file, "sweep"
+        problem,
+        SafeConsole(stderr=True, highlight=False, soft_wrap=True, quiet=quiet),
+        file,
+        "sweep",
     )
 
     def on_start(plan, resumed: int) -> None:
@@ -248,7 +251,7 @@ def sweep(
 def _render(run, best, robust, pareto_path, robust_path, tolerance, samples) -> None:
     from rich.table import Table
 
-    console = Console(highlight=False, width=max(130, Console().width))
+    console = SafeConsole(highlight=False, width=max(130, SafeConsole().width))
     plan, summary = run.plan, run.summary
     objective = plan.problem.design.objective
     share = summary.feasible / summary.designs if summary.designs else 0.0

@@ -207,13 +207,26 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
     return tables
 
 
+def markdown_text(text: object) -> str:
+    """Text from the problem (names, titles) made inert in Markdown.
+
+    HTML is escaped (``<script>`` stays text: Markdown renderers pass raw HTML through),
+    control characters and newlines are written as escapes (a newline would break a table
+    row or start a new block), and the characters that open Markdown syntax inside a line
+    (``|``, ``[``, ``]``, ``*``, ``_``, `````) are backslash-escaped.
+    """
+    from ..model.errors import printable
+
+    out = html.escape(printable(str(text)), quote=False)
+    for ch in ("\\", "|", "[", "]", "*", "_", "`"):
+        out = out.replace(ch, "\\" + ch)
+    return out
+
+
 def table_markdown(table: Table) -> str:
     """A GitHub-flavoured Markdown table with a bold caption line."""
-
-    def cell(text: str) -> str:
-        return text.replace("|", "\\|")
-
-    lines = [f"**{table.title}**", ""]
+    cell = markdown_text
+    lines = [f"**{cell(table.title)}**", ""]
     lines.append("| " + " | ".join(cell(c) for c in table.columns) + " |")
     lines.append(
         "|"
@@ -334,22 +347,23 @@ def render_markdown(
     image_format : str or None
         The image file format written beside the page; None lists the figures by title.
     """
-    lines = [f"# {title}", ""]
+    md = markdown_text
+    lines = [f"# {md(title)}", ""]
     for section in sections:
-        lines += [f"## {section.title}", ""]
+        lines += [f"## {md(section.title)}", ""]
         for heading, tables in section.columns:
             if len(section.columns) > 1:
-                lines += [f"### {heading}", ""]
+                lines += [f"### {md(heading)}", ""]
             for table in tables:
                 lines += [table_markdown(table), ""]
-        lines += [f"> {n}" for n in section.notes]
+        lines += [f"> {md(n)}" for n in section.notes]
         if section.notes:
             lines.append("")
     if figures:
         lines += ["## Figures", ""]
     for fig in figures:
         if image_format is None:
-            lines += [f"- {fig.title}", ""]
+            lines += [f"- {md(fig.title)}", ""]
         else:
-            lines += [f"![{fig.title}]({fig.name}.{image_format})", ""]
+            lines += [f"![{md(fig.title)}]({fig.name}.{image_format})", ""]
     return "\n".join(lines)

@@ -581,3 +581,85 @@ def test_truncated_universal_files_are_refused(tmp_path: Path) -> None:
     clipped.write_text("".join(short))
     with pytest.raises(MeasuredDataError, match=r"incomplete|cannot read"):
         read_uff58(clipped)
+
+
+HOSTILE_NAMES = """name = "lathe <script>alert(1)</script>\\n| x | \\u001b]0;pwned\\u0007\\u001b[2J"
+[[bodies]]
+name = "box\\u001b[31m"
+mass = 400.0
+cog = [0.0, 0.3, 0.0]
+inertia = [[40.0, 0, 0], [0, 60.0, 0], [0, 0, 40.0]]
+[[mounts]]
+name = "M1 <b>|\\nrow"
+body = "box\\u001b[31m"
+at = [-0.4, 0.0, -0.3]
+stiffness = [2e5, 5e5, 2e5]
+[[mounts]]
+name = "M2"
+body = "box\\u001b[31m"
+at = [0.4, 0.0, -0.3]
+stiffness = [2e5, 5e5, 2e5]
+[[mounts]]
+name = "M3"
+body = "box\\u001b[31m"
+at = [0.0, 0.0, 0.4]
+stiffness = [2e5, 5e5, 2e5]
+[analysis]
+band = [0.5, 20.0]
+points = 5
+[[excitations]]
+name = "f<script>"
+body = "box\\u001b[31m"
+at = [0.1, 0.2, 0.05]
+direction = [0.0, 1.0, 0.0]
+amplitude = 50.0
+"""
+
+
+def test_names_are_escaped_in_report_md_and_on_the_terminal(tmp_path: Path) -> None:
+    """Was: report.md embedded names raw (``<script>``, newlines breaking table rows), and
+    the terminal obeyed escape sequences from the problem's name (clear screen, window
+    title)."""
+    path = tmp_path / "p.toml"
+    path.write_text(HOSTILE_NAMES, encoding="utf-8")
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    done = subprocess.run(
+        [sys.executable, "-m", "mountopt.cli", "analyze", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=REPO,
+        env=env,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    for stream in (done.stdout, done.stderr):
+        assert "\x1b" not in stream and "\x07" not in stream
+    assert "\\x1b[2J" in done.stdout  # shown as written, not obeyed
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mountopt.cli",
+            "report",
+            str(path),
+            "--out",
+            str(tmp_path / "r"),
+            "--formats",
+            "md",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=REPO,
+        env=env,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    text = (tmp_path / "r" / "report.md").read_text(encoding="utf-8")
+    assert "<script>" not in text and "<b>" not in text and "\x1b" not in text
+    assert "&lt;script&gt;" in text
+    rows = [line for line in text.splitlines() if line.startswith("|")]
+    assert rows and all(line.endswith("|") for line in rows)  # no row broken by a newline
+    mount_rows = [line for line in rows if "M1" in line]
+    assert mount_rows and all("\\\\n" in line or "\\n" in line for line in mount_rows)
