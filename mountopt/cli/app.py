@@ -33,17 +33,23 @@ def _fail(message: str, code: int) -> None:
     raise typer.Exit(code)
 
 
-def _warn_free_motions(problem, console: Console, file: object, action: str) -> None:
-    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``), and
-    each free motion is named as ``analyze`` names it."""
+def layout_warnings(problem, file: object, action: str) -> list[str]:
+    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``); the
+    warnings naming each free motion as ``analyze`` names it, to print after the result
+    (warnings come after an error line or not at all)."""
     from ..analysis.support import free_motion_warnings, layout_free_motions
 
     try:
         free = layout_free_motions(problem)
     except Exception as err:  # reported without a traceback, one exit code per fault
         _fail(*failure(err, file, action))
-    for line in free_motion_warnings(free):
-        console.print(f"warning: {line}", markup=False)
+    return [f"warning: {line}" for line in free_motion_warnings(free)]
+
+
+def print_warnings(lines: list[str], console: Console) -> None:
+    """The warnings, each one printable line, on the given (stderr) console."""
+    for line in lines:
+        console.print(line, markup=False)
 
 
 def _one_line(message: object) -> str:
@@ -132,7 +138,7 @@ def solve(
         problem = load_problem(file)
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
-    _warn_free_motions(problem, err_console, file, "solve")
+    warnings = layout_warnings(problem, file, "solve")
     try:
         result = run_solve(
             problem,
@@ -149,6 +155,7 @@ def solve(
         from ..report.tables import render_solve
 
         render_solve(result, SafeConsole(highlight=False, width=max(130, SafeConsole().width)))
+    print_warnings(warnings, err_console)
 
 
 app.command(name="sweep")(_sweep_command)

@@ -139,113 +139,114 @@ def sweep(
 
     show_bar = not quiet and not json_output and sys.stderr.isatty()
     talk = not quiet and not json_output
-    from .app import _warn_free_motions
+    from .app import layout_warnings, print_warnings
 
-    _warn_free_motions(
-        problem,
-        SafeConsole(stderr=True, highlight=False, soft_wrap=True, quiet=quiet),
-        file,
-        "sweep",
-    )
+    warnings = [] if quiet else layout_warnings(problem, file, "sweep")
+    try:
 
-    def on_start(plan, resumed: int) -> None:
-        if talk:
-            again = f", {resumed:,} already done" if resumed else ""
-            err.print(
-                f"sweep: {plan.designs:,} designs in {plan.chunks:,} chunks of {plan.chunk:,}"
-                f"{again} → {out}",
-                markup=False,
+        def on_start(plan, resumed: int) -> None:
+            if talk:
+                again = f", {resumed:,} already done" if resumed else ""
+                err.print(
+                    f"sweep: {plan.designs:,} designs in {plan.chunks:,} chunks of {plan.chunk:,}"
+                    f"{again} → {out}",
+                    markup=False,
+                )
+
+        previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+        keep = max(top, robust_top if tolerance is not None else 0, 1)
+        try:
+            run = run_sweep(
+                problem,
+                out,
+                workers=workers,
+                scheduler=scheduler,
+                chunk=chunk,
+                resume=resume,
+                progress=True if show_bar else None,
+                limit=limit,
+                yes=yes,
+                responses=responses,
+                method=method,
+                modes=modes,
+                pareto=pareto,
+                keep=keep,
+                load=False,
+                on_start=on_start,
+            )
+        except SweepInterrupted as stop:
+            where = f" are kept in {stop.parts}" if stop.parts is not None else " are lost"
+            _fail(
+                f"interrupted: {stop.done:,} of {stop.total:,} designs{where}; continue with: "
+                f"mountopt sweep {file} --out {out} --resume",
+                EXIT_INTERRUPTED,
+            )
+        except KeyboardInterrupt:
+            _fail("interrupted before the sweep started", EXIT_INTERRUPTED)
+        except Exception as error:  # reported without a traceback, one exit code per fault
+            _fail(*failure(error, file, "sweep"))
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+        summary = run.summary
+        pareto_path = robust_path = None
+        robust = None
+        try:
+            if pareto is not None and summary.pareto is not None:
+                pareto_path = sidecar_path(out, "pareto")
+                write_table(summary.pareto, pareto_path)
+            if tolerance is not None and summary.best is not None and len(summary.best):
+                from ..sweep.robust import robustness
+
+                ids = summary.best["design"].to_numpy()[:robust_top]
+                robust = robustness(problem, ids, tolerance, samples, seed, run.plan.method)
+                robust_path = sidecar_path(out, "robust")
+                write_table(robust, robust_path)
+        except Exception as error:
+            _fail(
+                f"{file}: sweep finished ({out}), but the follow-up failed: {error}", EXIT_FAILURE
             )
 
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
-    keep = max(top, robust_top if tolerance is not None else 0, 1)
-    try:
-        run = run_sweep(
-            problem,
-            out,
-            workers=workers,
-            scheduler=scheduler,
-            chunk=chunk,
-            resume=resume,
-            progress=True if show_bar else None,
-            limit=limit,
-            yes=yes,
-            responses=responses,
-            method=method,
-            modes=modes,
-            pareto=pareto,
-            keep=keep,
-            load=False,
-            on_start=on_start,
-        )
-    except SweepInterrupted as stop:
-        where = f" are kept in {stop.parts}" if stop.parts is not None else " are lost"
-        _fail(
-            f"interrupted: {stop.done:,} of {stop.total:,} designs{where}; continue with: "
-            f"mountopt sweep {file} --out {out} --resume",
-            EXIT_INTERRUPTED,
-        )
-    except KeyboardInterrupt:
-        _fail("interrupted before the sweep started", EXIT_INTERRUPTED)
-    except Exception as error:  # reported without a traceback, one exit code per fault
-        _fail(*failure(error, file, "sweep"))
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-    summary = run.summary
-    pareto_path = robust_path = None
-    robust = None
-    try:
-        if pareto is not None and summary.pareto is not None:
-            pareto_path = sidecar_path(out, "pareto")
-            write_table(summary.pareto, pareto_path)
-        if tolerance is not None and summary.best is not None and len(summary.best):
-            from ..sweep.robust import robustness
-
-            ids = summary.best["design"].to_numpy()[:robust_top]
-            robust = robustness(problem, ids, tolerance, samples, seed, run.plan.method)
-            robust_path = sidecar_path(out, "robust")
-            write_table(robust, robust_path)
-    except Exception as error:
-        _fail(f"{file}: sweep finished ({out}), but the follow-up failed: {error}", EXIT_FAILURE)
-
-    best = summary.best.head(top) if summary.best is not None else None
-    if json_output:
-        doc = {
-            "out": str(out),
-            "designs": run.plan.designs,
-            "space_size": run.plan.space_size,
-            "feasible": summary.feasible,
-            "objective": problem.design.objective,
-            "violations": summary.violations,
-            "seconds": run.seconds,
-            "designs_per_second": _plain(run.rate),
-            "evaluated": run.evaluated,
-            "resumed_designs": run.resumed,
-            "already_complete": run.already_complete,
-            "executor": run.executor,
-            "workers": run.workers,
-            "chunk": run.plan.chunk,
-            "columns": run.columns,
-            "best": _records(best),
-        }
-        if pareto is not None:
-            doc["pareto"] = {
-                "objectives": summary.pareto_objectives,
-                "out": None if pareto_path is None else str(pareto_path),
-                "rows": _records(summary.pareto),
+        best = summary.best.head(top) if summary.best is not None else None
+        if json_output:
+            doc = {
+                "out": str(out),
+                "designs": run.plan.designs,
+                "space_size": run.plan.space_size,
+                "feasible": summary.feasible,
+                "objective": problem.design.objective,
+                "violations": summary.violations,
+                "seconds": run.seconds,
+                "designs_per_second": _plain(run.rate),
+                "evaluated": run.evaluated,
+                "resumed_designs": run.resumed,
+                "already_complete": run.already_complete,
+                "executor": run.executor,
+                "workers": run.workers,
+                "chunk": run.plan.chunk,
+                "columns": run.columns,
+                "best": _records(best),
             }
-        if tolerance is not None:
-            doc["robustness"] = {
-                "tolerance": tolerance,
-                "samples": samples,
-                "seed": seed,
-                "out": None if robust_path is None else str(robust_path),
-                "rows": _records(robust),
-            }
-        sys.stdout.write(json.dumps(doc, allow_nan=False) + "\n")
-        return
-    _render(run, best, robust, pareto_path, robust_path, tolerance, samples)
+            if pareto is not None:
+                doc["pareto"] = {
+                    "objectives": summary.pareto_objectives,
+                    "out": None if pareto_path is None else str(pareto_path),
+                    "rows": _records(summary.pareto),
+                }
+            if tolerance is not None:
+                doc["robustness"] = {
+                    "tolerance": tolerance,
+                    "samples": samples,
+                    "seed": seed,
+                    "out": None if robust_path is None else str(robust_path),
+                    "rows": _records(robust),
+                }
+            sys.stdout.write(json.dumps(doc, allow_nan=False) + "\n")
+            return
+        _render(run, best, robust, pareto_path, robust_path, tolerance, samples)
+
+    finally:  # the warnings after the result, or after the error line
+        print_warnings(warnings, err)
 
 
 def _render(run, best, robust, pareto_path, robust_path, tolerance, samples) -> None:
