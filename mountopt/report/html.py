@@ -212,15 +212,13 @@ def markdown_text(text: object) -> str:
 
     HTML is escaped (``<script>`` stays text: Markdown renderers pass raw HTML through),
     control characters and newlines are written as escapes (a newline would break a table
-    row or start a new block), and the characters that open Markdown syntax inside a line
-    (``|``, ``[``, ``]``, ``*``, ``_``, `````) are backslash-escaped.
+    row or start a new block), ``|`` is escaped (a cell boundary) and ``](`` (a link target)
+    is broken up. Units such as ``f [Hz]`` or ``k_y`` read as written.
     """
     from ..model.errors import printable
 
     out = html.escape(printable(str(text)), quote=False)
-    for ch in ("\\", "|", "[", "]", "*", "_", "`"):
-        out = out.replace(ch, "\\" + ch)
-    return out
+    return out.replace("|", "\\|").replace("](", "]\\(")
 
 
 def table_markdown(table: Table) -> str:
