@@ -15,6 +15,7 @@ try:  # typer ≥ 0.20 carries its own copy of click
 except ImportError:  # pragma: no cover - older typer on click
     from click import exceptions as _click_errors
 
+from ..report.terminal import SafeConsole
 from .catalog import catalog_app
 from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 from .report import calibrate as _calibrate_command
@@ -66,23 +67,29 @@ app.add_typer(catalog_app, name="catalog")
 
 
 def _fail(message: str, code: int) -> None:
-    Console(stderr=True, highlight=False, soft_wrap=True).print(
+    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(
         f"error: {_one_line(message)}", markup=False
     )
     raise typer.Exit(code)
 
 
-def _warn_free_motions(problem, console: Console, file: object, action: str) -> None:
-    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``), and
-    each free motion is named as ``analyze`` names it."""
+def layout_warnings(problem, file: object, action: str) -> list[str]:
+    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``); the
+    warnings naming each free motion as ``analyze`` names it, to print after the result
+    (warnings come after an error line or not at all)."""
     from ..analysis.support import free_motion_warnings, layout_free_motions
 
     try:
         free = layout_free_motions(problem)
     except Exception as err:  # reported without a traceback, one exit code per fault
         _fail(*failure(err, file, action))
-    for line in free_motion_warnings(free):
-        console.print(f"warning: {line}", markup=False)
+    return [f"warning: {line}" for line in free_motion_warnings(free)]
+
+
+def print_warnings(lines: list[str], console: Console) -> None:
+    """The warnings, each one printable line, on the given (stderr) console."""
+    for line in lines:
+        console.print(line, markup=False)
 
 
 def _one_line(message: object) -> str:
@@ -118,7 +125,9 @@ def analyze(
         else:
             from ..report.tables import render_analysis
 
-            render_analysis(result, Console(highlight=False, width=max(130, Console().width)))
+            render_analysis(
+                result, SafeConsole(highlight=False, width=max(130, SafeConsole().width))
+            )
             return
     except Exception as err:  # reported without a traceback
         _fail(f"{file}: cannot write the result: {_one_line(err)}", EXIT_FAILURE)
@@ -167,12 +176,12 @@ def solve(
     from ..model import InputError, load_problem
     from ..optimize import solve as run_solve
 
-    err_console = Console(stderr=True, highlight=False, soft_wrap=True)
+    err_console = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
     try:
         problem = load_problem(file)
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
-    _warn_free_motions(problem, err_console, file, "solve")
+    warnings = layout_warnings(problem, file, "solve")
     from contextlib import nullcontext
 
     from ..optimize.progress import SolveProgress
@@ -195,7 +204,8 @@ def solve(
     else:
         from ..report.tables import render_solve
 
-        render_solve(result, Console(highlight=False, width=max(130, Console().width)))
+        render_solve(result, SafeConsole(highlight=False, width=max(130, SafeConsole().width)))
+    print_warnings(warnings, err_console)
 
 
 app.command(name="sweep")(_sweep_command)

@@ -253,13 +253,24 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
     return tables
 
 
+def markdown_text(text: object) -> str:
+    """Text from the problem (names, titles) made inert in Markdown.
+
+    HTML is escaped (``<script>`` stays text: Markdown renderers pass raw HTML through),
+    control characters and newlines are written as escapes (a newline would break a table
+    row or start a new block), ``|`` is escaped (a cell boundary) and ``](`` (a link target)
+    is broken up. Units such as ``f [Hz]`` or ``k_y`` read as written.
+    """
+    from ..model.errors import printable
+
+    out = html.escape(printable(str(text)), quote=False)
+    return out.replace("|", "\\|").replace("](", "]\\(")
+
+
 def table_markdown(table: Table) -> str:
     """A GitHub-flavoured Markdown table with a bold caption line."""
-
-    def cell(text: str) -> str:
-        return text.replace("|", "\\|")
-
-    lines = [f"**{table.title}**", ""]
+    cell = markdown_text
+    lines = [f"**{cell(table.title)}**", ""]
     lines.append("| " + " | ".join(cell(c) for c in table.columns) + " |")
     lines.append(
         "|"
@@ -395,24 +406,25 @@ def render_markdown(
     verdict : str
         Markdown of the verdict, placed first.
     """
-    lines = [f"# {title}", ""]
+    md = markdown_text
+    lines = [f"# {md(title)}", ""]
     if verdict:
         lines += [verdict, ""]
     for section in sections:
-        lines += [f"## {section.title}", ""]
+        lines += [f"## {md(section.title)}", ""]
         for heading, tables in section.columns:
             if len(section.columns) > 1:
-                lines += [f"### {heading}", ""]
+                lines += [f"### {md(heading)}", ""]
             for table in tables:
                 lines += [table_markdown(table), ""]
-        lines += [f"> {n}" for n in section.notes]
+        lines += [f"> {md(n)}" for n in section.notes]
         if section.notes:
             lines.append("")
     if figures:
         lines += ["## Figures", ""]
     for fig in figures:
         if image_format is None:
-            lines += [f"- {fig.title}", ""]
+            lines += [f"- {md(fig.title)}", ""]
         else:
-            lines += [f"![{fig.title}]({fig.name}.{image_format})", ""]
+            lines += [f"![{md(fig.title)}]({fig.name}.{image_format})", ""]
     return "\n".join(lines)
