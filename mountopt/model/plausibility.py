@@ -98,12 +98,14 @@ def plausibility_warnings(problem: Problem) -> list[str]:
                 f"(about {size:.3g} m across): check its position and units (bare numbers are "
                 "metres)"
             )
-    if problem.operation is not None:
-        lo, hi = problem.operation.speed_range
+    for operation in problem.operations:
+        lo, hi = operation.speed_range
         band = problem.analysis.band
         if hi > MAX_SPEED_HZ or lo > band[1]:
+            several = len(problem.operations) > 1
+            named = f" of operation {operation.name!r}" if several else ""
             warnings.append(
-                f"speed_range {lo:g}–{hi:g} Hz lies above the analysis band {band[0]:g}–"
+                f"speed_range{named} {lo:g}–{hi:g} Hz lies above the analysis band {band[0]:g}–"
                 f"{band[1]:g} Hz{' and above 1 kHz' if hi > MAX_SPEED_HZ else ''}: if these are "
                 f'revolutions per minute, write them as "{lo:g} rpm" (= {lo / 60:.4g} Hz)'
             )
