@@ -25,6 +25,8 @@ from mountopt.model.shipped import shipped_catalog_dir
 
 from .conftest import ROOT, cli_json
 
+REPO = Path(__file__).resolve().parents[2]
+
 SMALL_PROBLEM = """\
 name = "Block on four ES 3x50, shipped catalogue by name"
 catalogs = ["es"]
@@ -132,7 +134,9 @@ def test_the_wheel_carries_the_catalogues_and_runs(tmp_path):
     assert Path(where.strip()).is_relative_to(venv)  # the installed copy, not the source tree
     installed = _run(python, "-c", "import mountopt; print(list(mountopt.shipped_catalogs()))",
                      cwd=work, env=env)
-    assert json.loads(installed.replace("'", '"')) == ["es", "es-hardness"]
+    # every catalogue of the source tree's catalogs/ folder, and nothing else
+    shipped = sorted(path.stem for path in (REPO / "catalogs").glob("*.toml"))
+    assert json.loads(installed.replace("'", '"')) == shipped
 
     mountopt_cli = venv / "bin" / "mountopt"
     listed = json.loads(_run(mountopt_cli, "catalog", "list", "--json", cwd=work, env=env))
