@@ -110,7 +110,9 @@ def test_solve_says_mirror_images_are_counted_once():
     assert "mirror image counted once" in " ".join(done.stdout.split())
 
 
-def test_double_brackets_for_a_table_get_a_hint(tmp_path):
+def test_an_operation_list_entry_without_a_name_is_named(tmp_path):
+    # [[operation]] is a list of named operating ranges (issue 18), so no "single brackets"
+    # hint: the missing name is the fault.
     path = tmp_path / "double.toml"
     path.write_text(
         'name = "x"\n[[bodies]]\nname = "b"\nmass = 3.0\ncog = [0, 0, 0]\n'
@@ -120,4 +122,5 @@ def test_double_brackets_for_a_table_get_a_hint(tmp_path):
     )
     done = CliRunner().invoke(app, ["analyze", str(path)])
     assert done.exit_code == 2
-    assert "write [operation] (single brackets), not [[operation]]" in done.output
+    assert "operation[0].name" in done.output
+    assert "each [[operation]] entry needs a name" in done.output

@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 import mountopt
-from mountopt.analysis import build_study
 from mountopt.dynamics import assemble, response_direct
 
 pytest.importorskip("matplotlib")
@@ -33,7 +32,7 @@ LATHE_3DOF = ROOT / "problems" / "lathe-3dof.toml"
 @pytest.fixture(scope="module")
 def case() -> ReportCase:
     problem = mountopt.load_problem(LATHE_3DOF)
-    return ReportCase("as written", mountopt.analyze(problem), build_study(problem))
+    return ReportCase("as written", mountopt.analyze(problem))
 
 
 def _lines(ax):
@@ -46,7 +45,9 @@ def test_bode_magnitude_lines_are_the_vertical_displacement_in_mm(case):
     response = case.result.responses[0]
     freq = np.asarray(response.frequency_hz)
     lines = _lines(magnitude)
-    assert [line.get_label() for line in lines] == [m.name for m in response.mounts]
+    # a curve that coincides with an earlier one is labelled "M4 (= M1)" (report figures)
+    labels = [line.get_label().split(" (= ")[0] for line in lines]
+    assert labels == [m.name for m in response.mounts]
     for line, mount in zip(lines, response.mounts, strict=True):
         np.testing.assert_array_equal(line.get_xdata(), freq)
         expected = 1e3 * np.asarray(mount.displacement_m["y"])  # m → mm
@@ -60,7 +61,7 @@ def test_plotted_magnitude_equals_a_direct_solve():
     # linear asymmetric machine (the lathe's mounts are nonlinear: analyze linearises them
     # about the static operating point first)
     problem = machine()
-    case = ReportCase("as written", mountopt.analyze(problem), build_study(problem))
+    case = ReportCase("as written", mountopt.analyze(problem))
     fig = bode_figure([case], DisplayUnits("mm"))
     model = case.study.model
     (excitation,) = case.study.excitations

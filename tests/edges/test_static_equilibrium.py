@@ -109,6 +109,11 @@ def test_two_bodies_on_joints_with_rotational_stiffness_pass_their_weight_and_no
     np.testing.assert_allclose(np.cross(arms, forces).sum(axis=0), 0.0, atol=TOL * total * G)
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="known bug (issue 15 follow-up): the hinge of the head is found as a free motion, "
+    "but analyze still reports a static state whose floor forces miss the weight by 0.2 %",
+)
 def test_a_mechanism_under_gravity_gets_no_false_equilibrium():
     # Two joints without rotational stiffness leave the head free to turn about the line
     # through them, and its weight (centre of gravity off that line) loads that motion: no

@@ -75,17 +75,23 @@ def test_no_vertical_stiffness_cannot_carry_the_weight():
 def test_no_mounts_at_all_cannot_carry_the_weight():
     body = box_body("box", (1.2, 0.6, 0.8), (0.0, 0.5, 0.0), 2000.0)
     model = Model((body,), ())
-    with pytest.raises(UnderSupportedError, match="stiffness matrix is singular"):
+    # the free motion gravity loads is named (dynamics.support finds it from the structure)
+    with pytest.raises(
+        UnderSupportedError, match="nothing restrains translation along y of body 'box'"
+    ):
         static_state(model, assemble(model))
 
 
-def test_no_stiffness_at_all_is_refused_even_without_gravity():
-    # with no gravity nothing is loaded, but a model without any stiffness is not a machine
-    # on mounts: static_state refuses it rather than returning a zero state
+def test_no_stiffness_at_all_without_gravity_has_six_free_motions_and_a_zero_state():
+    # with no gravity nothing is loaded: every rigid motion is free (found from the
+    # structure, not from a singular solve) and the static state is zero, not an error
+    from mountopt.dynamics.support import free_motions_of
+
     body = box_body("box", (1.2, 0.6, 0.8), (0.0, 0.5, 0.0), 2000.0)
     model = Model((body,), (), gravity=0.0)
-    with pytest.raises(UnderSupportedError, match="the mounts cannot carry the weight"):
-        static_state(model, assemble(model))
+    assert free_motions_of(model).vectors.shape[1] == 6
+    state = static_state(model, assemble(model))
+    np.testing.assert_array_equal(state.coordinates, 0.0)
 
 
 def test_unloaded_singular_directions_without_gravity_give_a_zero_state():
@@ -106,6 +112,7 @@ def test_under_support_message_is_exact():
     model = _box((2.0e5, 0.0, 3.0e5))
     with pytest.raises(
         UnderSupportedError,
-        match=r"^the mounts cannot carry the weight: the stiffness matrix is singular$",
+        match=r"^the mounts cannot carry the weight: nothing restrains translation along y of "
+        r"body 'box' \(a free motion\); add mounts or stiffness in that direction$",
     ):
         static_state(model, assemble(model))
