@@ -18,10 +18,11 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 
 demo: $(VENV)/.installed
 	$(BIN)/mountopt analyze problems/lathe.toml
+	$(BIN)/mountopt solve problems/lathe-select.toml
 
 test: $(VENV)/.installed-test
 	$(BIN)/ruff check mountopt tests benchmarks
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadgroup
 
 bench: $(VENV)/.installed-test
 	$(BIN)/python benchmarks/bench_analysis.py
