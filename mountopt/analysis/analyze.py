@@ -38,6 +38,7 @@ from ..dynamics.frequency_dependent import (
     modes_at_own_frequency,
 )
 from ..dynamics.modes import DampedModes, UndampedModes
+from ..dynamics.response import solve_verified
 from ..dynamics.support import free_motions_of, undamped_modes_with_free
 from .build import Excitation, Study, build_study
 from .checks import design_checks
@@ -254,8 +255,7 @@ def _location_motion(model: Model, study: Study, delta: np.ndarray) -> tuple[lis
 
 def _solve_stack(z: np.ndarray, load: np.ndarray) -> np.ndarray:
     """δ(Ω) = Z(Ω)⁻¹ F(Ω) for stacks (nf, n, n) and (nf, n) or (n,)."""
-    rhs = np.broadcast_to(np.asarray(load, dtype=complex), z.shape[:-1])
-    return np.linalg.solve(z, rhs[..., None])[..., 0]
+    return solve_verified(z, load)
 
 
 def _coordinates(model, matrices, modal, tables, load, omega, free_motions=False) -> np.ndarray:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .assembly import Model, SystemMatrices
+from .response import solve_verified
 
 __all__ = ["floor_load", "floor_response", "mount_phase_lags"]
 
@@ -100,4 +101,4 @@ def floor_response(
         - omega[:, None, None] ** 2 * (matrices.mass[None])
         + 1j * omega[:, None, None] * matrices.damping[None]
     )
-    return np.linalg.solve(z, load[..., None])[..., 0]
+    return solve_verified(z, load)

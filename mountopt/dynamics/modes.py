@@ -122,36 +122,66 @@ class DampedModes:
         """Displacement part u_r of each φ_r, shape (n, 2n)."""
         return self.vectors[self.vectors.shape[0] // 2 :]
 
-    def is_defective(self, mass: np.ndarray, damping: np.ndarray, rtol: float = 1e-8) -> bool:
-        """True when some modal constant a_r nearly vanishes.
+    def orthogonality_defect(self, mass: np.ndarray, damping: np.ndarray) -> float:
+        """Largest scaled off-diagonal entry of G = Φᵀ A Φ [-]; 0 for exact modes.
 
-        For a well-separated mode, |a_r| = |2λ_r u_rᵀMu_r + u_rᵀBu_r| is of the order of
-        (|λ_r| ‖M‖ + ‖B‖) ‖u_r‖²; a (nearly) defective state matrix, e.g. a critically damped
-        mode, drives it to zero and makes eq. (28) ill-conditioned: callers then solve directly.
+        The modal sum of eq. (28) is exact for any invertible Φ of eigenvectors only when G is
+        diagonal: in general (iΩA + D)⁻¹ = Φ (iΩ − Λ)⁻¹ G⁻¹ Φᵀ, and eq. (28) replaces G⁻¹ by
+        diag(G)⁻¹. Eigenvectors of distinct eigenvalues of the symmetric pencil are
+        A-orthogonal (eq. 26), but within a repeated eigenvalue the solver returns any basis
+        of the eigenspace, and near one it returns vectors accurate only to ε / gap: G is then
+        not diagonal and the sum can be wrong by far more than round-off (80 % and more for a
+        single element at the centre of gravity with C = κM and B = βM, whose six damped
+        poles coincide). Returns max_{r≠s} |G_rs| / √(|G_rr| |G_ss|) (inf if a G_rr is 0).
+
+        Parameters
+        ----------
+        mass, damping : numpy.ndarray
+            M and B, shape (n, n).
+        """
+        n = mass.shape[0]
+        lam, u = self.eigenvalues, self.displacement_vectors
+        # Φᵀ A Φ, φ_r = (λ_r u_r, u_r), A = [[0, M], [M, B]]: (λ_r + λ_s) u_rᵀMu_s + u_rᵀBu_s
+        gram = (lam[:, None] + lam[None, :]) * (u.T @ mass @ u) + u.T @ damping @ u
+        diagonal = np.abs(np.diag(gram))
+        if n == 0:
+            return 0.0
+        if np.any(diagonal == 0.0):
+            return float("inf")
+        scaled = np.abs(gram) / np.sqrt(np.outer(diagonal, diagonal))
+        np.fill_diagonal(scaled, 0.0)
+        return float(scaled.max())
+
+    def is_defective(
+        self, mass: np.ndarray, damping: np.ndarray, rtol: float = 1e-8, orthogonality: float = 1e-7
+    ) -> bool:
+        """True when the modal sum of eq. (28) cannot be trusted for these modes.
+
+        Two tests. (1) Some modal constant a_r nearly vanishes: for a well-separated mode,
+        |a_r| = |2λ_r u_rᵀMu_r + u_rᵀBu_r| is of the order of (|λ_r| ‖M‖ + ‖B‖) ‖u_r‖²; a
+        (nearly) defective state matrix, e.g. a critically damped mode, drives it to zero.
+        (2) The eigenvectors are not A-orthogonal to ``orthogonality``
+        (:meth:`orthogonality_defect`): repeated or nearly repeated poles, where the sum uses
+        the wrong modal constants. Callers then solve directly.
 
         Parameters
         ----------
         mass, damping : numpy.ndarray
             M and B, shape (n, n).
         rtol : float
-            Relative threshold [-].
+            Relative threshold of the modal constants [-].
+        orthogonality : float
+            Largest scaled off-diagonal of Φᵀ A Φ accepted [-]. Well-separated modes give
+            1e-15–1e-12 (the tests' random models); the error of the modal sum is of the
+            order of this defect times the ratio of neighbouring modal terms, so 1e-7 keeps
+            it far below the tests' 1e-6 agreement while flagging every coincident pole.
         """
         u = self.displacement_vectors
         scale = np.abs(self.eigenvalues) * np.linalg.norm(mass, 2) + np.linalg.norm(damping, 2)
         reference = scale * np.sum(np.abs(u) ** 2, axis=0)
         if np.any(np.abs(self.modal_constants) < rtol * reference):
             return True
-        # Near a double root with a single eigenvector, round-off splits the root into two
-        # close ones whose eigenvectors are (nearly) parallel: detect that directly.
-        lam = self.eigenvalues
-        vectors = self.vectors / np.linalg.norm(self.vectors, axis=0)
-        close = np.abs(lam[:, None] - lam[None, :]) <= 1e-6 * np.maximum(np.abs(lam), 1e-300)
-        np.fill_diagonal(close, False)
-        if close.any():
-            i, j = np.nonzero(np.triu(close))
-            cosine = np.abs(np.einsum("ki,ki->i", vectors[:, i].conj(), vectors[:, j]))
-            return bool(np.any(cosine > 1 - 1e-6))
-        return False
+        return not self.orthogonality_defect(mass, damping) <= orthogonality
 
     @property
     def natural_omega(self) -> np.ndarray:

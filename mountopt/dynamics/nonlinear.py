@@ -17,7 +17,7 @@ import scipy.optimize
 from scipy.interpolate import PchipInterpolator
 
 from .assembly import Model, SystemMatrices, assemble
-from .static import StaticState, UnderSupportedError
+from .static import StaticState, UnderSupportedError, require_carried
 from .support import free_motions_of
 
 __all__ = [
@@ -199,13 +199,7 @@ def operating_point(
     ).stiffness
 
     free = free_motions_of(model)
-    loaded = free.loaded_by(load)
-    if len(loaded):
-        named = "; ".join(free.descriptions[i] for i in loaded)
-        raise UnderSupportedError(
-            f"the mounts cannot carry the weight: nothing restrains {named} (a free motion); "
-            "add mounts or stiffness in that direction"
-        )
+    require_carried(free, load)
     complement = scipy.linalg.null_space(free.vectors.T) if free.count else np.eye(model.n_dofs)
     delta = np.zeros(model.n_dofs)
     residual, tangent, forces, magnitude = internal(delta)

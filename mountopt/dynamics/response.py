@@ -14,13 +14,71 @@ from .elements import ElasticElement
 from .modes import DampedModes
 
 __all__ = [
+    "BACKWARD_ERROR_LIMIT",
+    "UnverifiedSolveError",
     "element_deformation",
     "element_force",
     "receptance_direct",
     "receptance_modal",
     "response_direct",
     "response_modal",
+    "solve_verified",
 ]
+
+BACKWARD_ERROR_LIMIT = 64.0
+"""Backward error accepted of a direct solve, in units of n ε [-].
+
+LU with partial pivoting gives ‖Z δ − F‖ ≤ c n ε (‖Z‖ ‖δ‖ + ‖F‖) with c of order 1 in practice
+(growth factors of dense, diagonally dominant-ish dynamic stiffness matrices are small); 64
+leaves room for the n-term sums of the residual itself."""
+
+
+class UnverifiedSolveError(ValueError):
+    """A direct solve whose residual fails its backward-error check (not returned)."""
+
+
+def solve_verified(z: np.ndarray, load: np.ndarray) -> np.ndarray:
+    """δ(Ω) = Z(Ω)⁻¹ F(Ω) for a stack of frequencies, with its backward error checked.
+
+    The answer is verified, not assumed: the residual r = Z δ − F must satisfy
+    ‖r‖ ≤ :data:`BACKWARD_ERROR_LIMIT` · n ε (‖Z‖ ‖δ‖ + ‖F‖) at every frequency (Frobenius
+    norms), i.e. δ is the exact solution of a problem within round-off of the one posed. The
+    forward error may still be κ(Z) times that near an undamped resonance; that is the
+    conditioning of the physics, not of the method.
+
+    Parameters
+    ----------
+    z : numpy.ndarray
+        Dynamic stiffness per frequency, shape (nf, n, n), complex.
+    load : numpy.ndarray
+        F, shape (n,) or (nf, n).
+
+    Returns
+    -------
+    numpy.ndarray
+        δ, shape (nf, n), complex.
+
+    Raises
+    ------
+    UnverifiedSolveError
+        When the residual check fails at some frequency.
+    """
+    rhs = np.broadcast_to(np.asarray(load, dtype=complex), z.shape[:-1])
+    delta = np.linalg.solve(z, rhs[..., None])[..., 0]
+    residual = np.linalg.norm(np.einsum("fij,fj->fi", z, delta) - rhs, axis=-1)
+    size = np.linalg.norm(z, axis=(-2, -1)) * np.linalg.norm(delta, axis=-1)
+    size = size + np.linalg.norm(rhs, axis=-1)
+    limit = BACKWARD_ERROR_LIMIT * z.shape[-1] * np.finfo(float).eps * size
+    bad = ~(residual <= limit)
+    if np.any(bad):
+        worst = int(np.argmax(np.where(bad, residual / np.maximum(size, 1e-300), -1.0)))
+        raise UnverifiedSolveError(
+            f"the direct solve of the dynamic stiffness failed its residual check at "
+            f"frequency {worst + 1} of {len(z)} (backward error "
+            f"{residual[worst] / max(size[worst], 1e-300):.2g}): the matrices are singular to "
+            "double precision there; check for stiffnesses or masses too far apart"
+        )
+    return delta
 
 
 def receptance_direct(matrices: SystemMatrices, omega: np.ndarray) -> np.ndarray:
@@ -54,7 +112,11 @@ def _dynamic_stiffness_stack(matrices: SystemMatrices, omega: np.ndarray) -> np.
 
 
 def response_direct(matrices: SystemMatrices, load: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Complex coordinate amplitudes δ(Ω) = H(Ω) F by a direct solve per frequency.
+    """Complex coordinate amplitudes δ(Ω) = H(Ω) F by a direct solve per frequency, verified.
+
+    The fallback of the modal sum when it cannot be trusted
+    (:meth:`~mountopt.dynamics.modes.DampedModes.is_defective`); its residual is checked by
+    :func:`solve_verified`.
 
     Parameters
     ----------
@@ -69,11 +131,14 @@ def response_direct(matrices: SystemMatrices, load: np.ndarray, omega: np.ndarra
     -------
     numpy.ndarray
         Shape (nf, n) [m, rad].
+
+    Raises
+    ------
+    UnverifiedSolveError
+        When the residual check fails.
     """
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    z = _dynamic_stiffness_stack(matrices, omega)
-    rhs = np.broadcast_to(np.asarray(load, dtype=complex), (len(omega), z.shape[1]))
-    return np.linalg.solve(z, rhs[..., None])[..., 0]
+    return solve_verified(_dynamic_stiffness_stack(matrices, omega), load)
 
 
 def receptance_modal(modes: DampedModes, omega: np.ndarray) -> np.ndarray:

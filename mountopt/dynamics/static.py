@@ -8,9 +8,9 @@ import numpy as np
 import scipy.linalg
 
 from .assembly import Model, SystemMatrices
-from .support import free_motions_of
+from .support import FreeMotions, free_motions_of
 
-__all__ = ["StaticState", "UnderSupportedError", "static_state"]
+__all__ = ["StaticState", "UnderSupportedError", "require_carried", "static_state"]
 
 
 class UnderSupportedError(ValueError):
@@ -51,14 +51,24 @@ class StaticState:
         return stiffness * self.compression
 
 
-def _solve_with_free_motions(model: Model, stiffness: np.ndarray, load: np.ndarray) -> np.ndarray:
-    """C δ = F on the complement of the free motions, or the error naming the one gravity moves.
+def require_carried(free: FreeMotions, load: np.ndarray) -> None:
+    """Refuse a load that does work on a free motion: no static equilibrium exists then.
 
-    C is symmetric, so its range is orthogonal to its null space (the free motions F): with Q
-    an orthonormal basis of the complement of F, δ = Q (Qᵀ C Q)⁻¹ Qᵀ F_g exactly, provided
-    gravity does no work on a free motion (Fᵀ F_g = 0).
+    C is symmetric, so C δ = F has a solution exactly when F is orthogonal to the null space
+    of C (the free motions, found from the structure by :func:`free_motions_of`).
+
+    Parameters
+    ----------
+    free : FreeMotions
+        The model's free motions.
+    load : numpy.ndarray
+        Generalised force, shape (n,) [N, N m].
+
+    Raises
+    ------
+    UnderSupportedError
+        Naming the free motions the load moves.
     """
-    free = free_motions_of(model)
     loaded = free.loaded_by(load)
     if len(loaded):
         named = "; ".join(free.descriptions[i] for i in loaded)
@@ -66,6 +76,16 @@ def _solve_with_free_motions(model: Model, stiffness: np.ndarray, load: np.ndarr
             f"the mounts cannot carry the weight: nothing restrains {named} (a free motion); "
             "add mounts or stiffness in that direction"
         )
+
+
+def _solve_on_restrained(free: FreeMotions, stiffness: np.ndarray, load: np.ndarray) -> np.ndarray:
+    """C δ = F on the complement of the free motions (gravity checked not to load them).
+
+    C is symmetric, so its range is orthogonal to its null space (the free motions F): with Q
+    an orthonormal basis of the complement of F, δ = Q (Qᵀ C Q)⁻¹ Qᵀ F_g exactly when gravity
+    does no work on a free motion (Fᵀ F_g = 0, :func:`require_carried`). Without free motions
+    Q is the identity and this is the plain Cholesky solve.
+    """
     complement = scipy.linalg.null_space(free.vectors.T) if free.count else np.eye(len(load))
     reduced = complement.T @ stiffness @ complement
     try:
@@ -96,15 +116,14 @@ def static_state(model: Model, matrices: SystemMatrices) -> StaticState:
     Raises
     ------
     UnderSupportedError
-        When C is singular in a direction that gravity loads.
+        When gravity does work on a free motion (a motion the mounts and joints leave
+        unrestrained, found from the structure before any solve), or when C is singular to
+        double precision on the restrained motions.
     """
     load = model.gravity_load()
-    stiffness = matrices.stiffness
-    try:
-        factor = scipy.linalg.cho_factor(stiffness, lower=True)
-        coordinates = scipy.linalg.cho_solve(factor, load)
-    except np.linalg.LinAlgError:
-        coordinates = _solve_with_free_motions(model, stiffness, load)
+    free = free_motions_of(model)  # from the structure: a Cholesky factor of a numerically
+    require_carried(free, load)  # singular C can succeed and return a false equilibrium
+    coordinates = _solve_on_restrained(free, matrices.stiffness, load)
     deformation = model.element_jacobians[:, :3] @ coordinates
     stiffness = np.array([e.stiffness for e in model.elements]).reshape(-1, 3)
     axes = np.array([e.axes for e in model.elements]).reshape(-1, 3, 3)

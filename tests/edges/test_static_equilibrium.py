@@ -109,23 +109,32 @@ def test_two_bodies_on_joints_with_rotational_stiffness_pass_their_weight_and_no
     np.testing.assert_allclose(np.cross(arms, forces).sum(axis=0), 0.0, atol=TOL * total * G)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known bug (issue 15 follow-up): the hinge of the head is found as a free motion, "
-    "but analyze still reports a static state whose floor forces miss the weight by 0.2 %",
-)
 def test_a_mechanism_under_gravity_gets_no_false_equilibrium():
     # Two joints without rotational stiffness leave the head free to turn about the line
     # through them, and its weight (centre of gravity off that line) loads that motion: no
-    # static equilibrium exists. analyze must then say so (DESIGN: the static state is not
-    # given, with a "static state:" warning), not report mount forces that do not carry the
-    # weight. Found by this suite: the Cholesky factor of the numerically singular stiffness
-    # succeeds and its solution (rotations of 1e10 rad) is returned unchecked, with floor
-    # forces off the weight by 0.2 % and a 2.6 % residual of C δ = F_g.
+    # static equilibrium exists. analyze must say so (DESIGN: the static state is not given,
+    # with a "static state:" warning naming the motion), not report mount forces that do not
+    # carry the weight. Found by this suite: the Cholesky factor of the numerically singular
+    # stiffness succeeded and its solution (rotations of 1e10 rad) was returned unchecked,
+    # with floor forces off the weight by 0.2 %. The free motion is now found from the
+    # structure before the solve (dynamics.support), as the batch statics do.
     result = mountopt.analyze(load_problem_dict(_two_bodies(0.0)))
+    assert np.all(np.isnan(_forces(result)))
+    static = [w for w in result.warnings if w.startswith("static state:")]
+    assert len(static) == 1 and "body 'head'" in static[0] and "rotation" in static[0]
+
+
+def test_a_mechanism_gravity_does_not_load_keeps_its_static_state():
+    # The same hinge with the head's centre of gravity on the hinge line: the hinge is still
+    # free, but gravity does no work on it (its moment about a line through the centre of
+    # gravity vanishes), so the equilibrium exists on the other motions and must be given,
+    # carrying the whole weight. A refusal based on "a free motion exists" rather than on
+    # "gravity does work on it" fails here.
+    data = _two_bodies(0.0)
+    data["bodies"][1]["cog"] = [-0.325, 1.0, 0.2]  # midpoint of the two joints
+    result = mountopt.analyze(load_problem_dict(data))
+    assert any("rotation" in w and "'head'" in w for w in result.warnings)  # hinge named
+    assert not any(w.startswith("static state:") for w in result.warnings)
+    total = MASS + 150.0
     forces = _forces(result)
-    if np.all(np.isnan(forces)):
-        assert any(w.startswith("static state:") for w in result.warnings)
-    else:
-        total = MASS + 150.0
-        np.testing.assert_allclose(forces.sum(axis=0), [0.0, -total * G, 0.0], atol=TOL * total * G)
+    np.testing.assert_allclose(forces.sum(axis=0), [0.0, -total * G, 0.0], atol=TOL * total * G)
