@@ -36,10 +36,11 @@ from ..dynamics.frequency_dependent import (
     PropertyTable,
     dynamic_stiffness_stack,
     modes_at_own_frequency,
+    mount_values_at_own_frequency,
 )
 from ..dynamics.modes import DampedModes, UndampedModes
 from ..dynamics.response import solve_verified
-from ..dynamics.support import free_motions_of, undamped_modes_with_free
+from ..dynamics.support import FreeMotions, free_motions_of, undamped_modes_with_free
 from .build import Excitation, Study, build_study
 from .checks import design_checks
 from .results import (
@@ -60,7 +61,7 @@ from .speed import (
     ratio_scale,
     running_figures,
 )
-from .statics import static_summary
+from .statics import StaticSummary, static_summary
 from .support import free_motion_warnings
 
 if TYPE_CHECKING:
@@ -354,14 +355,16 @@ def floor_responses(
 
 
 def _decoupling(
-    study: Study, model: Model, mass: np.ndarray, modes: UndampedModes, energy: list
+    study: Study, model: Model, mass: np.ndarray, modes: UndampedModes, results: list
 ) -> DecouplingResult:
     centre = elastic_centre(model)
     roll = None
     if study.torque_axis is not None:
         roll = tuple(float(v) for v in torque_roll_axis(model, study.torque_axis)[0])
-    n_susp = min(suspension_count(model), len(energy))
-    worst_bodies = min((max(e[3].values()) for e in energy[:n_susp]), default=float("nan"))
+    n_susp = min(suspension_count(model), len(results))
+    worst_bodies = min(
+        (max(m.kinetic_energy_bodies.values()) for m in results[:n_susp]), default=float("nan")
+    )
     return DecouplingResult(
         tuple(float(v) for v in centre.point),
         centre.residual_coupling,
@@ -423,75 +426,138 @@ def analyze_study(study: Study) -> AnalysisResult:
     statics = static_summary(study)
     model = statics.model  # linearised about the static operating point
     matrices = assemble(model)
-    tables = study.tables
     support = free_motions_of(model)
-    if tables:
-        undamped, _ = modes_at_own_frequency(model, tables)
-    else:
-        undamped = undamped_modes_with_free(matrices.mass, matrices.stiffness, support.vectors)
+    undamped = _undamped_modes(model, matrices, study.tables, support)
     complex_modes = damped_modes(
         matrices.mass, matrices.damping, matrices.stiffness, matrices.hysteretic
     )
-    warnings: list[str] = [*study.notes, *statics.warnings]
-    if tables:
-        warnings.append(
-            "frequency-dependent mounts: undamped modes use each mount's table at the mode's "
-            "own frequency (iterated); damped modes use the catalogue stiffness; responses are "
-            "direct solves per frequency (the modal sum of eq. 28 is not exact here)"
-        )
-        names = [model.elements[s].name for s in tables]
-        for name, table in zip(names, tables.values(), strict=True):
-            if table.outside(study.frequency_hz).any():
-                lo, hi = table.frequency_hz[0], table.frequency_hz[-1]
-                warnings.append(
-                    f"mount {name}: its frequency table covers {lo:g}–{hi:g} Hz; "
-                    "outside it the end values are used"
-                )
-    modal = complex_modes
-    if complex_modes.is_defective(matrices.mass, matrices.damping):
-        modal = None
-        warnings.append("state matrix (nearly) defective: responses by direct solve, not eq. 28")
+    modal, method_warnings = _trusted_modal(complex_modes, matrices)
+    modes, damped = _mode_results(model, matrices, undamped, complex_modes, support.count)
+    isolation, broken = isolation_result(undamped.frequency_hz, study)
+    free = support.count > 0
 
+    def forces_at(excitation: HarmonicExcitation, omega: np.ndarray) -> MountForces:
+        return mount_forces(model, matrices, modal, excitation, omega, study.tables, free)
+
+    responses = [
+        _excitation_response(study, model, matrices, modal, h, forces_at, free)
+        for h in study.harmonics
+    ]
+    running = running_figures(study, len(study.mounts), model.vertical, forces_at)
+    warnings = [
+        *study.notes,
+        *statics.warnings,
+        *_table_warnings(study, model),
+        *method_warnings,
+        *free_motion_warnings(support),
+        *broken,
+    ]
+    masses = np.array([b.mass for b in model.bodies])
+    result = AnalysisResult(
+        name=study.name,
+        vertical=_AXES[model.vertical],
+        dofs=tuple(c for c in COORDINATES if c in model.dofs),
+        coordinates=model.coordinate_labels,
+        mass_kg=float(masses.sum()),
+        cog_m=tuple(float(v) for v in (masses[:, None] * model.cogs).sum(axis=0) / masses.sum()),
+        modes=tuple(modes),
+        damped_modes=tuple(damped),
+        mounts=tuple(_mount_results(study, model, statics, running.peak_kpy)),
+        isolation=isolation,
+        levelling=LevellingResult(statics.tilt_rad, statics.cog_inside_footprint),
+        transmissibility=running.transmissibility,
+        responses=tuple(responses),
+        warnings=tuple(warnings),
+        floor_responses=tuple(floor_responses(study, model, matrices, free)),
+        decoupling=_decoupling(study, model, matrices.mass, undamped, modes),
+        study=study,
+        floor_force_n=running.floor_force_n,
+        operations=running.per_range,
+    )
+    return replace(result, design_checks=design_checks(result, study, model, matrices, modal))
+
+
+def _undamped_modes(
+    model: Model, matrices: SystemMatrices, tables: dict, support: FreeMotions
+) -> UndampedModes:
+    """Undamped modes: each tabled mount at the mode's own frequency, else with the free
+    motions at exactly 0 Hz."""
+    if tables:
+        return modes_at_own_frequency(model, tables)[0]
+    return undamped_modes_with_free(matrices.mass, matrices.stiffness, support.vectors)
+
+
+def _trusted_modal(
+    modes: DampedModes, matrices: SystemMatrices
+) -> tuple[DampedModes | None, list[str]]:
+    """The complex modes for eq. (28), or None (direct solves) when the sum cannot be trusted."""
+    if modes.is_defective(matrices.mass, matrices.damping):
+        return None, [
+            "state matrix (nearly) defective or with repeated poles: responses by direct "
+            "solve (residual verified), not eq. 28"
+        ]
+    return modes, []
+
+
+def _table_warnings(study: Study, model: Model) -> list[str]:
+    """What frequency tables change in the method, and tables the band leaves."""
+    if not study.tables:
+        return []
+    warnings = [
+        "frequency-dependent mounts: undamped modes use each mount's table at the mode's "
+        "own frequency (iterated); damped modes use the catalogue stiffness; responses are "
+        "direct solves per frequency (the modal sum of eq. 28 is not exact here)"
+    ]
+    for s, table in study.tables.items():
+        if table.outside(study.frequency_hz).any():
+            lo, hi = table.frequency_hz[0], table.frequency_hz[-1]
+            warnings.append(
+                f"mount {model.elements[s].name}: its frequency table covers {lo:g}–{hi:g} Hz; "
+                "outside it the end values are used"
+            )
+    return warnings
+
+
+def _mode_results(
+    model: Model,
+    matrices: SystemMatrices,
+    undamped: UndampedModes,
+    complex_modes: DampedModes,
+    free_count: int,
+) -> tuple[list[ModeResult], list[DampedModeResult]]:
+    """Undamped modes with their energy and matched damped mode; the damped roots."""
     damped, roots = _damped_results(complex_modes, matrices.mass)
     matched, correlation = match_to_damped(
         matrices.mass, undamped.shapes, complex_modes.displacement_vectors[:, roots]
     )
     modes = []
     energy = _dominant(matrices.mass, undamped, model)
-    free = set(range(support.count))  # the k lowest modes span the free motions
-    warnings.extend(free_motion_warnings(support))
     for r, (dominant, share, ked, per_body, fit) in enumerate(energy):
+        free = r < free_count  # the k lowest modes span the free motions
         modes.append(
             ModeResult(
-                0.0 if r in free else float(undamped.frequency_hz[r]),
-                float("inf") if r in free else float(undamped.eigenvalue_paper[r]),
+                0.0 if free else float(undamped.frequency_hz[r]),
+                float("inf") if free else float(undamped.eigenvalue_paper[r]),
                 tuple(undamped.shapes[:, r]),
                 damped[matched[r]].damping_ratio,
                 dominant,
                 share,
                 ked,
-                r in free,
+                free,
                 int(matched[r]),
                 float(correlation[r]),
                 per_body,
                 fit,
             )
         )
+    return modes, damped
 
-    isolation, broken = isolation_result(undamped.frequency_hz, study)
-    warnings += broken
 
-    def forces_at(excitation: HarmonicExcitation, omega: np.ndarray) -> MountForces:
-        return mount_forces(model, matrices, modal, excitation, omega, tables, bool(free))
-
-    responses = [
-        _excitation_response(study, model, matrices, modal, h, forces_at, bool(free))
-        for h in study.harmonics
-    ]
-    running = running_figures(study, len(study.mounts), model.vertical, forces_at)
-    peak_kpy = running.peak_kpy
+def _mount_results(
+    study: Study, model: Model, statics: StaticSummary, peak_kpy: np.ndarray
+) -> list[MountStatic]:
+    """Static load, rating use, damping ratio (eq. 34) and peak K_py of every mount."""
     mount_index = [i for i, e in enumerate(model.elements) if e.is_mount]
-
     mounts = []
     for s, (info, e) in enumerate(zip(study.mounts, model.mounts, strict=True)):
         load = float(statics.load[s])
@@ -508,42 +574,22 @@ def analyze_study(study: Study) -> AnalysisResult:
                 load,
                 info.load_range,
                 utilisation,
-                mount_damping_ratio(
-                    float(e.damping[1]),
-                    float(e.stiffness[1]),
-                    load / model.gravity,
-                    float(e.loss_factor[1]),
-                ),
+                _mount_damping(e, study.tables.get(mount_index[s]), load / model.gravity),
                 None if np.isnan(peak_kpy[s]) else float(peak_kpy[s]),
                 tuple(float(v) for v in statics.operating_stiffness[s]),
                 float(statics.height_adjustment[s]),
             )
         )
+    return mounts
 
-    masses = np.array([b.mass for b in model.bodies])
-    cog = (masses[:, None] * model.cogs).sum(axis=0) / masses.sum()
-    result = AnalysisResult(
-        name=study.name,
-        vertical=_AXES[model.vertical],
-        dofs=tuple(c for c in COORDINATES if c in model.dofs),
-        coordinates=model.coordinate_labels,
-        mass_kg=float(masses.sum()),
-        cog_m=tuple(float(v) for v in cog),
-        modes=tuple(modes),
-        damped_modes=tuple(damped),
-        mounts=tuple(mounts),
-        isolation=isolation,
-        levelling=LevellingResult(statics.tilt_rad, statics.cog_inside_footprint),
-        transmissibility=running.transmissibility,
-        responses=tuple(responses),
-        warnings=tuple(warnings),
-        floor_responses=tuple(floor_responses(study, model, matrices, bool(free))),
-        decoupling=_decoupling(study, model, matrices.mass, undamped, energy),
-        study=study,
-        floor_force_n=running.floor_force_n,
-        operations=running.per_range,
-    )
-    return replace(result, design_checks=design_checks(result, study, model, matrices, modal))
+
+def _mount_damping(element, table: PropertyTable | None, mass_share: float) -> float:
+    """ζ of eq. (34) on the load axis; a tabled mount's values at its own frequency."""
+    if table is None or not mass_share > 0.0:
+        k, eta, b = element.stiffness[1], element.loss_factor[1], element.damping[1]
+    else:
+        k, eta, b = mount_values_at_own_frequency(table, mass_share)
+    return mount_damping_ratio(float(b), float(k), mass_share, float(eta))
 
 
 def analyze(problem: Problem) -> AnalysisResult:

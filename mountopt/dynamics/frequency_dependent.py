@@ -19,7 +19,13 @@ from scipy.interpolate import PchipInterpolator
 from .assembly import Model, assemble
 from .modes import UndampedModes, _normalise_sign
 
-__all__ = ["PropertyTable", "dynamic_stiffness_stack", "modes_at_own_frequency"]
+__all__ = [
+    "PropertyTable",
+    "dynamic_stiffness_stack",
+    "modes_at_own_frequency",
+    "mount_values_at_own_frequency",
+    "own_frequency",
+]
 
 
 @dataclass(frozen=True)
@@ -172,17 +178,87 @@ def modes_at_own_frequency(
     shapes = np.empty((n, n))
     iterations = np.zeros(n, dtype=int)
     for r in range(n):
-        w = omega0[r]
-        count = 0
-        while count < max_iterations:
-            count += 1
+        last: dict = {}
+
+        def update(w: float, r: int = r, last: dict = last) -> float:
             m = assemble(_with_values(model, tables, w / (2 * np.pi)))
-            values, vectors = scipy.linalg.eigh(m.stiffness, m.mass)
-            new = np.sqrt(max(values[r], 0.0))
-            converged = abs(new - w) <= tol * max(new, 1e-300)
-            w = new
-            if converged:
-                break
-        omega[r], shapes[:, r], iterations[r] = w, vectors[:, r], count
+            values, last["vectors"] = scipy.linalg.eigh(m.stiffness, m.mass)
+            return float(np.sqrt(max(values[r], 0.0)))
+
+        omega[r], iterations[r] = own_frequency(update, omega0[r], tol, max_iterations)
+        shapes[:, r] = last["vectors"][:, r]
     order = np.argsort(omega, kind="stable")
     return UndampedModes(omega[order], _normalise_sign(shapes[:, order])), iterations[order]
+
+
+def own_frequency(
+    update, omega0: float, tol: float = 1e-12, max_iterations: int = 100
+) -> tuple[float, int]:
+    """Fixed point ω = update(ω): a frequency computed from values taken at itself.
+
+    The one iteration behind every "at its own frequency" of tabled mounts: a mode's
+    frequency (:func:`modes_at_own_frequency`) and a mount's own frequency √(k(ω)/m) for its
+    damping ratio (:func:`mount_values_at_own_frequency`, eq. 34).
+
+    Parameters
+    ----------
+    update : callable
+        ω [rad/s] → the frequency computed with the values at ω [rad/s].
+    omega0 : float
+        Start (the frequency with the nominal values) [rad/s].
+    tol : float
+        Relative change at which the iteration stops [-].
+    max_iterations : int
+        Iteration limit.
+
+    Returns
+    -------
+    tuple
+        ω [rad/s] and the iterations used.
+    """
+    w = float(omega0)
+    count = 0
+    while count < max_iterations:
+        count += 1
+        new = float(update(w))
+        converged = abs(new - w) <= tol * max(new, 1e-300)
+        w = new
+        if converged:
+            break
+    return w, count
+
+
+def mount_values_at_own_frequency(
+    table: PropertyTable, mass_share: float, axis: int = 1
+) -> tuple[float, float, float]:
+    """A tabled mount's stiffness, loss factor and damping at its own frequency on one axis.
+
+    The mount's own frequency is ω = √(k(ω) / m) with m the mass it carries, found by
+    :func:`own_frequency` (the iteration the modes use) from the stiffness of the table's
+    first row; eq. (34) then takes k, η and b there.
+
+    Parameters
+    ----------
+    table : PropertyTable
+        The mount's table.
+    mass_share : float
+        Mass the mount carries (static load / g) [kg]; > 0.
+    axis : int
+        Local axis (1 = the load axis y).
+
+    Returns
+    -------
+    tuple of float
+        k [N/m], η [-] and b [N s/m] at the own frequency.
+    """
+
+    def at(w: float) -> tuple[float, float, float]:
+        k, eta, b = (float(v[0, axis]) for v in table.at(np.array([w / (2 * np.pi)])))
+        return k, eta, b
+
+    def update(w: float) -> float:
+        return float(np.sqrt(max(at(w)[0], 0.0) / mass_share))
+
+    start = float(np.sqrt(max(table.stiffness[0, axis], 0.0) / mass_share))
+    omega, _ = own_frequency(update, start)
+    return at(omega)

@@ -157,10 +157,11 @@ class DampedModes:
     ) -> bool:
         """True when the modal sum of eq. (28) cannot be trusted for these modes.
 
-        Two tests. (1) Some modal constant a_r nearly vanishes: for a well-separated mode,
+        Three tests. (1) Some modal constant a_r nearly vanishes: for a well-separated mode,
         |a_r| = |2λ_r u_rᵀMu_r + u_rᵀBu_r| is of the order of (|λ_r| ‖M‖ + ‖B‖) ‖u_r‖²; a
         (nearly) defective state matrix, e.g. a critically damped mode, drives it to zero.
-        (2) The eigenvectors are not A-orthogonal to ``orthogonality``
+        (2) Two close roots have (nearly) parallel eigenvectors (a split double root).
+        (3) The eigenvectors are not A-orthogonal to ``orthogonality``
         (:meth:`orthogonality_defect`): repeated or nearly repeated poles, where the sum uses
         the wrong modal constants. Callers then solve directly.
 
@@ -181,7 +182,23 @@ class DampedModes:
         reference = scale * np.sum(np.abs(u) ** 2, axis=0)
         if np.any(np.abs(self.modal_constants) < rtol * reference):
             return True
+        if self._parallel_close_pair():
+            return True
         return not self.orthogonality_defect(mass, damping) <= orthogonality
+
+    def _parallel_close_pair(self) -> bool:
+        """Near a double root with a single eigenvector, round-off splits the root into two
+        close ones whose eigenvectors are (nearly) parallel: their G_rs and G_rr are then both
+        of order √ε and the orthogonality test alone can miss it."""
+        lam = self.eigenvalues
+        vectors = self.vectors / np.linalg.norm(self.vectors, axis=0)
+        close = np.abs(lam[:, None] - lam[None, :]) <= 1e-6 * np.maximum(np.abs(lam), 1e-300)
+        np.fill_diagonal(close, False)
+        if not close.any():
+            return False
+        i, j = np.nonzero(np.triu(close))
+        cosine = np.abs(np.einsum("ki,ki->i", vectors[:, i].conj(), vectors[:, j]))
+        return bool(np.any(cosine > 1 - 1e-6))
 
     @property
     def natural_omega(self) -> np.ndarray:

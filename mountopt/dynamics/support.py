@@ -45,6 +45,7 @@ __all__ = [
     "free_motion_basis",
     "free_motions_by_pattern",
     "free_motions_of",
+    "joint_motions",
     "solve_on_complement",
     "undamped_modes_with_free",
 ]
@@ -209,15 +210,9 @@ def free_motion_basis(
         touches = np.any(jacobians[:, :, cols] != 0.0, axis=(1, 2)) & active
         joints = np.flatnonzero(touches & ~is_mount)
         mounts = np.flatnonzero(touches & is_mount)
-        jac_j = jacobians[np.ix_(joints, np.arange(6), cols)]
-        identity = np.eye(len(cols))
-        basis = _scaled_null_space(
-            _root_factor(jac_j, k6[joints], identity),
-            _element_reference(jac_j, k6[joints], identity),
-        )  # (len(cols), m): what the joints leave free
+        basis = _joint_null_space(jacobians[np.ix_(joints, np.arange(6), cols)], k6[joints])
         if basis.shape[1] == 0:
             continue
-        basis = _echelon(basis)  # pure motions, so that scaling them per column is meaningful
         jac_m = jacobians[np.ix_(mounts, np.arange(6), cols)]
         k_m = k6[mounts]
         free = basis @ _scaled_null_space(
@@ -231,6 +226,50 @@ def free_motion_basis(
         return np.zeros((n, 0))
     vectors = np.hstack(found)
     return vectors / np.linalg.norm(vectors, axis=0)
+
+
+def _joint_null_space(jac_j: np.ndarray, k_j: np.ndarray) -> np.ndarray:
+    """What the joints of one group leave undeformed, as pure (echelon) motions, (m_g, m)."""
+    identity = np.eye(jac_j.shape[2])
+    basis = _scaled_null_space(
+        _root_factor(jac_j, k_j, identity), _element_reference(jac_j, k_j, identity)
+    )
+    return _echelon(basis)  # pure motions, so that scaling them per column is meaningful
+
+
+def joint_motions(model: Model) -> np.ndarray:
+    """The motions that leave every joint undeformed: the null space of the joints' C_J.
+
+    Found per connected group as in step 2 of the module notes (scaled per coordinate, so the
+    rank does not depend on how stiff the joints are): the group's rigid-body motions and any
+    mechanism of its joints. Bodies without joints contribute their own six motions.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    numpy.ndarray
+        T, shape (n, m), with orthonormal columns [m, rad] and C_J T = 0.
+    """
+    k6 = _stiffness6(model, None)
+    jacobians = model.element_jacobians
+    is_joint = np.array([not e.is_mount for e in model.elements], dtype=bool)
+    active = np.any(k6 != 0.0, axis=1) & is_joint
+    columns = _body_columns(model)
+    found = []
+    for group in connected_groups(model, k6):
+        cols = np.concatenate([columns[b] for b in group])
+        touches = np.any(jacobians[:, :, cols] != 0.0, axis=(1, 2)) & active
+        joints = np.flatnonzero(touches)
+        basis = _joint_null_space(jacobians[np.ix_(joints, np.arange(6), cols)], k6[joints])
+        full = np.zeros((model.n_dofs, basis.shape[1]))
+        full[cols] = basis
+        found.append(full)
+    vectors = np.hstack(found) if found else np.zeros((model.n_dofs, 0))
+    return scipy.linalg.orth(vectors) if vectors.shape[1] else vectors
 
 
 def _body_columns(model: Model) -> list[np.ndarray]:
