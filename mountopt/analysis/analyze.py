@@ -23,6 +23,7 @@ from ..dynamics import (
     response_direct,
     response_modal,
 )
+from ..dynamics.condensation import undamped_modes_condensed
 from ..dynamics.decoupling import (
     elastic_centre,
     ked_by_coordinate,
@@ -40,7 +41,7 @@ from ..dynamics.frequency_dependent import (
 )
 from ..dynamics.modes import DampedModes, UndampedModes
 from ..dynamics.response import solve_verified
-from ..dynamics.support import FreeMotions, free_motions_of, undamped_modes_with_free
+from ..dynamics.support import FreeMotions, free_motions_of
 from .build import Excitation, Study, build_study
 from .checks import design_checks
 from .results import (
@@ -481,10 +482,10 @@ def _undamped_modes(
     model: Model, matrices: SystemMatrices, tables: dict, support: FreeMotions
 ) -> UndampedModes:
     """Undamped modes: each tabled mount at the mode's own frequency, else with the free
-    motions at exactly 0 Hz."""
+    motions at exactly 0 Hz and the low modes of stiff joints condensed (exact iteration)."""
     if tables:
         return modes_at_own_frequency(model, tables)[0]
-    return undamped_modes_with_free(matrices.mass, matrices.stiffness, support.vectors)
+    return undamped_modes_condensed(model, matrices, support.vectors)[0]
 
 
 def _trusted_modal(

@@ -26,8 +26,10 @@ C φ = λ M φ reads, eliminating p = λ (K_ss − λ M_ss)⁻¹ M_sr q exactly,
 What is exact and what is not:
 
 - **Guyan alone** (drop the bracket's second term) is the classical static condensation: exact
-  for statics, an *approximation* for the modes, with relative error of order λ / μ_min (μ_min
-  the lowest eigenvalue of (K_ss, M_ss), the joints' own modes). It is only the start here.
+  for statics, an *approximation* for the modes (a Rayleigh–Ritz bound from above). With S
+  M-orthogonal to T, M_rs = −(K_ss⁻¹ K_st)ᵀ M_ss is of order k_M / k_J and the error is of
+  order λ / μ_min · (k_M / k_J) (μ_min the lowest eigenvalue of (K_ss, M_ss), the joints' own
+  modes): 6e-11 on a skid with 10⁹ N/m joints. It is only the start here.
 - **The iteration** λ_{k+1} = r-th eigenvalue of (K_r, M(λ_k)) solves the equation above,
   which is the full eigenproblem rewritten: its fixed point is an exact eigenpair of the
   written model (not of a rigid-joint one), to the round-off of matrices of mount size. It
@@ -64,6 +66,9 @@ CONTRACTION = 1e-3
 #: Relative change of λ at which the iteration stops [-].
 TOLERANCE = 1e-14
 MAX_ITERATIONS = 30
+#: The condensation is skipped when the full solver's floor ε ω²_max on the lowest non-zero
+#: ω² is below this fraction of it (relative error of ω below half of that) [-].
+FLOOR_SKIP = 1e-12
 
 
 @dataclass(frozen=True)
@@ -205,7 +210,8 @@ def undamped_modes_condensed(
     The full solver (:func:`~mountopt.dynamics.support.undamped_modes_with_free`) gives every
     mode, with the free motions at exactly 0; where the model has joints, the modes below
     CONTRACTION · μ_min are then recomputed by :func:`refine_low_modes`, which removes the
-    ε ω²_max floor of the full solver from them.
+    ε ω²_max floor of the full solver from them. Skipped when that floor is already below
+    :data:`FLOOR_SKIP` of the lowest non-zero ω² (joints not much stiffer than the mounts).
 
     Parameters
     ----------
@@ -222,11 +228,13 @@ def undamped_modes_condensed(
         The modes and how many were recomputed.
     """
     modes = undamped_modes_with_free(matrices.mass, matrices.stiffness, free)
-    joints = tuple(e for e in model.elements if not e.is_mount)
-    if not joints:
+    k = free.shape[1]
+    if all(e.is_mount for e in model.elements) or k == len(modes.omega):
         return modes, 0
+    if FLOOR_SKIP * modes.omega[k] ** 2 >= np.finfo(float).eps * modes.omega[-1] ** 2:
+        return modes, 0  # the full solver's floor is already negligible on every mode
     mounts = tuple(e for e in model.elements if e.is_mount)
     c_m = assemble(replace(model, elements=mounts)).stiffness
-    c_j = assemble(replace(model, elements=joints)).stiffness
+    c_j = matrices.stiffness - c_m  # large entries: their round-off is ε ‖C_J‖, harmless
     condensed = condense_joints(matrices.mass, c_m, c_j, joint_motions(model))
     return refine_low_modes(modes, matrices.mass, condensed, first=free.shape[1])

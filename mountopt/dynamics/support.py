@@ -228,13 +228,14 @@ def free_motion_basis(
     return vectors / np.linalg.norm(vectors, axis=0)
 
 
-def _joint_null_space(jac_j: np.ndarray, k_j: np.ndarray) -> np.ndarray:
-    """What the joints of one group leave undeformed, as pure (echelon) motions, (m_g, m)."""
+def _joint_null_space(jac_j: np.ndarray, k_j: np.ndarray, pure: bool = True) -> np.ndarray:
+    """What the joints of one group leave undeformed, (m_g, m); as pure (echelon) motions,
+    so that scaling them per column is meaningful, unless ``pure`` is False."""
     identity = np.eye(jac_j.shape[2])
     basis = _scaled_null_space(
         _root_factor(jac_j, k_j, identity), _element_reference(jac_j, k_j, identity)
     )
-    return _echelon(basis)  # pure motions, so that scaling them per column is meaningful
+    return _echelon(basis) if pure else basis
 
 
 def joint_motions(model: Model) -> np.ndarray:
@@ -264,7 +265,9 @@ def joint_motions(model: Model) -> np.ndarray:
         cols = np.concatenate([columns[b] for b in group])
         touches = np.any(jacobians[:, :, cols] != 0.0, axis=(1, 2)) & active
         joints = np.flatnonzero(touches)
-        basis = _joint_null_space(jacobians[np.ix_(joints, np.arange(6), cols)], k6[joints])
+        basis = _joint_null_space(
+            jacobians[np.ix_(joints, np.arange(6), cols)], k6[joints], pure=False
+        )
         full = np.zeros((model.n_dofs, basis.shape[1]))
         full[cols] = basis
         found.append(full)
