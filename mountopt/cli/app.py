@@ -75,15 +75,15 @@ def _fail(message: str, code: int) -> None:
 
 def layout_warnings(problem, file: object, action: str) -> list[str]:
     """Check the layout before any solve: a model fault exits 2 (as in ``analyze``); the
-    warnings naming each free motion as ``analyze`` names it, to print after the result
-    (warnings come after an error line or not at all)."""
-    from ..analysis.support import free_motion_warnings, layout_free_motions
+    model's warnings (plausibility, free motions) as ``analyze`` words them, to print after
+    the result (warnings come after an error line or not at all)."""
+    from ..analysis.support import model_warnings
 
     try:
-        free = layout_free_motions(problem)
+        lines = model_warnings(problem)
     except Exception as err:  # reported without a traceback, one exit code per fault
         _fail(*failure(err, file, action))
-    return [f"warning: {line}" for line in free_motion_warnings(free)]
+    return [f"warning: {line}" for line in lines]
 
 
 def print_warnings(lines: list[str], console: Console) -> None:
