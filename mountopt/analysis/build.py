@@ -299,15 +299,54 @@ def build_study(
     Study
         The model of the design (as written, or as given), its excitations and settings.
     """
-    types = types or {}
-    positions = positions or {}
-    angles = angles or {}
+    types, positions, angles = types or {}, positions or {}, angles or {}
+    _check_angles(problem, angles)
+    bodies = tuple(_body(b) for b in problem.bodies)
+    index = {b.name: i for i, b in enumerate(bodies)}
+    elements = _joint_elements(problem, index)
+    mounts = _mount_elements(problem, index, types, positions, angles, first=len(elements))
+    analysis = problem.analysis
+    model = Model(
+        bodies,
+        (*elements, *mounts.elements),
+        dofs=tuple(analysis.dofs),
+        vertical=_AXIS[problem.vertical],
+    )
+    harmonics = tuple(_harmonic(e, index[e.body], problem) for e in problem.excitations)
+    operations = problem.operations
+    locations = _locations(problem, index)
+    return Study(
+        name=problem.name,
+        model=model,
+        mounts=tuple(mounts.infos),
+        excitations=_fixed_forces(harmonics),
+        frequency_hz=np.linspace(analysis.band[0], analysis.band[1], analysis.points),
+        speed_range_hz=tuple(operations[0].speed_range) if len(operations) == 1 else None,
+        isolation_ratio=float(problem.design.isolation_ratio),
+        curves=mounts.curves,
+        dynamic_ratios=mounts.ratios,
+        floor_excitations=tuple(_floor_case(problem, f) for f in problem.floor_excitations),
+        locations=locations,
+        relative_motions=_relative_motions(problem, locations),
+        tables=mounts.tables,
+        torque_axis=None if analysis.torque_axis is None else np.asarray(analysis.torque_axis),
+        design=problem.design,
+        harmonics=harmonics,
+        forcing_ranges=_forcing_ranges(problem),
+        speeds_hz=None if analysis.speeds is None else tuple(analysis.speeds),
+        notes=tuple(plausibility_warnings(problem)),
+    )
+
+
+def _check_angles(problem: Problem, angles: Mapping[str, float]) -> None:
     for name in angles:
         if problem.mount(name).tilt is None:
             raise ValueError(f"mount {name!r} has no tilt: an angle for it means nothing")
-    bodies = tuple(_body(b) for b in problem.bodies)
-    index = {b.name: i for i, b in enumerate(bodies)}
-    elements: list[ElasticElement] = []
+
+
+def _joint_elements(problem: Problem, index: dict[str, int]) -> list[ElasticElement]:
+    """The joints as elements between their two bodies."""
+    elements = []
     for joint in problem.joints:
         first, second = (index[name] for name in joint.bodies)
         elements.append(
@@ -323,126 +362,138 @@ def build_study(
                 _zeros_if_none(joint.rotational_damping),
             )
         )
-    infos = []
-    curves: dict[int, ForceDeflectionCurve] = {}
-    ratios: dict[int, float] = {}
-    tables: dict[int, PropertyTable] = {}
+    return elements
+
+
+@dataclass
+class _Mounts:
+    """The mounts as elements, with what the study keeps of their types (by element index)."""
+
+    elements: list[ElasticElement] = field(default_factory=list)
+    infos: list[MountInfo] = field(default_factory=list)
+    curves: dict[int, ForceDeflectionCurve] = field(default_factory=dict)
+    ratios: dict[int, float] = field(default_factory=dict)
+    tables: dict[int, PropertyTable] = field(default_factory=dict)
+
+
+def _mount_elements(problem, index, types, positions, angles, first: int) -> _Mounts:
+    """Every mount as an element to the floor; element indices start at ``first``."""
+    out = _Mounts()
     for mount in problem.mounts:
+        s = first + len(out.elements)
         mount_type = types.get(mount.name) or problem.mount_type(mount)
         if mount_type is not None and mount_type.frequency_table is not None:
-            t = mount_type.frequency_table
-            tables[len(elements)] = PropertyTable.from_rows(
-                t.frequency_hz,
-                t.stiffness,
-                t.loss_factor,
-                t.damping,
-                constant_loss_factor=mount_type.loss_factor,
-                constant_damping=mount_type.damping,
-            )
+            out.tables[s] = _property_table(mount_type)
         if mount_type is not None and mount_type.force_deflection is not None:
             points = np.asarray(mount_type.force_deflection, dtype=float)
-            curves[len(elements)] = ForceDeflectionCurve(points[:, 0], points[:, 1])
-            ratios[len(elements)] = float(mount_type.dynamic_ratio or 1.0)
-        if mount_type is not None:
-            stiffness = mount_type.stiffness
-            damping = mount_type.damping
-            rot_stiffness = mount_type.rotational_stiffness
-            rot_damping = mount_type.rotational_damping
-            loss = mount_type.loss_factor
-            rot_loss = mount_type.loss_factor6[3:]
-            load_range = mount_type.load_range
-        else:  # explicit values, times the mount's stiffness_scale
-            explicit = problem.mount_properties(mount)
-            stiffness, damping = explicit.stiffness, explicit.damping
-            rot_stiffness, rot_damping = explicit.rotational_stiffness, explicit.rotational_damping
-            loss, rot_loss, load_range = None, None, None
-        elements.append(
+            out.curves[s] = ForceDeflectionCurve(points[:, 0], points[:, 1])
+            out.ratios[s] = float(mount_type.dynamic_ratio or 1.0)
+        values, load_range = _mount_values(problem, mount, mount_type)
+        out.elements.append(
             ElasticElement(
                 mount.name,
                 index[mount.body],
                 None,
                 np.asarray(positions.get(mount.name, mount.at), dtype=float),
                 _axes(mount, angles.get(mount.name)),
-                _zeros_if_none(stiffness),
-                _zeros_if_none(damping),
-                _zeros_if_none(rot_stiffness),
-                _zeros_if_none(rot_damping),
-                _zeros_if_none(loss),
-                _zeros_if_none(rot_loss),
+                *(_zeros_if_none(v) for v in values),
             )
         )
-        infos.append(
+        out.infos.append(
             MountInfo(mount.name, None if mount_type is None else mount_type.name, load_range)
         )
-    analysis = problem.analysis
-    model = Model(
-        bodies, tuple(elements), dofs=tuple(analysis.dofs), vertical=_AXIS[problem.vertical]
+    return out
+
+
+def _property_table(mount_type: ResolvedMountType) -> PropertyTable:
+    t = mount_type.frequency_table
+    return PropertyTable.from_rows(
+        t.frequency_hz,
+        t.stiffness,
+        t.loss_factor,
+        t.damping,
+        constant_loss_factor=mount_type.loss_factor,
+        constant_damping=mount_type.damping,
     )
-    harmonics = tuple(_harmonic(e, index[e.body], problem) for e in problem.excitations)
-    excitations = tuple(
+
+
+def _mount_values(problem: Problem, mount, mount_type) -> tuple[tuple, tuple | None]:
+    """(stiffness, damping, rotational stiffness and damping, loss factors) and load range:
+    the catalogue type's, or the explicit values times the mount's stiffness_scale."""
+    if mount_type is not None:
+        values = (
+            mount_type.stiffness,
+            mount_type.damping,
+            mount_type.rotational_stiffness,
+            mount_type.rotational_damping,
+            mount_type.loss_factor,
+            mount_type.loss_factor6[3:],
+        )
+        return values, mount_type.load_range
+    explicit = problem.mount_properties(mount)
+    values = (
+        explicit.stiffness,
+        explicit.damping,
+        explicit.rotational_stiffness,
+        explicit.rotational_damping,
+        None,
+        None,
+    )
+    return values, None
+
+
+def _fixed_forces(harmonics) -> tuple[Excitation, ...]:
+    """The force excitations of constant amplitude (the optimiser's load cases)."""
+    return tuple(
         Excitation(h.name, h.body, h.point, h.vector.real * h.amplitude)
         for h in harmonics
         if h.kind == "force" and not h.speed_dependent
     )
-    operations = problem.operations
-    speed = tuple(operations[0].speed_range) if len(operations) == 1 else None
-    forcing = tuple(
+
+
+def _forcing_ranges(problem: Problem) -> tuple[ForcingRange, ...]:
+    return tuple(
         ForcingRange(op.name or "operation", k, tuple(op.speed_range))
-        for op in operations
+        for op in problem.operations
         for k in operation_orders(op, problem.excitations)
     )
-    floors = []
-    for f in problem.floor_excitations:
-        table = problem.floor_spectrum(f)
-        if table is None:
-            quantity = next(
-                q for q in ("displacement", "velocity", "acceleration") if getattr(f, q) is not None
-            )
-            constant, spectrum = float(getattr(f, quantity)), None
-        else:
-            constant = None
-            spectrum = (np.asarray(table[0], dtype=float), np.asarray(table[1], dtype=float))
-            quantity = table[2]
-        floors.append(
-            FloorCase(
-                f.name,
-                np.asarray(f.direction, dtype=float),
-                quantity,
-                constant,
-                spectrum,
-                f.wave_speed,
-                None if f.wave_direction is None else np.asarray(f.wave_direction),
-            )
+
+
+def _floor_case(problem: Problem, f) -> FloorCase:
+    """One floor excitation: a constant quantity, or its spectrum table."""
+    table = problem.floor_spectrum(f)
+    if table is None:
+        quantity = next(
+            q for q in ("displacement", "velocity", "acceleration") if getattr(f, q) is not None
         )
-    locations = tuple(
+        constant, spectrum = float(getattr(f, quantity)), None
+    else:
+        constant = None
+        spectrum = (np.asarray(table[0], dtype=float), np.asarray(table[1], dtype=float))
+        quantity = table[2]
+    return FloorCase(
+        f.name,
+        np.asarray(f.direction, dtype=float),
+        quantity,
+        constant,
+        spectrum,
+        f.wave_speed,
+        None if f.wave_direction is None else np.asarray(f.wave_direction),
+    )
+
+
+def _locations(problem: Problem, index: dict[str, int]) -> tuple[Location, ...]:
+    return tuple(
         Location(loc.name, index[loc.body], np.asarray(loc.at, dtype=float))
         for loc in problem.locations
     )
+
+
+def _relative_motions(problem: Problem, locations) -> tuple[tuple[str, int, int], ...]:
     names = [loc.name for loc in locations]
-    relative = tuple(
+    return tuple(
         (r.name, names.index(r.between[0]), names.index(r.between[1]))
         for r in problem.relative_motions
-    )
-    return Study(
-        name=problem.name,
-        model=model,
-        mounts=tuple(infos),
-        excitations=excitations,
-        frequency_hz=np.linspace(analysis.band[0], analysis.band[1], analysis.points),
-        speed_range_hz=speed,
-        isolation_ratio=float(problem.design.isolation_ratio),
-        curves=curves,
-        dynamic_ratios=ratios,
-        floor_excitations=tuple(floors),
-        locations=locations,
-        relative_motions=relative,
-        tables=tables,
-        torque_axis=None if analysis.torque_axis is None else np.asarray(analysis.torque_axis),
-        design=problem.design,
-        harmonics=harmonics,
-        forcing_ranges=forcing,
-        speeds_hz=None if analysis.speeds is None else tuple(analysis.speeds),
-        notes=tuple(plausibility_warnings(problem)),
     )
 
 
