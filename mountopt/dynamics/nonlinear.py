@@ -159,25 +159,72 @@ def operating_point(
         When the tangent stiffness is singular or Newton does not converge.
     """
     dynamic_ratio = dynamic_ratio or {}
-    elements = model.elements
-    jacobians = [model.element_jacobian(e)[:3] for e in elements]
     load = model.gravity_load()
-    scale = max(np.linalg.norm(load), 1.0)
+    free = free_motions_of(model)
+    require_carried(free, load)
+    complement = scipy.linalg.null_space(free.vectors.T) if free.count else np.eye(model.n_dofs)
+    balance = _Balance(model, curves, load)
+    state, iterations = _newton(balance, complement, tol, max_iterations)
+    if not balance.converged(state, tol):
+        raise StaticNotConvergedError(
+            f"static equilibrium with the force–deflection curves did not converge in "
+            f"{max_iterations} iterations (residual {np.linalg.norm(state.residual):.3g} N "
+            f"against a weight of {np.linalg.norm(load):.3g} N); check that each curve covers "
+            "the static load and that the mounts carry the machine"
+        )
+    deformation = np.array([g @ state.delta for g in balance.jacobians])
+    global_force = np.array(
+        [f @ e.axes for f, e in zip(state.forces, model.elements, strict=True)]
+    )
+    static = StaticState(state.delta, deformation, global_force)
+    dynamic_model, tangent_y, in_range = _linearised(model, curves, dynamic_ratio, deformation)
+    return OperatingPoint(static, dynamic_model, tangent_y, in_range, iterations)
 
-    def internal(delta):
-        """Σ G_sᵀ f_s, the tangent Σ G_sᵀ (∂f_s/∂e_s) G_s, forces, and Σ ‖G_sᵀ f_s‖."""
+
+@dataclass(frozen=True)
+class _State:
+    """A Newton iterate: δ, residual Σ G_sᵀ f_s + C_rot δ − F_g, tangent, forces, Σ ‖G_sᵀ f_s‖."""
+
+    delta: np.ndarray
+    residual: np.ndarray
+    tangent: np.ndarray
+    forces: np.ndarray
+    magnitude: float
+
+
+class _Balance:
+    """The equilibrium Σ G_sᵀ f_s(G_s δ) + C_rot δ = F_g of a model with curved mounts."""
+
+    def __init__(self, model: Model, curves: dict[int, ForceDeflectionCurve], load: np.ndarray):
+        self.elements = model.elements
+        self.jacobians = [model.element_jacobian(e)[:3] for e in self.elements]
+        self.curves = curves
+        self.load = load
+        self.scale = max(np.linalg.norm(load), 1.0)
+        # Rotational stiffness of elements (joints) is linear; it enters through assemble().
+        self.rotational = assemble(
+            replace(
+                model,
+                elements=tuple(
+                    replace(e, stiffness=np.zeros(3), damping=np.zeros(3)) for e in self.elements
+                ),
+            )
+        ).stiffness
+
+    def at(self, delta: np.ndarray) -> _State:
+        """The residual, tangent (with C_rot) and element forces at δ."""
         residual = np.zeros_like(delta)
         magnitude = 0.0
         tangent = np.zeros((len(delta), len(delta)))
-        forces = np.empty((len(elements), 3))
-        for s, (e, g) in enumerate(zip(elements, jacobians, strict=True)):
+        forces = np.empty((len(self.elements), 3))
+        for s, (e, g) in enumerate(zip(self.elements, self.jacobians, strict=True)):
             strain = g @ delta
-            if s in curves:
+            if s in self.curves:
                 d = -strain[1]
-                kt = float(curves[s].tangent(d))
+                kt = float(self.curves[s].tangent(d))
                 local_k = e.stiffness * kt / e.stiffness[1]
                 f = local_k * strain
-                f[1] = -float(curves[s].force(d))
+                f[1] = -float(self.curves[s].force(d))
             else:
                 local_k = e.stiffness
                 f = local_k * strain
@@ -186,34 +233,25 @@ def operating_point(
             magnitude += float(np.linalg.norm(contribution))
             residual += contribution
             tangent += g.T @ (local_k[:, None] * g)
-        return residual, tangent, forces, magnitude
+        residual = residual + self.rotational @ delta - self.load
+        return _State(delta, residual, tangent + self.rotational, forces, magnitude)
 
-    # Rotational stiffness of elements (joints) is linear; it enters through assemble().
-    rotational = assemble(
-        replace(
-            model,
-            elements=tuple(
-                replace(e, stiffness=np.zeros(3), damping=np.zeros(3)) for e in elements
-            ),
-        )
-    ).stiffness
+    def converged(self, state: _State, tol: float) -> bool:
+        """‖residual‖ ≤ tol ‖F_g‖ + what double precision can reach (:func:`_residual_floor`)."""
+        floor = _residual_floor(state.tangent, state.delta, state.magnitude, self.load)
+        return bool(np.linalg.norm(state.residual) <= tol * self.scale + floor)
 
-    free = free_motions_of(model)
-    require_carried(free, load)
-    complement = scipy.linalg.null_space(free.vectors.T) if free.count else np.eye(model.n_dofs)
-    delta = np.zeros(model.n_dofs)
-    residual, tangent, forces, magnitude = internal(delta)
-    residual = residual + rotational @ delta - load
 
-    def converged() -> bool:
-        floor = _residual_floor(tangent + rotational, delta, magnitude, load)
-        return bool(np.linalg.norm(residual) <= tol * scale + floor)
-
+def _newton(
+    balance: _Balance, complement: np.ndarray, tol: float, max_iterations: int
+) -> tuple[_State, int]:
+    """Damped Newton on the complement of the free motions (the residual has no part along
+    them); backtracking keeps it safe on strongly progressive curves."""
+    state = balance.at(np.zeros(complement.shape[0]))
     iterations = 0
-    while iterations < max_iterations and not converged():
+    while iterations < max_iterations and not balance.converged(state, tol):
         iterations += 1
-        # On the complement of the free motions (the residual has no part along them).
-        reduced = complement.T @ (tangent + rotational) @ complement
+        reduced = complement.T @ state.tangent @ complement
         try:
             factor = scipy.linalg.cho_factor(reduced, lower=True)
         except np.linalg.LinAlgError:
@@ -221,29 +259,27 @@ def operating_point(
                 "the mounts cannot carry the weight: the tangent stiffness is singular "
                 "(a curve's slope vanishes at the static load)"
             ) from None
-        step = complement @ scipy.linalg.cho_solve(factor, -(complement.T @ residual))
-        norm0 = np.linalg.norm(residual)
+        step = complement @ scipy.linalg.cho_solve(factor, -(complement.T @ state.residual))
+        norm0 = np.linalg.norm(state.residual)
         t = 1.0
-        while True:  # backtracking keeps Newton safe on strongly progressive curves
-            trial = delta + t * step
-            r_trial, k_trial, f_trial, m_trial = internal(trial)
-            r_trial = r_trial + rotational @ trial - load
-            if np.linalg.norm(r_trial) < (1 - 1e-4 * t) * norm0 or t < 1e-6:
+        while True:
+            trial = balance.at(state.delta + t * step)
+            if np.linalg.norm(trial.residual) < (1 - 1e-4 * t) * norm0 or t < 1e-6:
                 break
             t *= 0.5
-        delta, residual, tangent, forces = trial, r_trial, k_trial, f_trial
-        magnitude = m_trial
-    if not converged():
-        raise StaticNotConvergedError(
-            f"static equilibrium with the force–deflection curves did not converge in "
-            f"{max_iterations} iterations (residual {np.linalg.norm(residual):.3g} N against "
-            f"a weight of {np.linalg.norm(load):.3g} N); check that each curve covers the "
-            "static load and that the mounts carry the machine"
-        )
+        state = trial
+    return state, iterations
 
-    deformation = np.array([g @ delta for g in jacobians])
-    global_force = np.array([f @ e.axes for f, e in zip(forces, elements, strict=True)])
-    static = StaticState(delta, deformation, global_force)
+
+def _linearised(
+    model: Model,
+    curves: dict[int, ForceDeflectionCurve],
+    dynamic_ratio: dict[int, float],
+    deformation: np.ndarray,
+) -> tuple[Model, np.ndarray, np.ndarray]:
+    """The model with each curved mount at F'(d_st) · dynamic_ratio, the tangents and whether
+    each compression lies within its curve's points."""
+    elements = model.elements
     tangent_y = np.full(len(elements), np.nan)
     in_range = np.ones(len(elements), dtype=bool)
     new_elements = list(elements)
@@ -254,13 +290,7 @@ def operating_point(
         in_range[s] = curve.in_range(d)
         factor = kt * dynamic_ratio.get(s, 1.0) / elements[s].stiffness[1]
         new_elements[s] = replace(elements[s], stiffness=elements[s].stiffness * factor)
-    return OperatingPoint(
-        static,
-        replace(model, elements=tuple(new_elements)),
-        tangent_y,
-        in_range,
-        iterations,
-    )
+    return replace(model, elements=tuple(new_elements)), tangent_y, in_range
 
 
 def _residual_floor(
