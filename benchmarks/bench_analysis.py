@@ -8,7 +8,13 @@ undamped modes, displacement and floor force at every mount on every frequency):
 2. naive: a Python loop of ``scipy.linalg.solve`` per frequency.
 
 Prints both ratios and the agreement of the three results; see benchmarks/README.md for the
-recorded figures. Run: ``make bench`` (or ``.venv/bin/python benchmarks/bench_analysis.py``).
+recorded figures. Then the cost and the gain of condensing stiff joints
+(:mod:`mountopt.dynamics.condensation`): the undamped modes by the full solver alone against
+the full solver plus the condensed iteration of the low modes, on the lathe (10¹² N/m joints)
+and on a skid with a 10 g sensor on 10¹² N/m joints, with each one's largest error on the
+six suspension modes against the merged-body model (the limit k_J → ∞, from which the
+written model differs by about k_M / k_J ≈ 1e-6).
+Run: ``make bench`` (or ``.venv/bin/python benchmarks/bench_analysis.py``).
 """
 
 from __future__ import annotations
@@ -93,9 +99,61 @@ def measure(name: str) -> None:
     print(f"  whole `analyze` incl. loading         : {1e3 * t_full:8.3f} ms")
 
 
+def _merged_error(model, frequency_hz: np.ndarray, free: int) -> float:
+    """Largest relative difference of the six suspension modes from the merged-body model."""
+    from mountopt.dynamics import Model, combine_bodies
+
+    merged = Model((combine_bodies("m", list(model.bodies)),), model.mounts, dofs=model.dofs)
+    b = assemble(merged)
+    reference = undamped_modes(b.mass, b.stiffness).frequency_hz[free:]
+    n = len(reference)
+    return float(np.max(np.abs(frequency_hz[free : free + n] / reference - 1.0)))
+
+
+def measure_condensation() -> None:
+    """Time and accuracy of the undamped modes with and without the condensed iteration."""
+    import sys
+
+    from mountopt.dynamics import free_motions_of, undamped_modes_with_free
+    from mountopt.dynamics.condensation import undamped_modes_condensed
+
+    sys.path.insert(0, str(ROOT))
+    from tests.dynamics.test_condensation import skid_with_sensor
+
+    cases = [
+        ("lathe.toml", build_study(mountopt.load_problem(ROOT / "problems" / "lathe.toml")).model),
+        ("skid + 10 g sensor, 1e12 N/m joints", skid_with_sensor(1e12, 1e12)),
+    ]
+    print("stiff joints condensed (undamped modes only):")
+    for label, model in cases:
+        m = assemble(model)
+        free = free_motions_of(model).vectors
+
+        def full(m=m, free=free):
+            return undamped_modes_with_free(m.mass, m.stiffness, free)
+
+        def condensed(model=model, m=m, free=free):
+            return undamped_modes_condensed(model, m, free)[0]
+
+        t_full = best_of(full, repeats=20)
+        t_condensed = best_of(condensed, repeats=20)
+        replaced = undamped_modes_condensed(model, m, free)[1]
+        k = free.shape[1]
+        print(f"  {label}: n = {model.n_dofs}, {replaced} low modes recomputed")
+        print(f"    full solver                      : {1e3 * t_full:8.3f} ms")
+        print(f"    full solver + condensed iteration : {1e3 * t_condensed:8.3f} ms")
+        e_full = _merged_error(model, full().frequency_hz, k)
+        e_condensed = _merged_error(model, condensed().frequency_hz, k)
+        print(
+            f"    error vs merged-body model       : {e_full:8.1e} (full) "
+            f"{e_condensed:8.1e} (condensed)"
+        )
+
+
 def main() -> None:
     for name in ("lathe.toml", "lathe-3dof.toml"):
         measure(name)
+    measure_condensation()
 
 
 if __name__ == "__main__":
