@@ -25,11 +25,14 @@ from .build import Study
 from .results import IsolationResult, MountResponse, OperationFigures, RangeIsolation
 
 __all__ = [
+    "RunningCase",
     "RunningFigures",
+    "case_figures",
     "excitation_grid",
     "isolation_result",
     "mount_response",
     "ratio_scale",
+    "running_cases",
     "running_figures",
 ]
 
@@ -173,6 +176,74 @@ class RunningFigures:
     peak_kpy: np.ndarray
 
 
+@dataclass(frozen=True)
+class RunningCase:
+    """One excitation acting in one operating range at its order, on the range's speeds.
+
+    Attributes
+    ----------
+    forcing : ForcingRange
+        The operating range and order.
+    excitation : HarmonicExcitation
+        The excitation (its order is the range's).
+    speed_hz : numpy.ndarray
+        ``SPEED_GRID_POINTS`` running speeds over the range [Hz].
+    omega : numpy.ndarray
+        Its forcing frequencies 2π · order · speed [rad/s].
+    amplitude : numpy.ndarray
+        a(speed) [N or N m]; nan outside an amplitude table.
+    """
+
+    forcing: ForcingRange
+    excitation: HarmonicExcitation
+    speed_hz: np.ndarray
+    omega: np.ndarray
+    amplitude: np.ndarray
+
+
+def running_cases(study: Study) -> tuple[RunningCase, ...]:
+    """Every (operation, order, excitation acting in it) of a study, in range order.
+
+    The one place the excitations at speed are laid out: ``analyze`` (:func:`running_figures`)
+    and the batched engine (``solve``, ``sweep``) both read them.
+    """
+    cases = []
+    for forcing in study.forcing_ranges:
+        speed = np.linspace(*forcing.speed_range_hz, SPEED_GRID_POINTS)
+        for h in study.harmonics:
+            if acts_in(h, forcing):
+                omega = 2 * np.pi * h.frequency_hz(speed)
+                cases.append(RunningCase(forcing, h, speed, omega, h.amplitude_at(speed)))
+    return tuple(cases)
+
+
+def case_figures(case: RunningCase, total: np.ndarray) -> tuple[np.ndarray | None, np.ndarray]:
+    """Floor-force ratio and total floor force of one running case.
+
+    Parameters
+    ----------
+    case : RunningCase
+        The case.
+    total : numpy.ndarray
+        Σ_s f_s per unit amplitude at the case's speeds, complex, (..., F, 3) [N per N or N m].
+
+    Returns
+    -------
+    tuple
+        T = max over the speeds with a defined, non-zero amplitude of |Σ_s f_s| / A, (...,)
+        [-], None for a torque or when no amplitude is defined; and the total floor force
+        max over a cycle of |Re(Σ_s f_s e^{iωt})| at every speed, (..., F) [N] (nan where the
+        amplitude is undefined).
+    """
+    floor = peak_force(total) * case.amplitude
+    defined = np.isfinite(ratio_scale(case.amplitude))
+    ratio = None
+    if not case.excitation.is_moment and defined.any():
+        # ratios per unit amplitude: the unit response itself
+        ratio = np.linalg.norm(total[..., defined, :], axis=-1).max(axis=-1)
+    return ratio, floor
+
+
 def running_figures(
     study: Study, n_mounts: int, vertical: int, forces_at: ForcesAt
 ) -> RunningFigures:
@@ -192,35 +263,28 @@ def running_figures(
     peak_kpy = np.full(n_mounts, np.nan)
     figures: list[OperationFigures] = []
     t_values: list[float] = []
-    for forcing in study.forcing_ranges:
-        speed = np.linspace(*forcing.speed_range_hz, SPEED_GRID_POINTS)
-        for h in study.harmonics:
-            if not acts_in(h, forcing):
-                continue
-            amplitude = h.amplitude_at(speed)
-            mf = forces_at(h, 2 * np.pi * h.frequency_hz(speed))
-            total = mf.force.sum(axis=1)  # (F, 3) per unit amplitude
-            floor = peak_force(total) * amplitude
-            ratio = None
-            defined = np.isfinite(ratio_scale(amplitude))
-            if not h.is_moment and defined.any():
-                # ratios per unit amplitude: the unit response itself
-                ratio = float(np.linalg.norm(total[defined], axis=1).max())
-                t_values.append(ratio)
-                kpy = np.abs(mf.force[defined][:, :, vertical])
-                peak_kpy = np.fmax(peak_kpy, kpy.max(axis=0))
-            best = int(np.argmax(np.where(np.isfinite(floor), floor, -np.inf)))
-            figures.append(
-                OperationFigures(
-                    forcing.operation,
-                    h.name,
-                    float(h.order),
-                    tuple(float(v) for v in forcing.speed_range_hz),
-                    ratio,
-                    float(floor[best]),
-                    float(speed[best]),
-                )
+    for case in running_cases(study):
+        h, forcing = case.excitation, case.forcing
+        mf = forces_at(h, case.omega)
+        ratio, floor = case_figures(case, mf.force.sum(axis=1))
+        if ratio is not None:
+            ratio = float(ratio)
+            t_values.append(ratio)
+            defined = np.isfinite(ratio_scale(case.amplitude))
+            kpy = np.abs(mf.force[defined][:, :, vertical])
+            peak_kpy = np.fmax(peak_kpy, kpy.max(axis=0))
+        best = int(np.argmax(np.where(np.isfinite(floor), floor, -np.inf)))
+        figures.append(
+            OperationFigures(
+                forcing.operation,
+                h.name,
+                float(h.order),
+                tuple(float(v) for v in forcing.speed_range_hz),
+                ratio,
+                float(floor[best]),
+                float(case.speed_hz[best]),
             )
+        )
     return RunningFigures(
         tuple(figures),
         max(t_values) if t_values else None,

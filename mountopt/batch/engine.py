@@ -14,12 +14,13 @@ speed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..analysis.build import build_study
+from ..analysis.speed import RunningCase, case_figures, running_cases
 from .candidates import CandidateTables, per_mount
 from .layout import WhitenedLayout
 from .modes import natural_modes, worst_decoupling
@@ -29,7 +30,7 @@ from .statics import StaticState, static_state
 if TYPE_CHECKING:
     from ..optimize.space import DesignSpace
 
-__all__ = ["SPEED_POINTS", "BatchEvaluator", "Evaluation"]
+__all__ = ["SPEED_POINTS", "BatchEvaluator", "Evaluation", "RunningResponses"]
 
 SPEED_POINTS = 101  # DESIGN §5: the objective's grid over speed_range
 
@@ -98,6 +99,40 @@ class Evaluation:
         return Evaluation(**values)
 
 
+@dataclass(frozen=True)
+class RunningResponses:
+    """Objectives over every operating range, order and excitation, per design (D,).
+
+    Attributes
+    ----------
+    transmissibility : numpy.ndarray
+        Largest |Σ_s f_s| / A over the forces and unbalances [-] (nan without them).
+    displacement : numpy.ndarray
+        Largest |u(point)| for the excitations' amplitudes [m] (nan without a point).
+    floor_force : numpy.ndarray
+        Largest total floor force over a cycle, max_t |Re(Σ_s f_s e^{iωt})| [N].
+    """
+
+    transmissibility: np.ndarray
+    displacement: np.ndarray
+    floor_force: np.ndarray
+
+
+@dataclass(frozen=True)
+class _RangeLoads:
+    """The running cases of one forcing range (one order, so one frequency grid)."""
+
+    cases: tuple[RunningCase, ...]
+    omega: np.ndarray
+    loads_hat: np.ndarray
+
+
+def _largest(values: np.ndarray) -> np.ndarray:
+    """Max over the last axis ignoring nan (nan where every value is nan), without warnings."""
+    top = np.where(np.isfinite(values), values, -np.inf).max(axis=-1)
+    return np.where(np.isfinite(top), top, np.nan)
+
+
 class BatchEvaluator:
     """Evaluate type assignments of a design space with the mounts at given positions.
 
@@ -126,6 +161,15 @@ class BatchEvaluator:
         self.space = space
         problem = space.problem
         study = build_study(problem, positions=positions)
+        self.forcing_ranges = study.forcing_ranges
+        self.running = self._range_loads(study)
+        # Constant forces at order 1 over one range: the fast kernels over ``speed_omega``.
+        # Anything else (unbalance, torque, amplitude table, another order, several ranges)
+        # goes through the running cases, as ``analyze`` does; the searches then see no single
+        # speed range (their one-window bounds would misread several windows).
+        self.constant_forces = not study.beyond_constant_forces
+        if not self.constant_forces:
+            study = replace(study, speed_range_hz=None)
         self.study = study
         self.model = study.model
         design = problem.design
@@ -138,6 +182,10 @@ class BatchEvaluator:
         self.mass = self.layout.mass
         self.candidates = CandidateTables(space, positions, self.mount_elements)
         self.kernel = ResponseKernel(self.layout, self.candidates)
+        self._running_loads = [
+            _RangeLoads(cases, omega, self.layout.unit_loads([c.excitation for c in cases]))
+            for cases, omega in self.running
+        ]
         speed = study.speed_range_hz
         self.speed_omega = (
             None if speed is None else 2 * np.pi * np.linspace(speed[0], speed[1], SPEED_POINTS)
@@ -148,6 +196,22 @@ class BatchEvaluator:
         self._range = self.candidates.load_range
         self._ratio = self.candidates.dynamic_ratio
         self._gravity = self.layout.gravity
+
+    @staticmethod
+    def _range_loads(study) -> list[tuple[tuple[RunningCase, ...], np.ndarray]]:
+        """The study's running cases grouped by forcing range, with its grid [rad/s]."""
+        groups: dict[int, list[RunningCase]] = {}
+        for case in running_cases(study):
+            groups.setdefault(study.forcing_ranges.index(case.forcing), []).append(case)
+        return [(tuple(cases), cases[0].omega) for cases in groups.values()]
+
+    @property
+    def isolation_windows(self) -> list[tuple[float, float]]:
+        """Forbidden natural-frequency windows [f_lo/r, f_hi·r], one per forcing range [Hz]."""
+        r = self.study.isolation_ratio
+        return [
+            (f.frequency_range_hz[0] / r, f.frequency_range_hz[1] * r) for f in self.forcing_ranges
+        ]
 
     # -- properties of the space ---------------------------------------------------------------
     @property
@@ -271,14 +335,15 @@ class BatchEvaluator:
 
     def _isolation(self, freq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Isolation flag and ratio of each design from its natural frequencies [Hz]."""
-        speed = self.study.speed_range_hz
-        if speed is None:
-            return np.ones(len(freq), dtype=bool), np.full(len(freq), np.nan)
-        required = self.study.isolation_ratio
-        lo, hi = speed[0] / required, speed[1] * required
-        iso_ok = ~np.any((freq >= lo) & (freq <= hi), axis=1)
-        below = np.where((freq > 0) & (freq < speed[0]), freq, -np.inf).max(axis=1)
-        ratio = np.where(np.isfinite(below), speed[0] / np.where(below > 0, below, 1), np.nan)
+        iso_ok = np.ones(len(freq), dtype=bool)
+        ratio = np.full(len(freq), np.nan)
+        for forcing, (lo, hi) in zip(self.forcing_ranges, self.isolation_windows, strict=True):
+            iso_ok &= ~np.any((freq >= lo) & (freq <= hi), axis=1)
+            low = forcing.frequency_range_hz[0]
+            below = np.where((freq > 0) & (freq < low), freq, -np.inf).max(axis=1)
+            ratio = np.fmin(
+                ratio, np.where(np.isfinite(below), low / np.where(below > 0, below, 1), np.nan)
+            )
         return iso_ok, ratio
 
     # -- objectives ------------------------------------------------------------------------------
@@ -330,6 +395,9 @@ class BatchEvaluator:
         tuple of numpy.ndarray
             T [-] and displacement [m], each (D,).
         """
+        if not self.constant_forces:
+            running = self.running_responses(group_choice, chunk, screen=screen, speeds=speeds)
+            return running.transmissibility, running.displacement
         choice, k, factor = self._state(group_choice, screen)
         count = len(choice)
         force = np.full(count, np.nan)
@@ -356,6 +424,69 @@ class BatchEvaluator:
                 if u is not None:
                     disp[sl] = u.max(axis=(1, 2))
         return force, disp
+
+    def floor_force(
+        self,
+        group_choice: np.ndarray | None = None,
+        chunk: int | None = None,
+        *,
+        screen: Evaluation | None = None,
+    ) -> np.ndarray:
+        """The ``floor_force`` objective: the largest total floor force [N], (D,).
+
+        See :meth:`running_responses`; nan without operating ranges or excitations.
+        """
+        return self.running_responses(group_choice, chunk, screen=screen).floor_force
+
+    def running_responses(
+        self,
+        group_choice: np.ndarray | None = None,
+        chunk: int | None = None,
+        *,
+        screen: Evaluation | None = None,
+        speeds: np.ndarray | None = None,
+    ) -> RunningResponses:
+        """Responses over every operation, order and excitation, exactly as ``analyze``.
+
+        Each excitation acting in a range at its order is solved at ω = 2π·order·speed on
+        the range's 101 speeds (:func:`mountopt.analysis.speed.running_cases`), its complex
+        unit load (a rotating unbalance's two components in quadrature) through direct
+        solves with every mount's dynamic stiffness at ω (frequency tables included), and
+        read by :func:`mountopt.analysis.speed.case_figures`, as ``analyze`` reads it.
+
+        Parameters
+        ----------
+        group_choice, chunk, screen
+            As for :meth:`responses`.
+        speeds : numpy.ndarray, optional
+            Indices into each range's 101 speeds: maxima over that subset only (lower bounds).
+        """
+        choice, k, factor = self._state(group_choice, screen)
+        count = len(choice)
+        out = [np.full(count, np.nan) for _ in range(3)]  # T, displacement, floor force
+        b = per_mount(self.candidates.b, choice)
+        eta = per_mount(self.candidates.eta, choice)
+        pick = slice(None) if speeds is None else np.asarray(speeds)
+        for group in self._running_loads:
+            omega = group.omega[pick]
+            per_design = len(omega) * len(group.cases) * 2 * self.layout.n**2 * 16
+            step = chunk or max(1, 4 * 2**20 // per_design)
+            for start in range(0, count, step):
+                sl = slice(start, start + step)
+                z = self.kernel.mount_coefficients(
+                    choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega
+                )
+                total, motion = self.kernel.vectors(z, omega, group.loads_hat)
+                for e, case in enumerate(group.cases):
+                    if speeds is not None:
+                        case = replace(
+                            case,
+                            speed_hz=case.speed_hz[pick],
+                            omega=omega,
+                            amplitude=case.amplitude[pick],
+                        )
+                    _accumulate(out, sl, case, total[:, :, e], motion, e)
+        return RunningResponses(*out)
 
     # -- passive isolation -----------------------------------------------------------------------
     def floor_grid(self, case) -> np.ndarray:
@@ -460,3 +591,14 @@ class BatchEvaluator:
         from .tolerance import feasible_share
 
         return feasible_share(self, group_choice, tolerance, samples, seed)
+
+
+def _accumulate(out, rows, case: RunningCase, total, motion, column: int) -> None:
+    """Fold one running case's figures into the per-design maxima (T, displacement, force)."""
+    ratio, floor = case_figures(case, total)
+    if ratio is not None:
+        out[0][rows] = np.fmax(out[0][rows], ratio)
+    out[2][rows] = np.fmax(out[2][rows], _largest(floor))
+    if motion is not None:
+        moved = np.linalg.norm(motion[:, :, column], axis=-1) * case.amplitude
+        out[1][rows] = np.fmax(out[1][rows], _largest(moved))

@@ -137,6 +137,17 @@ class WhitenedLayout:
             for b in carrying
         ]
 
+    def unit_loads(self, excitations) -> np.ndarray:
+        """Whitened unit loads L⁻¹q of harmonic excitations, complex, (E, n).
+
+        Parameters
+        ----------
+        excitations : sequence of HarmonicExcitation
+            Forces, unbalances (q complex: two components in quadrature) or torques.
+        """
+        loads = [h.unit_load(self.model) for h in excitations]
+        return np.array(loads, dtype=complex).reshape(-1, self.n) @ self.whiten.T
+
     def stiffness(self, k: np.ndarray, whitened: bool = True) -> np.ndarray:
         """C (or Ĉ) of a stack of designs from per-mount local values k (..., m, 6)."""
         if whitened:

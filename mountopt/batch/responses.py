@@ -354,13 +354,39 @@ class ResponseKernel:
             (F,) [rad/s].
         """
         lay = self.layout
+        total, motion = self.vectors(coefficients, omega, lay.loads_hat)
+        force = np.linalg.norm(total, axis=-1) / lay.amplitudes  # (D, F, E)
+        disp = None if motion is None else np.linalg.norm(motion, axis=-1)
+        return force, disp
+
+    def vectors(
+        self, coefficients: np.ndarray, omega: np.ndarray, loads_hat: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Complex total floor force and design-point motion by direct solves.
+
+        Parameters
+        ----------
+        coefficients : numpy.ndarray
+            From :meth:`mount_coefficients`, (D, F, m, 6).
+        omega : numpy.ndarray
+            (F,) [rad/s].
+        loads_hat : numpy.ndarray
+            Whitened loads L⁻¹q, real or complex (a rotating unbalance), (E, n).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Σ_s f_s, (D, F, E, 3) [N per unit load], and u(point), (D, F, E, 3) [m per unit
+            load] (None without a design point).
+        """
+        lay = self.layout
         z = self._impedance(coefficients, omega)
-        rhs = np.broadcast_to(lay.loads_hat.T, (*z.shape[:2], self.n, len(lay.amplitudes)))
+        rhs = np.broadcast_to(loads_hat.T, (*z.shape[:2], self.n, len(loads_hat)))
         y = np.linalg.solve(z, rhs)  # (D, F, n, E)
         p = np.einsum("dfsa,sabi->dfbi", coefficients[..., :3], lay.force_basis_hat)
-        force = np.linalg.norm(p @ y, axis=2) / lay.amplitudes  # (D, F, E)
-        disp = None if lay.point_hat is None else np.linalg.norm(lay.point_hat @ y, axis=2)
-        return force, disp
+        total = (p @ y).swapaxes(2, 3)
+        motion = None if lay.point_hat is None else (lay.point_hat @ y).swapaxes(2, 3)
+        return total, motion
 
     def _impedance(self, coefficients: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Ẑ(Ω) = Ĉ₀ + iĤ₀ − Ω²I + iΩB̂₀ + Σ_sa z_sa ĝ_saᵀĝ_sa, (D, F, n, n)."""

@@ -74,13 +74,13 @@ def robust_screen(
                 part["dec"] &= e.decoupling_ok
             if not exact:
                 part["iso"] &= e.isolation_ok
-        speed = evaluator.study.speed_range_hz
-        if exact and speed is not None:
+        windows = evaluator.isolation_windows
+        if exact and windows:
             soft = evaluator.screen(sub, np.full((len(sub), m), 1.0 - tolerance)).frequency_hz
             stiff = evaluator.screen(sub, np.full((len(sub), m), 1.0 + tolerance)).frequency_hz
-            lo = speed[0] / evaluator.study.isolation_ratio
-            hi = speed[1] * evaluator.study.isolation_ratio
-            part["iso"] = ~np.any((stiff >= lo) & (soft <= hi), axis=1)
+            part["iso"] = np.ones(len(sub), dtype=bool)
+            for lo, hi in windows:  # every forcing range's window
+                part["iso"] &= ~np.any((stiff >= lo) & (soft <= hi), axis=1)
         for key in keys:
             ok[key][rows] = part[key]
     # Designs infeasible at nominal keep their nominal flags (they fail anyway).

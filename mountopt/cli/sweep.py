@@ -318,7 +318,11 @@ def _render(run, best, robust, pareto_path, robust_path, tolerance, samples) -> 
         )
 
 
-_OBJECTIVE_COLUMN = {"transmissibility": "transmissibility", "displacement": "displacement_m"}
+_OBJECTIVE_COLUMN = {
+    "transmissibility": "transmissibility",
+    "floor_force": "floor_force_n",
+    "displacement": "displacement_m",
+}
 
 
 def _cell(value: Any) -> str:

@@ -32,11 +32,13 @@ class Design(BaseModel):
 
     Attributes
     ----------
-    objective : {"transmissibility", "displacement", "cost", "floor_transmissibility", \
-"floor_motion", "decoupling", "focalisation", "roll_decoupling"}
-        What ``solve`` minimises; ``focalisation`` (elastic centre on the torque-roll axis)
-        and ``roll_decoupling`` (roll about it a mode) choose free tilt angles and positions
-        for the types as written (:mod:`mountopt.optimize.roll`).
+    objective : {"transmissibility", "floor_force", "displacement", "cost", \
+"floor_transmissibility", "floor_motion", "decoupling", "focalisation", "roll_decoupling"}
+        What ``solve`` minimises; ``floor_force`` is the largest total floor force over a
+        cycle, over every operating range, order and excitation [N]; ``focalisation``
+        (elastic centre on the torque-roll axis) and ``roll_decoupling`` (roll about it a
+        mode) choose free tilt angles and positions for the types as written
+        (:mod:`mountopt.optimize.roll`).
     isolation_ratio : float
         Required speed_range[0] / f for every suspension mode, > 1 [-].
     max_static_deflection : float or None
@@ -72,6 +74,7 @@ class Design(BaseModel):
 
     objective: Literal[
         "transmissibility",
+        "floor_force",
         "displacement",
         "cost",
         "floor_transmissibility",

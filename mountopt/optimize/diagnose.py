@@ -66,11 +66,35 @@ def _load_text(space: DesignSpace, choice: np.ndarray, row: dict) -> tuple[str, 
 
 
 def _window_text(evaluator: LayoutEvaluator, row: dict) -> str:
-    study = evaluator.study
-    lo = study.speed_range_hz[0] / study.isolation_ratio
-    hi = study.speed_range_hz[1] * study.isolation_ratio
-    inside = [f for f in row["frequency_hz"] if lo <= f <= hi]
-    return ", ".join(f"{f:.2f}" for f in inside) + f" Hz inside [{lo:.2f}, {hi:.2f}] Hz"
+    parts = []
+    for lo, hi in evaluator.isolation_windows:  # every forcing range's window
+        inside = [f for f in row["frequency_hz"] if lo <= f <= hi]
+        if inside:
+            parts.append(
+                ", ".join(f"{f:.2f}" for f in inside) + f" Hz inside [{lo:.2f}, {hi:.2f}] Hz"
+            )
+    return "; ".join(parts) or "no natural frequency inside a window"
+
+
+def _ranges_explanation(evaluator: LayoutEvaluator, search) -> Infeasibility:
+    """Isolation fails in every design, with several forcing ranges (operations × orders)."""
+    windows = ", ".join(
+        f"{f.operation} × {f.order:g} [{lo:.2f}, {hi:.2f}] Hz"
+        for f, (lo, hi) in zip(evaluator.forcing_ranges, evaluator.isolation_windows, strict=True)
+    )
+    near = search.closest_rated or search.closest
+    detail = "" if near is None else f"; the nearest design has {_window_text(evaluator, near[1])}"
+    return Infeasibility(
+        "isolation",
+        "no type assignment keeps every natural frequency outside the windows of every "
+        f"operating range and order ({windows})" + detail,
+        float("nan"),
+        (
+            "relax isolation_ratio",
+            "offer softer or stiffer types",
+            "drop an order from an operation's orders where it does not act",
+        ),
+    )
 
 
 def explain(
@@ -316,6 +340,8 @@ def _internal_modes(space, evaluator, window_hz) -> list[str]:
 
 def _isolation_explanation(space, evaluator, search) -> Infeasibility:
     study = evaluator.study
+    if study.speed_range_hz is None:
+        return _ranges_explanation(evaluator, search)
     lo_speed, hi_speed = study.speed_range_hz
     required = study.isolation_ratio
     f_lo, f_hi = lo_speed / required, hi_speed * required

@@ -96,8 +96,8 @@ def _objective(
     choices : numpy.ndarray
         Per-group choices, (D, n_groups).
     kind : str
-        ``transmissibility``, ``displacement``, ``cost``, ``floor_transmissibility`` or
-        ``floor_motion``.
+        ``transmissibility``, ``floor_force``, ``displacement``, ``cost``,
+        ``floor_transmissibility`` or ``floor_motion``.
     """
     design = evaluator.space.problem.design
     ok = np.ones(len(choices), dtype=bool)
@@ -112,7 +112,9 @@ def _objective(
             ok &= values["transmissibility"] <= design.max_transmissibility
         if design.max_displacement is not None:
             ok &= values["displacement"] <= design.max_displacement
-    if kind.startswith("floor") or design.max_floor_motion is not None:
+    if kind == "floor_force":
+        values["floor_force"] = evaluator.floor_force(choices)
+    if kind in ("floor_transmissibility", "floor_motion") or design.max_floor_motion is not None:
         values["floor_transmissibility"], values["floor_motion"] = evaluator.floor_responses(
             choices
         )
@@ -135,7 +137,8 @@ def _objective(
         raise ValueError(
             f"objective {kind!r} is undefined for this problem (it needs "
             + {
-                "transmissibility": "[operation] speed_range and excitations",
+                "transmissibility": "[operation] speed_range and a force or unbalance",
+                "floor_force": "[operation] speed_range and excitations",
                 "displacement": "[operation] speed_range, excitations and point",
                 "floor_transmissibility": "floor_excitations and point",
                 "floor_motion": "floor_excitations and point",

@@ -218,13 +218,13 @@ def robust_screen(
     if rows.size:
         sub = gc[rows]
         ok = _all_vertices_ok(evaluator, sub, factors)
-        speed = evaluator.study.speed_range_hz
-        if linear and speed is not None:
+        windows = evaluator.isolation_windows
+        if linear and windows:
             soft = evaluator.screen(sub, np.full((len(sub), m), 1.0 - tolerance)).frequency_hz
             stiff = evaluator.screen(sub, np.full((len(sub), m), 1.0 + tolerance)).frequency_hz
-            lo = speed[0] / evaluator.study.isolation_ratio
-            hi = speed[1] * evaluator.study.isolation_ratio
-            ok["iso"] = ~np.any((stiff >= lo) & (soft <= hi), axis=1)
+            ok["iso"] = np.ones(len(sub), dtype=bool)
+            for lo, hi in windows:  # every forcing range's window
+                ok["iso"] &= ~np.any((stiff >= lo) & (soft <= hi), axis=1)
         for key in flags:
             flags[key][rows] = ok[key]
     dead = ~alive

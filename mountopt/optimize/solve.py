@@ -230,6 +230,7 @@ def _verify(space: DesignSpace, choice: np.ndarray, positions: dict | None) -> _
         ok &= checked.decoupling.worst_decoupling >= design.min_decoupling
     responses = {
         "transmissibility": checked.transmissibility,
+        "floor_force": checked.floor_force_n,
         "displacement": float(disp[0]),
         "floor_transmissibility": float(floor_ratio[0]),
         "floor_motion": float(floor_motion[0]),

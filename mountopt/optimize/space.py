@@ -143,22 +143,32 @@ def design_space(problem: Problem) -> DesignSpace:
 
 
 def _check_excitations(problem: Problem) -> None:
-    """Refuse what the optimiser's objectives and isolation bounds do not model yet.
+    """Refuse what the batched search cannot read yet, with the reason.
 
-    They read constant forces at order 1 over one speed range; a rotating unbalance, a
-    torque, an amplitude over speed, another order or several operating ranges would be
-    ignored or misread, so ``solve`` and ``sweep`` say so instead (``analyze`` handles them).
+    Every excitation kind, order and operating range is evaluated by the batched engine as
+    ``analyze`` evaluates it (:meth:`mountopt.batch.BatchEvaluator.running_responses`). Two
+    freedoms are not: free mount positions (``region``) under anything but constant forces at
+    order 1 over one range, whose continuous step (IPOPT on the CasADi model,
+    :mod:`mountopt.optimize.positions`) models constant forces only; and free tilt angles,
+    which ``solve`` chooses by an outer search (:mod:`mountopt.optimize.angles`) before it
+    builds a design space, and ``sweep`` does not choose.
     """
     from ..analysis import build_study
 
     beyond = build_study(problem).beyond_constant_forces
-    beyond += [
-        f"a free tilt on mount {m.name!r} (solve chooses angles, sweep does not)"
+    regions = [m.name for m in problem.mounts if m.region is not None]
+    reasons = []
+    if beyond and regions:
+        reasons.append(
+            f"free positions (region on {', '.join(map(repr, regions))}) with "
+            f"{'; '.join(beyond)}: the position step models constant forces at order 1 over "
+            "one speed range only; fix the positions or drop those excitations"
+        )
+    reasons += [
+        f"a free tilt on mount {m.name!r}: sweep evaluates fixed angles (give tilt.angle "
+        "without min/max/angles, one sweep per angle), solve chooses free angles"
         for m in problem.mounts
         if m.tilt is not None and (m.tilt.min is not None or m.tilt.angles is not None)
     ]
-    if beyond:
-        raise NotImplementedError(
-            "solve and sweep handle constant forces at order 1 over one speed range and "
-            f"fixed mount angles; this problem has {'; '.join(beyond)}. analyze handles them"
-        )
+    if reasons:
+        raise NotImplementedError("; ".join(reasons))

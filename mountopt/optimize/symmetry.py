@@ -68,13 +68,13 @@ def _coordinate_map(model, bodies: list[int], q: np.ndarray) -> np.ndarray | Non
     return t
 
 
-def _loads_map(loads: list[tuple[np.ndarray, float]], t: np.ndarray) -> bool:
+def _loads_map(loads: list[tuple[np.ndarray, np.ndarray]], t: np.ndarray) -> bool:
     """The force excitations, mapped by T, are the same set up to the sign of each."""
     used: set[int] = set()
     for q_load, amplitude in loads:
         image = t @ q_load
         for j, (other, other_amplitude) in enumerate(loads):
-            if j in used or not np.isclose(amplitude, other_amplitude, rtol=MIRROR_TOLERANCE):
+            if j in used or not _same_amplitude(amplitude, other_amplitude):
                 continue
             scale = np.abs(other).max(initial=0.0)
             if _close(image, other, scale) or _close(image, -other, scale):
@@ -83,6 +83,10 @@ def _loads_map(loads: list[tuple[np.ndarray, float]], t: np.ndarray) -> bool:
         else:
             return False
     return True
+
+
+def _same_amplitude(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=MIRROR_TOLERANCE, atol=0.0))
 
 
 def _floor_map(evaluator, mount_perm: list[int], t: np.ndarray) -> bool:
@@ -103,12 +107,27 @@ def _floor_map(evaluator, mount_perm: list[int], t: np.ndarray) -> bool:
     return True
 
 
-def _force_loads(evaluator) -> list[tuple[np.ndarray, float]]:
-    """Generalised load and amplitude of each force excitation, (n,) and [N]."""
+def _force_loads(evaluator) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Generalised load and amplitude signature of each machine excitation.
+
+    Constant forces: (n,) load and amplitude [N]. Beyond them (unbalances, torques, tables,
+    orders, several ranges: :attr:`BatchEvaluator.constant_forces` false) every running
+    case's complex unit load with its order and amplitudes over its range's speeds, so that
+    a mirror image must map each excitation onto one of the same order and amplitude curve.
+    """
     model = evaluator.model
+    if evaluator.constant_forces:
+        return [
+            (model.point_load(e.body, e.point, e.force), np.array([e.amplitude]))
+            for e in evaluator.study.excitations
+        ]
     return [
-        (model.point_load(e.body, e.point, e.force), e.amplitude)
-        for e in evaluator.study.excitations
+        (
+            case.excitation.unit_load(model),
+            np.concatenate([[case.excitation.order], np.nan_to_num(case.amplitude, nan=-1.0)]),
+        )
+        for cases, _ in evaluator.running
+        for case in cases
     ]
 
 
@@ -223,7 +242,9 @@ def _outputs(evaluator, choices: np.ndarray) -> list[np.ndarray]:
         design.max_transmissibility is not None or design.max_displacement is not None
     ):
         out.extend(evaluator.responses(screen=screen))
-    if kind.startswith("floor") or design.max_floor_motion is not None:
+    if kind == "floor_force":
+        out.append(evaluator.floor_force(screen=screen))
+    if kind in ("floor_transmissibility", "floor_motion") or design.max_floor_motion is not None:
         out.extend(evaluator.floor_responses(screen=screen))
     if screen.decoupling is not None:
         out.append(screen.decoupling)

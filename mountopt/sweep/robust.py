@@ -99,6 +99,9 @@ def _robustness(problem, designs, tolerance, samples, seed, method) -> pd.DataFr
         cost = per_mount(evaluator.candidates.price, c).sum(axis=1)
         nan = np.full(len(c), np.nan)
         decoupling = nan if screen.decoupling is None else screen.decoupling
+        if design.objective == "floor_force":
+            value = evaluator.floor_force(screen=screen)
+            return screen, ok, value
         value = {
             "transmissibility": force,
             "displacement": disp,

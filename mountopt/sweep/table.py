@@ -64,6 +64,7 @@ RESPONSE_MODES = ("all", "feasible", "none")
 FORMAT_VERSION = 1
 OBJECTIVE_COLUMNS = {
     "transmissibility": "transmissibility",
+    "floor_force": "floor_force_n",
     "displacement": "displacement_m",
     "cost": "cost",
     "floor_transmissibility": "floor_transmissibility",
@@ -80,6 +81,7 @@ _RESERVED = {
     "objective",
     "isolation_ratio",
     "transmissibility",
+    "floor_force_n",
     "displacement_m",
     "cost",
     "deflection_max_m",
@@ -374,6 +376,8 @@ def _columns(plan: SweepPlan, space: DesignSpace) -> list[str]:
     design = plan.problem.design
     cols = ["design", *[space.mounts[i].name for i in free_mounts(space)]]
     cols += ["feasible", "objective", "isolation_ratio", "transmissibility"]
+    if design.objective == "floor_force":
+        cols.append("floor_force_n")
     if design.point is not None:
         cols.append("displacement_m")
     if _has_prices(space):
@@ -482,6 +486,11 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
             force[need], disp[need] = evaluator.responses(
                 screen=screen.take(need), method=plan.method
             )
+    floor_force = np.full(count, np.nan)
+    if design.objective == "floor_force" and plan.responses != "none":
+        need = np.ones(count, bool) if plan.responses == "all" else screen.feasible
+        if need.any():
+            floor_force[need] = evaluator.floor_force(screen=screen.take(need))
     floor_ratio = np.full(count, np.nan)
     floor_motion = np.full(count, np.nan)
     has_floor = _has_floor(plan.problem)
@@ -505,6 +514,7 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
     decoupling = screen.decoupling if screen.decoupling is not None else np.full(count, np.nan)
     objective = {
         "transmissibility": force,
+        "floor_force": floor_force,
         "displacement": disp,
         "cost": cost,
         "floor_transmissibility": floor_ratio,
@@ -519,6 +529,8 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
     columns["objective"] = objective
     columns["isolation_ratio"] = screen.isolation_ratio
     columns["transmissibility"] = force
+    if design.objective == "floor_force":
+        columns["floor_force_n"] = floor_force
     if design.point is not None:
         columns["displacement_m"] = disp
     if _has_prices(space):

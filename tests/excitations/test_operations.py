@@ -12,8 +12,9 @@ from mountopt import analyze
 from mountopt.analysis import build_study
 from mountopt.dynamics.isolation import ForcingRange, isolation_over_ranges, isolation_verdict
 from mountopt.model import InputError
+from mountopt.model.loading import load_problem_dict
 
-from .machines import natural_hz, sdof
+from .machines import natural_hz, sdof, sdof_data
 
 FORCE = {"name": "f", "body": "b", "at": [0.0, 0.5, 0.0], "direction": [0, 1, 0], "amplitude": 50.0}
 ROOT2 = np.sqrt(2.0)
@@ -206,19 +207,31 @@ def test_amplitude_table_must_cover_the_operations():
     assert "4–30 Hz" in info.value.message
 
 
-def test_solve_refuses_what_its_objectives_do_not_model():
-    # solve reads constant forces at order 1 over one range: anything else is refused with the
-    # reason, never silently ignored.
+def test_solve_reads_orders_and_ranges_as_analyze_does():
+    # solve's objective over another order and several ranges is analyze's figure of the
+    # design (a fixed design: the search has one candidate)
+    import mountopt
     from mountopt.optimize import solve
 
     cases = [
-        ([_f(name="3x", order=3.0)], {"speed_range": [20.0, 30.0]}, "order 3"),
-        (
-            [_f()],
-            [{"name": "a", "speed_range": [20, 30]}, {"name": "b", "speed_range": [40, 50]}],
-            "several forcing ranges",
-        ),
+        ([_f(name="3x", order=3.0)], {"speed_range": [20.0, 30.0]}),
+        ([_f()], [{"name": "a", "speed_range": [20, 30]}, {"name": "b", "speed_range": [40, 50]}]),
     ]
-    for excitations, operation, reason in cases:
-        with pytest.raises(NotImplementedError, match=reason):
-            solve(sdof(excitations, operation))
+    for excitations, operation in cases:
+        problem = sdof(excitations, operation)
+        result = solve(problem)
+        assert result.status == "optimal"
+        assert result.objective == pytest.approx(
+            mountopt.analyze(problem).transmissibility, rel=1e-8
+        )
+
+
+def test_solve_refuses_free_positions_beyond_constant_forces():
+    # the position step (IPOPT on the CasADi model) models constant forces only: refused with
+    # the reason, never silently ignored
+    from mountopt.optimize import solve
+
+    data = sdof_data([_f(name="3x", order=3.0)], {"speed_range": [20.0, 30.0]})
+    data["mounts"][0]["region"] = {"min": [-0.1, 0.5, -0.1], "max": [0.1, 0.5, 0.1]}
+    with pytest.raises(NotImplementedError, match=r"free positions.*order 3"):
+        solve(load_problem_dict(data))
