@@ -227,3 +227,44 @@ def test_roll_objective_needs_a_torque_axis():
     with pytest.raises(InputError) as info:
         load_problem_dict(data, base_dir=GENSET.parent)
     assert info.value.field == "design.objective"
+
+
+@pytest.mark.parametrize("objective", ["floor_force", "transmissibility"])
+def test_solve_floor_force_with_free_inclination_matches_a_dense_angle_scan(objective):
+    # solve's outer angle search (1° scan refined by Brent to 0.01°, every inner answer
+    # re-checked by the kernel) on the genset with its crank unbalance and tabled 3× firing
+    # torque over idle and rated, against a scan of the common angle through analyze: 1°
+    # over [30°, 60°], then 0.05° around the best. Over this range floor force and T have an
+    # interior minimum (near 45°: the floor force where the rated unbalance and idle torque
+    # cases cross, T smooth near 50°).
+    import tomllib
+
+    from mountopt import analyze
+    from mountopt.model.loading import load_problem_dict
+    from mountopt.optimize import solve
+    from mountopt.optimize.angles import with_angles
+
+    data = tomllib.loads(GENSET.read_text())
+    for mount in data["mounts"]:
+        mount["tilt"].update(angle="40 deg", min="30 deg", max="60 deg")
+    data["design"]["objective"] = objective
+    problem = load_problem_dict(data, base_dir=GENSET.parent)
+    names = [m.name for m in problem.mounts]
+
+    def value(angle_deg: float) -> float:
+        result = analyze(with_angles(problem, dict.fromkeys(names, math.radians(angle_deg))))
+        if not all(c.ok for c in result.design_checks):
+            return math.inf
+        return result.floor_force_n if objective == "floor_force" else result.transmissibility
+
+    coarse = min((value(a), a) for a in np.arange(30.0, 60.0001, 1.0))
+    fine = min((value(a), a) for a in np.arange(coarse[1] - 1.0, coarse[1] + 1.0001, 0.05))
+    assert 31.0 < fine[1] < 59.0  # an interior optimum: not decided by the bounds
+
+    result = solve(problem)
+    assert result.status == "feasible" and "not proven" in result.message
+    (chosen,) = {round(m.tilt_rad, 12) for m in result.mounts}  # the pairs share one angle
+    # at least as good as the 0.05° scan, and within one of its steps of the scan's best
+    assert result.objective <= fine[0] * (1 + 1e-9)
+    assert abs(math.degrees(chosen) - fine[1]) <= 0.05 + 1e-9
+    assert value(math.degrees(chosen)) == pytest.approx(result.objective, rel=1e-9)
