@@ -19,26 +19,54 @@ _ZOOMS = 4
 _ZOOM_POINTS = 17
 
 
+def _described(h) -> str:
+    """``'crank' (unbalance, order 3, amplitude over speed)``: what kind an excitation is."""
+    parts = [h.kind]
+    if h.table is not None:
+        parts.append("amplitude over speed")
+    if h.order != 1.0:
+        parts.append(f"order {h.order:g}")
+    return f"{h.name!r} ({', '.join(parts)})"
+
+
 def select_excitation(study: Study, name: str | None = None) -> Excitation:
-    """The excitation a measurement was made with: the one named, or the first.
+    """The excitation a measurement was made with: the one named, or the first force.
+
+    Measured FRFs are responses to a force of constant amplitude at one point (a shaker or
+    an impact hammer), read at every frequency: the comparison and the calibration read a
+    ``kind = "force"`` excitation with a constant ``amplitude`` at order 1. A rotating
+    unbalance, a torque, an amplitude table or another order acts at a frequency set by the
+    running speed, not at the measured frequency; they are named and refused.
 
     Raises
     ------
     ValueError
-        When the problem has no excitation, or none of that name.
+        When the problem has no such force, or the one named is of another kind.
     """
-    if not study.excitations:
-        raise ValueError(
-            "the problem has no [[excitations]]: a comparison needs the force the "
-            "measurement was made with"
-        )
-    if name is None:
+    forces = {e.name: e for e in study.excitations}
+    others = [h for h in study.harmonics if h.name not in forces]
+    need = (
+        "a comparison with measured FRFs needs the force the measurement was made with: a "
+        '[[excitations]] entry of kind "force" with a constant amplitude at order 1 (a '
+        "shaker or impact hammer at that point)"
+    )
+    if name is not None:
+        if name in forces:
+            return forces[name]
+        other = next((h for h in others if h.name == name), None)
+        if other is not None:
+            raise ValueError(
+                f"excitation {_described(other)} is not a force of constant amplitude at "
+                f"order 1; {need}"
+            )
+        known = ", ".join(repr(h.name) for h in study.harmonics) or "none"
+        raise ValueError(f"no excitation {name!r} in the problem (it has {known})")
+    if study.excitations:
         return study.excitations[0]
-    for excitation in study.excitations:
-        if excitation.name == name:
-            return excitation
-    known = ", ".join(repr(e.name) for e in study.excitations)
-    raise ValueError(f"no excitation {name!r} in the problem (it has {known})")
+    if others:
+        listed = ", ".join(_described(h) for h in others)
+        raise ValueError(f"the problem's excitations are {listed}; {need}")
+    raise ValueError(f"the problem has no [[excitations]]: {need}")
 
 
 class ModelFRF:
