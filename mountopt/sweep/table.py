@@ -271,7 +271,7 @@ def make_plan(
             "--responses",
             f"'none' leaves the objective {objective!r} uncomputed; use all or feasible",
         )
-    if objective.startswith("floor") and not _has_floor(problem):
+    if objective in ("floor_transmissibility", "floor_motion") and not _has_floor(problem):
         raise InputError(
             label, "design.objective", f"objective {objective!r} needs floor_excitations and point"
         )
