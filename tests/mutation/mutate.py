@@ -46,9 +46,19 @@ MODULES = (
     "mountopt/dynamics/decoupling.py",
     "mountopt/dynamics/frequency_dependent.py",
     "mountopt/dynamics/nonlinear.py",
+    "mountopt/dynamics/support.py",
+    "mountopt/dynamics/excitation.py",
+    "mountopt/dynamics/inclination.py",
+    "mountopt/batch/candidates.py",
+    "mountopt/batch/compiled.py",
+    "mountopt/batch/engine.py",
+    "mountopt/batch/layout.py",
+    "mountopt/batch/modes.py",
+    "mountopt/batch/responses.py",
+    "mountopt/batch/statics.py",
+    "mountopt/batch/tolerance.py",
     "mountopt/optimize/discrete.py",
     "mountopt/optimize/evaluate.py",
-    "mountopt/sweep/kernel.py",
 )
 
 KILLED = {1, 3}  # mutmut's exit codes of a mutant whose tests failed
