@@ -26,11 +26,21 @@ if TYPE_CHECKING:
     from .checks import DesignCheck
     from .results import AnalysisResult
 
-__all__ = ["Advice", "OffendingMode", "StiffnessChange", "advise"]
+__all__ = [
+    "INTERNAL_BELOW",
+    "Advice",
+    "OffendingMode",
+    "StiffnessChange",
+    "advise",
+    "mount_energy_shares",
+]
 
 MARGIN = 1.05  # aim 5 % beyond the window's edge: the refined factor is then re-checked
 MAX_FACTOR = 20.0  # changes beyond ×20 or ÷20 are not a change of type: not proposed
 REFINEMENTS = 4
+#: A mode whose mounts hold less than this share of its strain energy is an internal (joint)
+#: mode: the bodies deform against each other and the mounts hardly strain [-].
+INTERNAL_BELOW = 0.5
 
 
 @dataclass(frozen=True)
@@ -115,6 +125,31 @@ class Advice:
 
 def _mount_names(study: Study) -> list[str]:
     return [m.name for m in study.mounts]
+
+
+def mount_energy_shares(result: AnalysisResult) -> tuple[float | None, ...]:
+    """Share of each mode's strain energy held by the mounts (the rest is in the joints) [-].
+
+    Near 1 for a suspension mode, near 0 for an internal (joint) mode; None for a free motion
+    (no strain energy) and for every mode when the result holds no model. Below
+    :data:`INTERNAL_BELOW` a mode is internal: its machine-level kinetic-energy split (the
+    ``dominant`` direction) describes the fitted rigid motion, not the mode.
+
+    Parameters
+    ----------
+    result : AnalysisResult
+        The analysis (:func:`mountopt.analyze`).
+    """
+    if result.study is None or not result.modes:
+        return (None,) * len(result.modes)
+    model = static_summary(result.study).model
+    shapes = np.array([m.shape for m in result.modes]).T
+    shares = strain_energy_shares(model, shapes)[:, [e.is_mount for e in model.elements]]
+    total = shares.sum(axis=1)
+    return tuple(
+        None if (m.free or not np.isfinite(v)) else float(v)
+        for m, v in zip(result.modes, total, strict=True)
+    )
 
 
 def _offending(result: AnalysisResult, study: Study) -> tuple[OffendingMode, ...]:

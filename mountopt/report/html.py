@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .modes import MODE_COLUMNS, MODE_NUMERIC, mode_notes, mode_rows
 from .units import DisplayUnits
 
 if TYPE_CHECKING:
@@ -47,12 +48,15 @@ class Table:
         Cells, one list per row.
     numeric : tuple of bool
         Per column: right-align (numbers).
+    notes : tuple of str
+        Lines printed under the table (how to read it, what is not listed).
     """
 
     title: str
     columns: list[str]
     rows: list[list[str]]
     numeric: tuple[bool, ...] = ()
+    notes: tuple[str, ...] = ()
 
     def aligned(self, j: int) -> bool:
         """True when column j is right-aligned."""
@@ -155,27 +159,13 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
             *_range_rows(iso),
         ],
     )
-    shown = len(result.modes)
-    if iso.window_hz is not None:
-        below = sum(1 for m in result.modes if m.frequency_hz <= iso.window_hz[1])
-        shown = min(len(result.modes), max(6, below + 1))
-    else:
-        shown = min(shown, 12)
+    cells = mode_rows(result)
     modes = Table(
-        f"Undamped modes (first {shown} of {len(result.modes)})",
-        ["#", "f [Hz]", "ζ [-]", "dominant", "energy share", "λ = 1/ω² [s²]"],
-        [
-            [
-                str(r),
-                f"{m.frequency_hz:.3f}",
-                _fmt(m.damping_ratio, ".4f"),
-                m.dominant,
-                f"{100 * m.dominant_share:.0f} %",
-                _fmt(m.eigenvalue_s2, ".4e"),
-            ]
-            for r, m in enumerate(result.modes[:shown], start=1)
-        ],
-        (True, True, True, False, True, True),
+        f"Undamped modes (first {cells.shown} of {cells.total})",
+        list(MODE_COLUMNS),
+        cells.rows,
+        MODE_NUMERIC,
+        tuple(mode_notes(cells)),
     )
     mounts = Table(
         "Mounts: static state under gravity",
@@ -279,6 +269,9 @@ def table_markdown(table: Table) -> str:
     )
     for row in table.rows:
         lines.append("| " + " | ".join(cell(c) for c in row) + " |")
+    if table.notes:
+        lines.append("")
+        lines.extend(f"*{cell(note)}*" for note in table.notes)
     return "\n".join(lines)
 
 
@@ -293,9 +286,10 @@ def table_html(table: Table) -> str:
             for j, c in enumerate(row)
         )
         body.append(f"<tr>{cells}</tr>")
+    notes = "".join(f'<p class="note">{esc(note)}</p>' for note in table.notes)
     return (
         f"<table><caption>{esc(table.title)}</caption><thead><tr>{head}</tr></thead>"
-        f"<tbody>{''.join(body)}</tbody></table>"
+        f"<tbody>{''.join(body)}</tbody></table>{notes}"
     )
 
 
@@ -315,6 +309,7 @@ body.wide { max-width: 2000px; }
 .verdict h3 { font-size: 1em; margin: 0.8em 0 0.2em; } .verdict ul { margin: 0.2em 0; }
 figure { margin: 1.2em 0; } figure svg { max-width: 100%; height: auto; }
 figcaption { font-size: 0.9em; color: #444; } .warn { color: #a60; }
+p.note { font-size: 0.85em; color: #444; margin: -0.8em 0 1.2em; }
 """
 
 

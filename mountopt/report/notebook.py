@@ -10,6 +10,8 @@ from collections.abc import Iterable, Sequence
 from html import escape
 from typing import TYPE_CHECKING, Any
 
+from .modes import MODE_COLUMNS, mode_notes, mode_rows
+
 if TYPE_CHECKING:
     from mountopt.analysis.results import AnalysisResult
     from mountopt.optimize.solve import SolveResult
@@ -66,17 +68,13 @@ def analysis_html(result: AnalysisResult) -> str:
                 f"{f:.3g} Hz" for f in iso.offending_hz
             )
     cog = ", ".join(f"{c:.3g}" for c in result.cog_m)
+    cells = mode_rows(result)
     parts = [
         f"<h4>{escape(result.name)}</h4>",
         f"<p>mass {result.mass_kg:.6g} kg, centre of gravity ({cog}) m; "
         f"<b>{escape(verdict)}</b></p>",
-        _table(
-            ["mode", "f [Hz]", "damping ratio", "dominant", "share"],
-            (
-                (i + 1, m.frequency_hz, m.damping_ratio, m.dominant, m.dominant_share)
-                for i, m in enumerate(result.modes)
-            ),
-        ),
+        _table(MODE_COLUMNS, cells.rows),
+        *(f"<p>{escape(note)}</p>" for note in mode_notes(cells)),
         _table(
             ["mount", "type", "static load [kN]", "deflection [mm]", "load / rating"],
             (

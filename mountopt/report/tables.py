@@ -8,6 +8,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..analysis.results import AnalysisResult
+from .modes import MODE_COLUMNS, mode_notes, mode_rows
 
 __all__ = ["render_analysis"]
 
@@ -18,13 +19,12 @@ def _fmt(value: float | None, spec: str) -> str:
     return format(value, spec)
 
 
-def _shown_modes(result: AnalysisResult, limit: int = 12) -> int:
-    """Number of modes to list: all up to the isolation window's upper edge, at least six."""
-    if result.isolation.window_hz is None:
-        return min(len(result.modes), limit)
-    upper = result.isolation.window_hz[1]
-    below = sum(1 for m in result.modes if m.frequency_hz <= upper)
-    return min(len(result.modes), max(6, below + 1))
+def _rich_table(title: str, columns, left: set[str]) -> Table:
+    """An empty rich table; columns named in ``left`` are left-aligned, the rest right."""
+    table = Table(title=title, title_justify="left")
+    for column in columns:
+        table.add_column(escape(column), justify="left" if column in left else "right")
+    return table
 
 
 def render_analysis(result: AnalysisResult, console: Console) -> None:
@@ -37,6 +37,21 @@ def render_analysis(result: AnalysisResult, console: Console) -> None:
     console : rich.console.Console
         Where to print.
     """
+    _render_summary(result, console)
+    _render_modes(result, console)
+    _render_mounts(result, console)
+    _render_peaks(result, console)
+    for floor in result.floor_responses:
+        _render_floor(floor, console)
+    _render_levelling(result, console)
+    _render_isolation(result, console)
+    _render_operations(result, console)
+    _render_checks(result, console)
+    for warning in result.warnings:
+        console.print(f"[yellow]warning:[/yellow] {warning}")
+
+
+def _render_summary(result: AnalysisResult, console: Console) -> None:
     console.print(f"[bold]{result.name}[/bold]")
     cog = ", ".join(f"{v:.3f}" for v in result.cog_m)
     console.print(
@@ -45,35 +60,20 @@ def render_analysis(result: AnalysisResult, console: Console) -> None:
         f"vertical {result.vertical}"
     )
 
-    modes = Table(title="Undamped modes", title_justify="left")
-    for column, justify in (
-        ("#", "right"),
-        ("f [Hz]", "right"),
-        ("ζ [-]", "right"),
-        ("dominant", "left"),
-        ("energy share", "right"),
-        ("λ = 1/ω² [s²]", "right"),
-    ):
-        modes.add_column(escape(column), justify=justify)
-    shown = _shown_modes(result)
-    for r, mode in enumerate(result.modes[:shown], start=1):
-        modes.add_row(
-            str(r),
-            f"{mode.frequency_hz:.3f}",
-            _fmt(mode.damping_ratio, ".4f"),
-            mode.dominant,
-            f"{100 * mode.dominant_share:.0f} %",
-            _fmt(mode.eigenvalue_s2, ".4e"),
-        )
-    console.print(modes)
-    if shown < len(result.modes):
-        console.print(
-            f"{len(result.modes) - shown} stiff internal modes above "
-            f"{result.modes[shown].frequency_hz:.0f} Hz not shown (all are in --json)"
-        )
 
-    mounts = Table(title="Mounts under gravity", title_justify="left")
-    for column in (
+def _render_modes(result: AnalysisResult, console: Console) -> None:
+    """The mode table (internal modes marked, :mod:`.modes`) and its notes."""
+    cells = mode_rows(result)
+    table = _rich_table("Undamped modes", MODE_COLUMNS, {"dominant"})
+    for row in cells.rows:
+        table.add_row(*row)
+    console.print(table)
+    for note in mode_notes(cells):
+        console.print(escape(note))
+
+
+def _render_mounts(result: AnalysisResult, console: Console) -> None:
+    columns = (
         "mount",
         "type",
         "load [N]",
@@ -83,10 +83,8 @@ def render_analysis(result: AnalysisResult, console: Console) -> None:
         "raise [mm]",
         "ζ eq.34",
         "peak K_py, running",
-    ):
-        mounts.add_column(
-            escape(column), justify="left" if column in ("mount", "type") else "right"
-        )
+    )
+    mounts = _rich_table("Mounts under gravity", columns, {"mount", "type"})
     for m in result.mounts:
         use = None if m.load_utilisation is None else 100 * m.load_utilisation
         mounts.add_row(
@@ -102,71 +100,80 @@ def render_analysis(result: AnalysisResult, console: Console) -> None:
         )
     console.print(mounts)
 
-    if result.responses:
-        peaks = Table(
-            title=f"Peak {result.vertical} displacement at the mounts "
-            f"({result.responses[0].frequency_hz[0]:g}–"
-            f"{result.responses[0].frequency_hz[-1]:g} Hz)",
-            title_justify="left",
-        )
-        for column in ("excitation", "mount", "peak [mm]", "at [Hz]", "peak K_py", "at [Hz]"):
-            peaks.add_column(
-                escape(column), justify="left" if column in ("excitation", "mount") else "right"
-            )
-        for response in result.responses:
-            freq = np.asarray(response.frequency_hz)
-            for m in response.mounts:
-                disp = np.asarray(m.displacement_m[result.vertical])
-                kpy = np.asarray(m.force_ratio[result.vertical])
-                peaks.add_row(
-                    response.excitation,
-                    m.name,
-                    f"{1e3 * disp.max():.4f}",
-                    f"{freq[disp.argmax()]:.2f}",
-                    f"{kpy.max():.3f}",
-                    f"{freq[kpy.argmax()]:.2f}",
-                )
-        console.print(peaks)
 
-    for floor in result.floor_responses:
-        _render_floor(floor, console)
+def _render_peaks(result: AnalysisResult, console: Console) -> None:
+    """Peak vertical displacement and K_py at each mount, per excitation."""
+    if not result.responses:
+        return
+    band = result.responses[0].frequency_hz
+    peaks = _rich_table(
+        f"Peak {result.vertical} displacement at the mounts ({band[0]:g}–{band[-1]:g} Hz)",
+        ("excitation", "mount", "peak [mm]", "at [Hz]", "peak K_py", "at [Hz]"),
+        {"excitation", "mount"},
+    )
+    for response in result.responses:
+        freq = np.asarray(response.frequency_hz)
+        for m in response.mounts:
+            disp = np.asarray(m.displacement_m[result.vertical])
+            kpy = np.asarray(m.force_ratio[result.vertical])
+            peaks.add_row(
+                response.excitation,
+                m.name,
+                f"{1e3 * disp.max():.4f}",
+                f"{freq[disp.argmax()]:.2f}",
+                f"{kpy.max():.3f}",
+                f"{freq[kpy.argmax()]:.2f}",
+            )
+    console.print(peaks)
+
+
+def _render_levelling(result: AnalysisResult, console: Console) -> None:
     lev = result.levelling
-    if lev.tilt_rad is not None:
-        footprint = {True: "inside", False: "OUTSIDE", None: "–"}[lev.cog_inside_footprint]
-        console.print(
-            f"levelling: tilt under gravity {1e3 * lev.tilt_rad:.3f} mm/m; raise each mount by "
-            f"the amount shown to level it; centre of gravity {footprint} the mounts' footprint"
-        )
+    if lev.tilt_rad is None:
+        return
+    footprint = {True: "inside", False: "OUTSIDE", None: "–"}[lev.cog_inside_footprint]
+    console.print(
+        f"levelling: tilt under gravity {1e3 * lev.tilt_rad:.3f} mm/m; raise each mount by "
+        f"the amount shown to level it; centre of gravity {footprint} the mounts' footprint"
+    )
+
+
+def _render_isolation(result: AnalysisResult, console: Console) -> None:
+    """The isolation verdict: one line, or one per operating range and order."""
     iso = result.isolation
     if iso.ok is None:
         console.print("isolation: no [operation] speed_range given, no verdict")
-    else:
-        ratio = "none below the running speeds" if iso.ratio is None else f"{iso.ratio:.3f}"
-        verdict = "[green]isolated[/green]" if iso.ok else "[red]NOT isolated[/red]"
-        lo, hi = iso.window_hz
-        if len(iso.ranges) <= 1:
-            console.print(
-                f"isolation: {verdict}; Ω_min/ω = {ratio} (required ≥ {iso.required:.4g}); "
-                f"no natural frequency may lie in [{lo:.2f}, {hi:.2f}] Hz"
-            )
-        else:
-            console.print(f"isolation: {verdict}; required ratio {iso.required:.4g}, per range:")
-            for r in iso.ranges:
-                state = (
-                    "ok"
-                    if r.ok
-                    else "[red]BROKEN[/red] by " + ", ".join(f"{f:.2f} Hz" for f in r.offending_hz)
-                )
-                console.print(
-                    f"  {escape(r.operation)} × {r.order:g}: forcing {r.forcing_hz[0]:.2f}–"
-                    f"{r.forcing_hz[1]:.2f} Hz, window [{r.window_hz[0]:.2f}, "
-                    f"{r.window_hz[1]:.2f}] Hz: {state}"
-                )
+        return
+    ratio = "none below the running speeds" if iso.ratio is None else f"{iso.ratio:.3f}"
+    verdict = "[green]isolated[/green]" if iso.ok else "[red]NOT isolated[/red]"
+    lo, hi = iso.window_hz
+    if len(iso.ranges) <= 1:
+        console.print(
+            f"isolation: {verdict}; Ω_min/ω = {ratio} (required ≥ {iso.required:.4g}); "
+            f"no natural frequency may lie in [{lo:.2f}, {hi:.2f}] Hz"
+        )
+        return
+    console.print(f"isolation: {verdict}; required ratio {iso.required:.4g}, per range:")
+    for r in iso.ranges:
+        state = (
+            "ok"
+            if r.ok
+            else "[red]BROKEN[/red] by " + ", ".join(f"{f:.2f} Hz" for f in r.offending_hz)
+        )
+        console.print(
+            f"  {escape(r.operation)} × {r.order:g}: forcing {r.forcing_hz[0]:.2f}–"
+            f"{r.forcing_hz[1]:.2f} Hz, window [{r.window_hz[0]:.2f}, "
+            f"{r.window_hz[1]:.2f}] Hz: {state}"
+        )
+
+
+def _render_operations(result: AnalysisResult, console: Console) -> None:
+    """Largest floor force per operation, order and excitation, and the overall ratio."""
     for figures in result.operations:
         ratio_text = (
             ""
             if figures.transmissibility is None
-            else (f", floor-force ratio {figures.transmissibility:.4f}")
+            else f", floor-force ratio {figures.transmissibility:.4f}"
         )
         console.print(
             f"{escape(figures.operation)} × {figures.order:g}, {escape(figures.excitation)}: "
@@ -178,9 +185,6 @@ def render_analysis(result: AnalysisResult, console: Console) -> None:
             f"largest total floor-force ratio over the running speeds: "
             f"{result.transmissibility:.4f}"
         )
-    _render_checks(result, console)
-    for warning in result.warnings:
-        console.print(f"[yellow]warning:[/yellow] {warning}")
 
 
 def _render_checks(result: AnalysisResult, console: Console) -> None:
