@@ -1,5 +1,12 @@
 """What to change in a design: offending modes explained, stiffness changes found and verified.
 
+Every other broken design check (a load rating, static deflection, tilt, floor-force ratio,
+displacement, floor motion, decoupling) gets a :class:`Remedy`: the stiffness factor on every
+mount, or on the one mount that needs the smallest change, that meets the check. It is found
+from the check's measured response to a 20 % stiffer mount (one re-analysis per candidate),
+refined by the secant rule, and reported only as re-analysed: the value the check reaches and
+which other checks the change breaks.
+
 For each natural frequency inside the forbidden window: its dominant direction by kinetic
 energy and the mounts holding most of its strain energy. Then the uniform change of every
 mount's stiffness (a softer or stiffer type of the same make) that moves the suspension modes
@@ -16,9 +23,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..dynamics import assemble, isolation_verdict, undamped_modes
+from ..dynamics import assemble, undamped_modes
 from .scaling import scaled_study
 from .sensitivity import mount_scale_sensitivity, strain_energy_shares
+from .speed import isolation_result
 from .statics import static_summary
 
 if TYPE_CHECKING:
@@ -30,6 +38,7 @@ __all__ = [
     "INTERNAL_BELOW",
     "Advice",
     "OffendingMode",
+    "Remedy",
     "StiffnessChange",
     "advise",
     "mount_energy_shares",
@@ -38,6 +47,8 @@ __all__ = [
 MARGIN = 1.05  # aim 5 % beyond the window's edge: the refined factor is then re-checked
 MAX_FACTOR = 20.0  # changes beyond ×20 or ÷20 are not a change of type: not proposed
 REFINEMENTS = 4
+PROBE = 1.2  # a remedy's candidates are probed with the mount(s) 20 % stiffer
+TARGET = float(np.log(0.98))  # a remedy aims 2 % inside the limit (then re-checked)
 #: A mode whose mounts hold less than this share of its strain energy is an internal (joint)
 #: mode: the bodies deform against each other and the mounts hardly strain [-].
 INTERNAL_BELOW = 0.5
@@ -114,6 +125,9 @@ class Advice:
         Verified stiffness changes (softening first); empty when isolated or not applicable.
     notes : tuple of str
         What was assumed or why no change is proposed.
+    remedies : tuple of Remedy
+        For each broken check other than isolation, the verified stiffness change that meets
+        it (checks without one are named in ``notes``).
     """
 
     isolated: bool | None
@@ -121,6 +135,33 @@ class Advice:
     broken: tuple[DesignCheck, ...]
     changes: tuple[StiffnessChange, ...]
     notes: tuple[str, ...]
+    remedies: tuple[Remedy, ...] = ()
+
+
+@dataclass(frozen=True)
+class Remedy:
+    """A stiffness change that meets one broken design check, as re-analysed.
+
+    Attributes
+    ----------
+    constraint : str
+        The check (``max_tilt``, ``load_range:M2``, ...).
+    mounts : tuple of str
+        The mounts whose stiffness is scaled (every mount, or one).
+    factor : float
+        Their stiffness factor (translational and rotational) [-]; > 1 stiffer.
+    before, after : DesignCheck
+        The check on the design as written and after the change (re-analysed).
+    newly_broken : tuple of DesignCheck
+        Checks met as written that the change breaks (re-analysed).
+    """
+
+    constraint: str
+    mounts: tuple[str, ...]
+    factor: float
+    before: DesignCheck
+    after: DesignCheck
+    newly_broken: tuple[DesignCheck, ...]
 
 
 def _mount_names(study: Study) -> list[str]:
@@ -214,17 +255,24 @@ def _needed(freq: np.ndarray, g: np.ndarray, window, action: str) -> float:
     return min(factors) if action == "soften" else max(factors)
 
 
+def _window_hull(study: Study) -> tuple[float, float]:
+    """From the lowest to the highest edge of every forbidden window [Hz] (one window per
+    operation and order): a uniform change aims to move the modes out of all of it."""
+    lows, highs = zip(*(r.frequency_range_hz for r in study.forcing_ranges), strict=True)
+    return min(lows) / study.isolation_ratio, max(highs) * study.isolation_ratio
+
+
+def _isolated(freq: np.ndarray, study: Study) -> bool:
+    return bool(isolation_result(freq, study)[0].ok)
+
+
 def _change(study: Study, action: str) -> StiffnessChange | None:
     """The uniform factor for one direction, refined by re-analysis; None if out of reach."""
-    window = (
-        study.speed_range_hz[0] / study.isolation_ratio,
-        study.speed_range_hz[1] * study.isolation_ratio,
-    )
+    window = _window_hull(study)
     factor = 1.0
     for _ in range(REFINEMENTS):
         freq, g, deflection = _reanalyse(study, factor)
-        verdict = isolation_verdict(freq, study.speed_range_hz, study.isolation_ratio)
-        if verdict.ok and factor != 1.0:
+        if _isolated(freq, study) and factor != 1.0:
             break
         step = _needed(freq, g, window, action)
         if step == 1.0:
@@ -233,12 +281,138 @@ def _change(study: Study, action: str) -> StiffnessChange | None:
         if not (1 / MAX_FACTOR <= factor <= MAX_FACTOR):
             return None
     freq, _, deflection = _reanalyse(study, factor)
-    verdict = isolation_verdict(freq, study.speed_range_hz, study.isolation_ratio)
     if factor == 1.0:
         return None
     return StiffnessChange(
-        action, float(factor), tuple(float(v) for v in freq), bool(verdict.ok), deflection
+        action, float(factor), tuple(float(v) for v in freq), _isolated(freq, study), deflection
     )
+
+
+def _excess(check: DesignCheck) -> float | None:
+    """How far a check is from its limit, as a log ratio: > 0 broken, ≤ 0 met [-].
+
+    ln(value/limit) for an upper limit (ln(limit/value) for a lower one): a static
+    deflection ∝ 1/k or a load share then changes about linearly with ln k, which the secant
+    steps on. A value or limit that is not positive falls back to the relative difference.
+    """
+    if check.value is None:
+        return None
+    value = check.value
+    if check.constraint.startswith("load_range:"):
+        lo, hi = check.limit  # type: ignore[misc]
+        if value > hi:
+            return _log_ratio(value, hi)
+        return _log_ratio(lo, value)
+    limit = float(check.limit)  # type: ignore[arg-type]
+    if check.constraint.startswith("min_"):
+        return _log_ratio(limit, value)
+    return _log_ratio(value, limit)
+
+
+def _log_ratio(large: float, small: float) -> float:
+    """ln(large/small) when both are positive, else (large − small)/|small| (or the
+    difference itself for small = 0)."""
+    if large > 0 and small > 0:
+        return float(np.log(large / small))
+    return (large - small) / (abs(small) or 1.0)
+
+
+def _checks_with(study: Study, mounts: tuple[str, ...], factor: float) -> dict[str, DesignCheck]:
+    """Every design check, re-analysed with the named mounts' stiffness × factor."""
+    from .analyze import analyze_study  # analyze imports this module's callers
+
+    changed = analyze_study(scaled_study(study, {n: factor for n in mounts}, {}))
+    return {c.constraint: c for c in changed.design_checks}
+
+
+def _groups(result: AnalysisResult) -> list[tuple[str, ...]]:
+    """The mounts a remedy may scale: all of them, those compressed more than the median
+    (what levels a tilted machine), and each one alone."""
+    names = tuple(m.name for m in result.mounts)
+    compression = np.array([m.static_deflection_m for m in result.mounts], dtype=float)
+    groups = [names]
+    if np.isfinite(compression).all():
+        sinking = tuple(
+            n for n, c in zip(names, compression, strict=True) if c > np.median(compression)
+        )
+        if 1 < len(sinking) < len(names):
+            groups.append(sinking)
+    return groups + [(n,) for n in names]
+
+
+def _candidates(
+    study: Study, check: DesignCheck, groups: list[tuple[str, ...]]
+) -> list[tuple[float, tuple[str, ...]]]:
+    """(first-order ln-factor that meets the check, mounts), smallest change first.
+
+    The check's response to each group of mounts made stiffer is measured by one
+    re-analysis.
+    """
+    start = _excess(check)
+    out = []
+    for group in groups:
+        probed = _excess(_checks_with(study, group, PROBE)[check.constraint])
+        if probed is None or probed == start:
+            continue
+        step = (TARGET - start) * np.log(PROBE) / (probed - start)
+        if abs(step) <= np.log(MAX_FACTOR):
+            out.append((float(step), group))
+    return sorted(out, key=lambda c: (abs(c[0]), -len(c[1])))
+
+
+def _refined(study: Study, check: DesignCheck, step: float, group: tuple[str, ...]):
+    """Secant iteration on ln factor until the re-analysed check is met; None if it is not."""
+    x0, e0 = 0.0, _excess(check)
+    x1 = step
+    for _ in range(2 * REFINEMENTS):
+        checks = _checks_with(study, group, float(np.exp(x1)))
+        e1 = _excess(checks[check.constraint])
+        if e1 is None:
+            return None
+        if e1 <= 0:
+            return float(np.exp(x1)), checks
+        if e1 == e0 or abs(x1) > np.log(MAX_FACTOR):
+            return None
+        x0, e0, x1 = x1, e1, x1 + (TARGET - e1) * (x1 - x0) / (e1 - e0)
+    return None
+
+
+def _remedy(result: AnalysisResult, check: DesignCheck) -> Remedy | None:
+    """The smallest verified stiffness change of a group of mounts that meets a broken check."""
+    study, written = result.study, result.design_checks
+    if _excess(check) is None:
+        return None
+    for step, group in _candidates(study, check, _groups(result))[:3]:
+        found = _refined(study, check, step, group)
+        if found is None:
+            continue
+        factor, checks = found
+        newly = tuple(
+            checks[c.constraint]
+            for c in written
+            if c.ok and c.constraint in checks and checks[c.constraint].ok is False
+        )
+        return Remedy(check.constraint, group, factor, check, checks[check.constraint], newly)
+    return None
+
+
+def _remedies(result: AnalysisResult, broken: tuple[DesignCheck, ...]) -> tuple[list, list]:
+    """A remedy per broken check other than isolation, and a note per check without one."""
+    study = result.study
+    remedies, notes = [], []
+    for check in broken:
+        if check.constraint == "isolation":
+            continue
+        remedy = None if study.tables else _remedy(result, check)
+        if remedy is None:
+            notes.append(
+                f"{check.constraint}: no stiffness change within ×/÷ {MAX_FACTOR:g} of every "
+                "mount, of the mounts compressed more than the median or of one mount meets it"
+                + (" (frequency-dependent mounts are not scaled)" if study.tables else "")
+            )
+        else:
+            remedies.append(remedy)
+    return remedies, notes
 
 
 def advise(result: AnalysisResult) -> Advice:
@@ -259,9 +433,9 @@ def advise(result: AnalysisResult) -> Advice:
     if study is None:
         raise ValueError("this analysis result holds no model: cannot advise")
     broken = tuple(c for c in result.design_checks if c.ok is False)
-    notes: list[str] = []
+    remedies, notes = _remedies(result, broken)
     if result.isolation.ok is not False:
-        return Advice(result.isolation.ok, (), broken, (), ())
+        return Advice(result.isolation.ok, (), broken, (), tuple(notes), tuple(remedies))
     offending = _offending(result, study)
     changes: list[StiffnessChange] = []
     if study.tables:
@@ -284,4 +458,4 @@ def advise(result: AnalysisResult) -> Advice:
         "from the exact modal sensitivities ∂f/∂k and confirmed by re-analysis of the modes "
         "and the static state (the linearised operating point is recomputed)"
     )
-    return Advice(False, offending, broken, tuple(changes), tuple(notes))
+    return Advice(False, offending, broken, tuple(changes), tuple(notes), tuple(remedies))

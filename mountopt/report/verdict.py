@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 from .units import DisplayUnits
 
 if TYPE_CHECKING:
-    from ..analysis.advice import Advice, StiffnessChange
+    from ..analysis.advice import Advice, Remedy, StiffnessChange
     from ..analysis.results import AnalysisResult
 
 __all__ = ["Verdict", "build_verdict", "verdict_html", "verdict_markdown"]
@@ -54,26 +54,39 @@ def _headline(result: AnalysisResult) -> tuple[str, str]:
             "No isolation verdict: the problem gives no [operation] speed_range, so there is "
             "no forbidden window to check."
         )
+    n = len(iso.offending_hz)
+    state = "isolated" if iso.ok else "not isolated"
+    if iso.ok:
+        opening = "Isolated: no natural frequency lies"
+    else:
+        what = "natural frequency lies" if n == 1 else "natural frequencies lie"
+        opening = f"NOT isolated: {n} {what}"
+    return state, f"{opening} in {_windows(result)}."
+
+
+def _windows(result: AnalysisResult) -> str:
+    """The forbidden window(s) and what they come from."""
+    iso = result.isolation
+    if len(iso.ranges) > 1:  # one window per operation and order
+        listed = "; ".join(
+            f"{r.operation} × {r.order:g}: {r.window_hz[0]:.2f}–{r.window_hz[1]:.2f} Hz"
+            + ("" if r.ok else " (broken)")
+            for r in iso.ranges
+        )
+        return (
+            f"the {len(iso.ranges)} forbidden windows ({listed}; required ratio {iso.required:.4g})"
+        )
     lo, hi = iso.window_hz
     study = result.study
     speeds = (
         ""
-        if study is None
+        if study is None or study.speed_range_hz is None
         else (
             f" (running speeds {study.speed_range_hz[0]:g}–{study.speed_range_hz[1]:g} Hz, "
             f"required ratio {iso.required:.4g})"
         )
     )
-    if iso.ok:
-        return "isolated", (
-            f"Isolated: no natural frequency lies in the forbidden window "
-            f"{lo:.2f}–{hi:.2f} Hz{speeds}."
-        )
-    n = len(iso.offending_hz)
-    what = "natural frequency lies" if n == 1 else "natural frequencies lie"
-    return "not isolated", (
-        f"NOT isolated: {n} {what} in the forbidden window {lo:.2f}–{hi:.2f} Hz{speeds}."
-    )
+    return f"the forbidden window {lo:.2f}–{hi:.2f} Hz{speeds}"
 
 
 def _offending_items(advice: Advice) -> list[str]:
@@ -112,24 +125,41 @@ def _check_items(advice: Advice, units: DisplayUnits) -> list[str]:
     return [c.text(units.length_label, units.length_factor) for c in advice.broken]
 
 
-def _static_advice(advice: Advice, units: DisplayUnits) -> list[str]:
+def _rating_advice(advice: Advice) -> list[str]:
+    """A mount loaded outside its rating: the load a replacement type must be rated for."""
     items = []
     for c in advice.broken:
-        if c.constraint.startswith("load_range:"):
+        if c.constraint.startswith("load_range:") and c.value is not None:
             name = c.constraint.split(":", 1)[1]
-            bound = "at least" if c.value > c.limit[1] else "at most"
             items.append(
-                f"Mount {name} carries {c.value:.0f} N: choose a type whose load range reaches "
-                f"{bound} {c.value:.0f} N, or move mounts so the weight shares out differently."
-            )
-        elif c.constraint == "max_static_deflection":
-            items.append(
-                f"Static compression {_length(units, c.value)} exceeds "
-                f"{_length(units, c.limit)}: for linear mounts it scales as 1/k, so every "
-                f"mount needs about {c.value / c.limit:.3g} × its stiffness (this raises the "
-                f"natural frequencies by about √{c.value / c.limit:.3g})."
+                f"Mount {name} carries {c.value:.0f} N, outside its type's rating "
+                f"{c.limit[0]:.0f}–{c.limit[1]:.0f} N: choose a type rated for {c.value:.0f} N "
+                f"(its load range must include it)."
             )
     return items
+
+
+def _remedy_item(remedy: Remedy, result: AnalysisResult, units: DisplayUnits) -> str:
+    """One verified remedy: which mounts, which way, by how much, and what re-analysis found."""
+    every = len(remedy.mounts) == len(result.mounts) and len(result.mounts) > 1
+    if every:
+        who = "every mount"
+    else:
+        who = ("mount " if len(remedy.mounts) == 1 else "mounts ") + ", ".join(remedy.mounts)
+    raise_ = remedy.factor > 1
+    percent = 100 * abs(remedy.factor - 1)
+    after = remedy.after.text(units.length_label, units.length_factor).split(": ", 1)[1]
+    text = (
+        f"{remedy.constraint}: {'raise' if raise_ else 'lower'} the stiffness of {who} by "
+        f"{percent:.3g} % (× {remedy.factor:.4g}, translational and rotational: a "
+        f"{'stiffer' if raise_ else 'softer'} type): re-analysed, {remedy.constraint} is "
+        f"then {after}"
+    )
+    if remedy.newly_broken:
+        text += "; but it breaks " + "; ".join(
+            c.text(units.length_label, units.length_factor) for c in remedy.newly_broken
+        )
+    return text + "."
 
 
 def _solve_items(
@@ -198,9 +228,9 @@ def build_verdict(
     elif result.design_checks:
         blocks.append(("Design checks", [f"all {len(result.design_checks)} met"]))
     change = [_change_item(c, result, units) for c in advice.changes]
-    change += _static_advice(advice, units)
-    if advice.offending:
-        change += list(advice.notes)
+    change += _rating_advice(advice)
+    change += [_remedy_item(r, result, units) for r in advice.remedies]
+    change += list(advice.notes)
     if change or (solution is None and status == "not isolated"):
         if solution is None and (advice.offending or advice.broken):
             change.append(

@@ -18,6 +18,7 @@ from mountopt.model.loading import load_problem_dict
 from mountopt.report.document import build_report
 from mountopt.report.figure_base import RUNNING_GID, WINDOW_GID
 from mountopt.report.plots import KINDS, figure
+from mountopt.report.verdict import build_verdict
 
 from .conftest import LATHE_3DOF, ROOT
 
@@ -82,7 +83,12 @@ def test_broken_design_check_in_the_verdict_and_the_page(tmp_path):
     verdict = _verdict((tmp_path / "report.html").read_text())
     assert "Broken design checks" in verdict
     assert f"max_static_deflection: {1e3 * check.value:.4g} mm against at most 2 mm" in verdict
-    assert f"needs about {check.value / check.limit:.3g} × its stiffness" in verdict
+    # the ES mounts are nonlinear: 1/k scaling (× 6.38) is not enough; the verified factor
+    # (test_advice_applied.py applies it) is what the verdict gives
+    assert re.search(
+        r"max_static_deflection: raise the stiffness of every mount by [\d.]+ % \(× [\d.]+,",
+        verdict,
+    )
 
 
 def test_report_solve_on_an_infeasible_problem_gives_the_relaxations(tmp_path):
@@ -232,3 +238,16 @@ def test_every_kind_draws_or_says_why_not(lathe_result):
 def test_study_is_not_in_the_json(lathe_result):
     document = lathe_result.to_dict()
     assert "study" not in document and "design_checks" in document
+
+
+def test_several_operations_each_window_in_the_headline():
+    """The genset has two operations × two orders: four windows, each in the headline with
+    its edges (the report used to fail on a study without a single speed range)."""
+    result = mountopt.analyze(mountopt.load_problem(ROOT / "problems" / "genset.toml"))
+    verdict = build_verdict(result)
+    assert len(result.isolation.ranges) == 4
+    assert verdict.status == ("isolated" if result.isolation.ok else "not isolated")
+    for r in result.isolation.ranges:
+        assert f"{r.operation} × {r.order:g}: {r.window_hz[0]:.2f}–{r.window_hz[1]:.2f} Hz" in (
+            verdict.headline
+        )

@@ -1,0 +1,112 @@
+"""Every piece of advice, applied to the problem through its edit API, does what it says.
+
+The advice is computed on the kernel's study (:func:`mountopt.analysis.scaling.scaled_study`);
+here it is applied the way a user would, by editing the problem
+(``Problem.with_stiffness_scale``, :mod:`mountopt.model.edit`) and running
+:func:`mountopt.analyze` again. The re-analysed check must be met, equal the value the
+advice reports (the two paths build the same model: 1e-9 relative, round-off), and the
+verdict must state that mount group, direction and factor.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+
+import pytest
+
+import mountopt
+from mountopt.analysis.advice import advise
+from mountopt.model.loading import load_problem_dict
+from mountopt.report.verdict import build_verdict
+
+from .conftest import LATHE_3DOF, ROOT
+
+LATHE = ROOT / "problems" / "lathe.toml"
+
+#: Limits the 3-DOF lathe as written breaks (its values: 12.76 mm, 0.005 mrad, 0.438).
+BROKEN_LIMITS = {
+    "max_static_deflection": {"max_static_deflection": "2 mm"},
+    "max_tilt": {"max_tilt": "0.001 mrad"},
+    "max_transmissibility": {"max_transmissibility": 0.3},
+    "max_transmissibility_low": {"max_transmissibility": 0.41},
+}
+
+
+def _problem(extra: dict):
+    data = tomllib.loads(LATHE_3DOF.read_text())
+    data["design"].update(extra)
+    return load_problem_dict(data, base_dir=LATHE_3DOF.parent)
+
+
+def _check(result, constraint):
+    return next(c for c in result.design_checks if c.constraint == constraint)
+
+
+def _change_text(verdict) -> str:
+    return "\n".join(dict(verdict.blocks)["What to change"])
+
+
+@pytest.mark.parametrize("case", sorted(BROKEN_LIMITS))
+def test_remedy_applied_through_the_problem_meets_the_check(case):
+    problem = _problem(BROKEN_LIMITS[case])
+    result = mountopt.analyze(problem)
+    constraint = next(iter(BROKEN_LIMITS[case]))
+    before = _check(result, constraint)
+    assert before.ok is False  # the case is a broken check
+    advice = advise(result)
+    (remedy,) = [r for r in advice.remedies if r.constraint == constraint]
+    edited = problem.with_stiffness_scale({m: remedy.factor for m in remedy.mounts})
+    after = _check(mountopt.analyze(edited), constraint)
+    assert after.ok is True
+    assert after.value == pytest.approx(remedy.after.value, rel=1e-9)
+    # it moved the way the advice says: towards and past the limit
+    assert abs(after.value - before.limit) < abs(before.value - before.limit) or after.ok
+    assert (after.value < before.value) == (not constraint.startswith("min_"))
+    # every check the advice says it breaks is broken, and only those
+    written_ok = {c.constraint for c in result.design_checks if c.ok}
+    broken_after = {c.constraint for c in mountopt.analyze(edited).design_checks if c.ok is False}
+    assert {c.constraint for c in remedy.newly_broken} == written_ok & broken_after
+    # the verdict states the group, the direction and the factor
+    text = _change_text(build_verdict(result))
+    way = "raise" if remedy.factor > 1 else "lower"
+    who = (
+        "every mount"
+        if len(remedy.mounts) == len(result.mounts)
+        else ("mount " if len(remedy.mounts) == 1 else "mounts ") + ", ".join(remedy.mounts)
+    )
+    assert f"{constraint}: {way} the stiffness of {who} by" in text
+    assert f"(× {remedy.factor:.4g}," in text
+
+
+def test_uniform_change_for_isolation_applied_through_the_problem_isolates():
+    """The lathe (6 DOF) is not isolated; each proposed uniform change, applied as a
+    stiffness_scale on every mount, gives the re-analysed verdict and frequencies it
+    reports (1e-9 relative: the same model built two ways)."""
+    problem = mountopt.load_problem(LATHE)
+    result = mountopt.analyze(problem)
+    assert result.isolation.ok is False
+    advice = advise(result)
+    assert advice.changes
+    names = [m.name for m in result.mounts]
+    text = _change_text(build_verdict(result))
+    for change in advice.changes:
+        edited = mountopt.analyze(problem.with_stiffness_scale(dict.fromkeys(names, change.factor)))
+        assert edited.isolation.ok is change.isolated is True
+        frequencies = [m.frequency_hz for m in edited.modes]
+        assert frequencies == pytest.approx(change.frequencies_hz, rel=1e-9)
+        assert re.search(
+            rf"{change.action.capitalize()} every mount to {change.factor:.3g} ×", text
+        )
+
+
+def test_a_check_no_stiffness_change_can_meet_is_said_so():
+    """0.1 mm of static compression needs about 128 × the stiffness (12.76 mm now, ∝ 1/k),
+    beyond the ×20 a change of type can give: the advice says so, naming the check, and
+    proposes nothing for it."""
+    result = mountopt.analyze(_problem({"max_static_deflection": "0.1 mm"}))
+    assert _check(result, "max_static_deflection").ok is False
+    advice = advise(result)
+    assert not advice.remedies
+    assert any(n.startswith("max_static_deflection: no stiffness change") for n in advice.notes)
+    assert "max_static_deflection: no stiffness change" in _change_text(build_verdict(result))
