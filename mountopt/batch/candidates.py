@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.interpolate import PchipInterpolator
 
 from ..analysis.build import build_study
 from ..dynamics.frequency_dependent import PropertyTable
@@ -19,7 +20,47 @@ from ..dynamics.nonlinear import ForceDeflectionCurve
 if TYPE_CHECKING:
     from ..optimize.space import DesignSpace
 
-__all__ = ["CandidateTables", "per_mount"]
+__all__ = ["CandidateTables", "per_mount", "tangent_range"]
+
+#: Relative widening of a tangent range: covers the rounding of the quadratic's vertex and of
+#: the compressions found by root finding (both ≲ 1e-14 relative), so the range stays a bound.
+TANGENT_MARGIN = 1e-9
+
+
+def tangent_range(curve: ForceDeflectionCurve, d_lo: float, d_hi: float) -> tuple[float, float]:
+    """Smallest and largest tangent stiffness dF/dd of a curve over compressions [d_lo, d_hi].
+
+    A proof, not a sample: the curve is PCHIP between its points, so on each interval
+    [d_i, d_i+1] the tangent is the quadratic F'(d) = 3a (d − d_i)² + 2b (d − d_i) + c, and
+    outside the points it is the constant end slope (the curve continues linearly). The
+    tangent is continuous (C¹ curve), so its extremes over [d_lo, d_hi] are among its values
+    at d_lo, d_hi, the points inside, and each interval's vertex d_i − b / (3a) where that
+    lies inside both. The range is widened by :data:`TANGENT_MARGIN` (relative) for rounding.
+
+    Parameters
+    ----------
+    curve : ForceDeflectionCurve
+        The type's curve.
+    d_lo, d_hi : float
+        Compression interval, d_lo ≤ d_hi [m].
+
+    Returns
+    -------
+    tuple of float
+        (min, max) of F' over the interval [N/m].
+    """
+    knots = curve.deflection
+    # The curve's own piecewise cubic (the same construction as ForceDeflectionCurve's).
+    coefficients = PchipInterpolator(knots, curve.force_points).c  # (4, intervals)
+    a, b = coefficients[0], coefficients[1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = knots[:-1] - b / (3.0 * a)
+    inside = (a != 0) & (vertex > knots[:-1]) & (vertex < knots[1:])
+    points = np.concatenate([[d_lo, d_hi], knots, vertex[inside]])
+    points = np.clip(points, d_lo, d_hi)  # points outside [d_lo, d_hi] fall on its ends
+    tangent = curve.tangent(points)
+    least, most = float(tangent.min()), float(tangent.max())
+    return least - TANGENT_MARGIN * abs(least), most + TANGENT_MARGIN * abs(most)
 
 
 def per_mount(table: np.ndarray, choice: np.ndarray) -> np.ndarray:
@@ -112,7 +153,8 @@ class CandidateTables:
         - linear type: the catalogue values (lower = upper);
         - curve type: the tangent times ``dynamic_ratio`` over every compression whose load
           lies in the type's rating (a design outside it is infeasible anyway), the other
-          axes scaled with the load axis (DESIGN §5);
+          axes scaled with the load axis (DESIGN §5); the tangent's extremes are found in
+          closed form (:func:`tangent_range`), not sampled;
         - frequency table: the smallest and largest translational stiffness of the table's
           rows. PCHIP is monotone between consecutive rows and the table is held at its end
           rows outside, so k(f) lies between these for every f ≥ 0: the bound holds for every
@@ -134,10 +176,11 @@ class CandidateTables:
             load_lo, load_hi = self.load_range[s, t]
             load_lo = max(load_lo, 0.0)
             load_hi = load_hi if np.isfinite(load_hi) else max(total_weight, curve.force_points[-1])
-            d = np.linspace(curve.compression_at(load_lo), curve.compression_at(load_hi), 2001)
-            tangent = curve.tangent(d) * self.dynamic_ratio[s, t] / self.k[s, t, 1]
-            lo[s, t, :3] = self.k[s, t, :3] * tangent.min()
-            hi[s, t, :3] = self.k[s, t, :3] * tangent.max()
+            span = (curve.compression_at(load_lo), curve.compression_at(load_hi))
+            least, most = tangent_range(curve, *span)
+            factor = self.dynamic_ratio[s, t] / self.k[s, t, 1]
+            lo[s, t, :3] = self.k[s, t, :3] * least * factor
+            hi[s, t, :3] = self.k[s, t, :3] * most * factor
         for (s, t), table in self.tables.items():
             lo[s, t, :3] = table.stiffness.min(axis=0)
             hi[s, t, :3] = table.stiffness.max(axis=0)

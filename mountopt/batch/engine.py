@@ -28,6 +28,7 @@ from .statics import StaticState, static_state
 
 if TYPE_CHECKING:
     from ..optimize.space import DesignSpace
+    from .tolerance import RobustCheck
 
 __all__ = ["SPEED_POINTS", "BatchEvaluator", "Evaluation"]
 
@@ -446,17 +447,19 @@ class BatchEvaluator:
 
     # -- tolerance -------------------------------------------------------------------------------
     def robust_screen(
-        self, group_choice: np.ndarray, tolerance: float, max_vertices: int = 64, seed: int = 0
-    ) -> tuple[Evaluation, int]:
-        """Screen for every stiffness within ±tolerance (see :func:`tolerance.robust_screen`)."""
+        self, group_choice: np.ndarray, tolerance: float, seed: int = 0
+    ) -> tuple[Evaluation, RobustCheck]:
+        """Screen for every stiffness within ±tolerance: the evaluation with robust flags and
+        what was verified (see :func:`mountopt.batch.tolerance.robust_screen`)."""
         from .tolerance import robust_screen
 
-        return robust_screen(self, group_choice, tolerance, max_vertices, seed)
+        return robust_screen(self, group_choice, tolerance, seed)
 
     def feasible_share(
         self, group_choice: np.ndarray, tolerance: float, samples: int = 1000, seed: int = 0
-    ) -> float:
-        """Yield under stiffness scatter (see :func:`tolerance.feasible_share`) [-]."""
+    ) -> dict:
+        """Yield of one design under stiffness scatter, uniform draws and the box's vertices
+        (see :func:`mountopt.batch.tolerance.feasible_share`)."""
         from .tolerance import feasible_share
 
         return feasible_share(self, group_choice, tolerance, samples, seed)

@@ -113,6 +113,16 @@ def test_tolerance_corners_bound_frequencies_for_rising_tables_only():
 def test_robust_solve_with_non_monotone_tables_samples_isolation():
     evaluator = BatchEvaluator(design_space(box("tables", point=False, speed=SPEED)))
     feasible = evaluator.screen(ALL).feasible
-    robust, scenarios = evaluator.robust_screen(ALL, 0.1)
-    assert scenarios == 2**4 + 2
+    robust, check = evaluator.robust_screen(ALL, 0.1)
+    # Every vertex of the 4-mount box (the two uniform corners among them), and isolation
+    # only vertex-checked: a table that dips in frequency breaks the Loewner-order proof.
+    assert check.vertices == 2**4 and check.exhaustive
+    assert not check.isolation_exact and not check.proven
+    assert "vertices" in check.describe()["isolation"]
     assert not np.any(robust.feasible & ~feasible)
+    # The vertex flags are those of screening each design at each vertex.
+    factors = 0.9 + 0.2 * np.array(list(itertools.product((0, 1), repeat=4)), dtype=float)
+    at_vertices = np.stack(
+        [evaluator.screen(ALL, np.tile(f, (len(ALL), 1))).feasible for f in factors]
+    )
+    np.testing.assert_array_equal(robust.feasible, feasible & at_vertices.all(axis=0))

@@ -172,7 +172,7 @@ def test_loads_of_one_axis_mounts_peak_at_a_vertex_of_the_tolerance_box():
     # machines, 60 of them: no load leaves the range spanned by the 16 vertices (1e-9
     # relative: round-off of the batched static solve).
     from mountopt.optimize.evaluate import LayoutEvaluator
-    from mountopt.optimize.robust import _static_exact, tolerance_vertices
+    from mountopt.batch.tolerance import _static_exact, tolerance_vertices
 
     rng = np.random.default_rng(7)
     grid = np.array(list(itertools.product(np.linspace(0.8, 1.2, 5), repeat=4)))
