@@ -357,6 +357,18 @@ def _echelon(basis: np.ndarray) -> np.ndarray:
     return scipy.linalg.solve(basis[chosen].T, basis.T).T
 
 
+def _mass_orthonormal(mass: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """The same span with Vᵀ M V = E, from a QR of Lᵀ V (M = L Lᵀ), not from the Gram matrix.
+
+    The Gram matrix VᵀMV squares the spread of the masses: with 10¹² kg and 10⁻⁹ kg m² on one
+    body its computed eigenvalues can come out negative (a nan shape followed). Lᵀ V = Q R
+    gives V R⁻¹ with (V R⁻¹)ᵀ M (V R⁻¹) = R⁻ᵀ Rᵀ Qᵀ Q R R⁻¹ = E, with no square root.
+    """
+    factor = np.linalg.cholesky(mass)  # lower: M = L Lᵀ
+    _, r = np.linalg.qr(factor.T @ vectors)
+    return scipy.linalg.solve_triangular(r, vectors.T, trans="T", lower=False).T
+
+
 def undamped_modes_with_free(
     mass: np.ndarray, stiffness: np.ndarray, free: np.ndarray
 ) -> UndampedModes:
@@ -381,9 +393,7 @@ def undamped_modes_with_free(
     k = free.shape[1]
     if k == 0:
         return undamped_modes(mass, stiffness)
-    gram = free.T @ mass @ free
-    values, vectors = scipy.linalg.eigh(gram)
-    free_m = free @ (vectors / np.sqrt(values))  # Fᵀ M F = E
+    free_m = _mass_orthonormal(mass, free)
     complement = scipy.linalg.null_space(free_m.T @ mass)  # (n, n − k), orthonormal
     omega = np.zeros(mass.shape[0])
     shapes = np.empty_like(mass, dtype=float)
