@@ -357,26 +357,19 @@ def _echelon(basis: np.ndarray) -> np.ndarray:
     return scipy.linalg.solve(basis[chosen].T, basis.T).T
 
 
-def _mass_orthonormal(mass: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """The same span with Vᵀ M V = E, from a QR of Lᵀ V (M = L Lᵀ), not from the Gram matrix.
-
-    The Gram matrix VᵀMV squares the spread of the masses: with 10¹² kg and 10⁻⁹ kg m² on one
-    body its computed eigenvalues can come out negative (a nan shape followed). Lᵀ V = Q R
-    gives V R⁻¹ with (V R⁻¹)ᵀ M (V R⁻¹) = R⁻ᵀ Rᵀ Qᵀ Q R R⁻¹ = E, with no square root.
-    """
-    factor = np.linalg.cholesky(mass)  # lower: M = L Lᵀ
-    _, r = np.linalg.qr(factor.T @ vectors)
-    return scipy.linalg.solve_triangular(r, vectors.T, trans="T", lower=False).T
-
-
 def undamped_modes_with_free(
     mass: np.ndarray, stiffness: np.ndarray, free: np.ndarray
 ) -> UndampedModes:
     """Undamped modes with the known free motions at exactly 0 rad/s.
 
-    The free motions F are M-orthonormalised and the eigenproblem is solved on their
-    M-orthogonal complement Q (Fᵀ M Q = 0): Qᵀ C Q y = ω² Qᵀ M Q y. Since C F = 0 the two sets
-    together are the modes of C φ = ω² M φ, and no genuine frequency is mistaken for a free one.
+    In the mass-scaled coordinates y = Lᵀ δ (M = L Lᵀ) the problem is the standard symmetric
+    one L⁻¹ C L⁻ᵀ y = ω² y. The free motions Lᵀ F are orthonormalised by a QR (not through
+    the Gram matrix FᵀMF, which squares the spread of the masses: at 10¹² kg with 10⁻⁹ kg m²
+    its computed eigenvalues came out negative and the shapes nan), and the problem is solved
+    on their orthogonal complement Q there: Qᵀ L⁻¹ C L⁻ᵀ Q z = ω² z, with no projected mass
+    matrix to lose its definiteness (Qᵀ M Q in the original coordinates did, at 10¹⁰ kg with
+    10⁻⁷ kg m²). Since C F = 0 the two sets together are the modes of C φ = ω² M φ, the shapes
+    δ = L⁻ᵀ y are mass-normalised, and no genuine frequency is mistaken for a free one.
 
     Parameters
     ----------
@@ -393,17 +386,23 @@ def undamped_modes_with_free(
     k = free.shape[1]
     if k == 0:
         return undamped_modes(mass, stiffness)
-    free_m = _mass_orthonormal(mass, free)
-    complement = scipy.linalg.null_space(free_m.T @ mass)  # (n, n − k), orthonormal
+    factor = np.linalg.cholesky(mass)  # lower: M = L Lᵀ
+    y_free, _ = np.linalg.qr(factor.T @ free)  # orthonormal basis of Lᵀ F, (n, k)
+    complement = scipy.linalg.null_space(y_free.T)  # (n, n − k), orthonormal
+
+    def to_delta(y: np.ndarray) -> np.ndarray:  # δ = L⁻ᵀ y
+        return scipy.linalg.solve_triangular(factor, y, lower=True, trans="T")
+
     omega = np.zeros(mass.shape[0])
     shapes = np.empty_like(mass, dtype=float)
-    shapes[:, :k] = free_m
+    shapes[:, :k] = to_delta(y_free)
     if complement.shape[1]:
-        reduced = undamped_modes(
-            complement.T @ mass @ complement, complement.T @ stiffness @ complement
-        )
-        omega[k:] = reduced.omega
-        shapes[:, k:] = complement @ reduced.shapes
+        half = scipy.linalg.solve_triangular(factor, stiffness, lower=True)  # L⁻¹ C
+        scaled = scipy.linalg.solve_triangular(factor, half.T, lower=True)  # L⁻¹ C L⁻ᵀ
+        reduced = complement.T @ (0.5 * (scaled + scaled.T)) @ complement
+        values, vectors = scipy.linalg.eigh(reduced)
+        omega[k:] = np.sqrt(np.where(values > 0.0, values, 0.0))
+        shapes[:, k:] = to_delta(complement @ vectors)
     return UndampedModes(omega=omega, shapes=_normalise_sign(shapes))
 
 
