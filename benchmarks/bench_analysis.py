@@ -150,10 +150,29 @@ def measure_condensation() -> None:
         )
 
 
+def measure_condensation_in_analyze() -> None:
+    """The whole ``analyze`` of the lathe with the condensed iteration and with it skipped."""
+    import mountopt.dynamics.condensation as condensation
+
+    problem = mountopt.load_problem(ROOT / "problems" / "lathe.toml")
+    t_on = best_of(lambda: mountopt.analyze(problem), repeats=7)
+    skip = condensation.FLOOR_SKIP
+    condensation.FLOOR_SKIP = float("inf")  # the floor test then always skips it
+    try:
+        t_off = best_of(lambda: mountopt.analyze(problem), repeats=7)
+    finally:
+        condensation.FLOOR_SKIP = skip
+    print(
+        f"  analyze(lathe), loaded problem: {1e3 * t_on:8.1f} ms with, {1e3 * t_off:8.1f} ms "
+        f"without the condensed iteration: ratio {t_on / t_off:.2f}"
+    )
+
+
 def main() -> None:
     for name in ("lathe.toml", "lathe-3dof.toml"):
         measure(name)
     measure_condensation()
+    measure_condensation_in_analyze()
 
 
 if __name__ == "__main__":
