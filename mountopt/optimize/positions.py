@@ -359,24 +359,60 @@ def optimise_positions(
         For malformed input, or when a mode of the model with the mounted body clamped lies
         at or below ω_max (the frequency limit cannot be condensed onto that body).
     """
-    from ..symbolic import PositionProgram, SymbolicMounts
+    from ..symbolic import SymbolicMounts
 
     clock = time.perf_counter()
     free = tuple(int(s) for s in free)
-    m = len(free)
     symbolic = SymbolicMounts(model, free)
-    stiffness = np.asarray(stiffness, dtype=float)
-    damping = np.asarray(damping, dtype=float)
-    for name, value in (("stiffness", stiffness), ("damping", damping)):
+    stiffness, damping = _checked_values(stiffness, damping, len(free))
+    centre, half = _regions(regions, symbolic.positions0)
+    ranges = _load_ranges(load_ranges, len(free))
+    lo_hz, hi_hz = _checked_speeds(speeds_hz, omega_max)
+    setup = _Setup(
+        model=model,
+        free=free,
+        symbolic=symbolic,
+        stiffness=stiffness,
+        damping=damping,
+        loads=_as_loads(model, excitations),
+        centre=centre,
+        half=half,
+        ranges=ranges,
+        speeds_hz=(lo_hz, hi_hz),
+        omega_max=omega_max,
+        max_static_deflection=max_static_deflection,
+        limits=(max_tilt, tuple(tilt_rows), max_ratio),
+        starts=max(starts, 1),
+        ipopt_options=ipopt_options,
+    )
+    candidates = _start_points(setup, start, seed)
+    setup.scale_objective(candidates[0])
+    coarse_grid = np.linspace(lo_hz, hi_hz, grid_points)
+    coarse = setup.program(coarse_grid)  # shared by every start
+    runs = [_run_start(setup, candidate, coarse_grid, coarse, refine) for candidate in candidates]
+    return _best_result(runs, setup, time.perf_counter() - clock)
+
+
+def _checked_values(stiffness, damping, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The free mounts' local stiffness and damping, (m, 3) each, finite and ≥ 0."""
+    values = tuple(np.asarray(v, dtype=float) for v in (stiffness, damping))
+    for name, value in zip(("stiffness", "damping"), values, strict=True):
         if value.shape != (m, 3) or not np.all(np.isfinite(value)) or np.any(value < 0.0):
             raise ValueError(f"{name} must be finite, non-negative, shape ({m}, 3)")
-    centre, half = _regions(regions, symbolic.positions0)
-    loads = _as_loads(model, excitations)
+    return values
+
+
+def _checked_speeds(speeds_hz, omega_max: float) -> tuple[float, float]:
     lo_hz, hi_hz = (float(v) for v in speeds_hz)
     if not 0.0 < lo_hz < hi_hz:
         raise ValueError(f"speeds_hz must satisfy 0 < lo < hi, got {speeds_hz}")
     if not omega_max > 0.0:
         raise ValueError("omega_max must be positive")
+    return lo_hz, hi_hz
+
+
+def _load_ranges(load_ranges, m: int) -> np.ndarray:
+    """Per free mount (lo, hi) [N], ±inf where none is given, (m, 2)."""
     ranges = np.full((m, 2), np.nan)
     if load_ranges is not None:
         if len(load_ranges) != m:
@@ -384,142 +420,199 @@ def optimise_positions(
         for j, entry in enumerate(load_ranges):
             if entry is not None:
                 ranges[j] = entry
-    ranges = np.where(np.isnan(ranges), [-np.inf, np.inf], ranges)
-    use_ranges = bool(np.isfinite(ranges).any())
-    suspension = (
-        len(symbolic.design_coordinates)
-        if symbolic.condensed and len(symbolic.design_bodies) == 1
-        else None
-    )
-    objective_speeds = np.linspace(lo_hz, hi_hz, OBJECTIVE_POINTS)
+    return np.where(np.isnan(ranges), [-np.inf, np.inf], ranges)
 
-    def evaluate(positions: np.ndarray) -> tuple[Model, float]:
-        trial = design_model(model, free, positions, stiffness, damping)
-        return trial, float(floor_force_curves(trial, loads, objective_speeds).max())
 
-    first = (
-        _default_start(symbolic.positions0, centre, half)
-        if start is None
-        else np.clip(np.asarray(start, dtype=float).reshape(m, 3), centre - half, centre + half)
-    )
-    rng = np.random.default_rng(seed)
-    candidates = [first] + [
-        centre + half * rng.uniform(-1.0, 1.0, size=(m, 3)) for _ in range(max(starts, 1) - 1)
-    ]
-    _, scale_value = evaluate(first)
-    objective_scale = max(scale_value, 1e-12)
-    start_matrices = assemble(design_model(model, free, first, stiffness, damping))
-    dissipation = start_matrices.damping + start_matrices.hysteretic
-    eigen = np.linalg.eigvalsh(dissipation)
-    # LDLᵀ without pivoting is safe when the damping is definite; else the dense QR.
-    method = "ldl" if eigen[0] > 1e-9 * max(eigen[-1], 0.0) and eigen[-1] > 0.0 else "qr"
+@dataclass
+class _Setup:
+    """Everything the starts of one :func:`optimise_positions` call share."""
 
-    def program(grid_hz: np.ndarray) -> PositionProgram:
+    model: Model
+    free: tuple[int, ...]
+    symbolic: Any
+    stiffness: np.ndarray
+    damping: np.ndarray
+    loads: list
+    centre: np.ndarray
+    half: np.ndarray
+    ranges: np.ndarray
+    speeds_hz: tuple[float, float]
+    omega_max: float
+    max_static_deflection: float | None
+    limits: tuple  # (max_tilt, tilt_rows, max_ratio)
+    starts: int
+    ipopt_options: dict | None
+    objective_scale: float = 1.0
+    method: str = "ldl"
+    solver_time: float = 0.0
+    iterations: int = 0
+
+    @property
+    def objective_speeds(self) -> np.ndarray:
+        return np.linspace(*self.speeds_hz, OBJECTIVE_POINTS)
+
+    @property
+    def suspension(self) -> int | None:
+        """Modes the frequency limit holds for when condensed onto one body, else None."""
+        symbolic = self.symbolic
+        if symbolic.condensed and len(symbolic.design_bodies) == 1:
+            return len(symbolic.design_coordinates)
+        return None
+
+    def trial(self, positions: np.ndarray) -> Model:
+        return design_model(self.model, self.free, positions, self.stiffness, self.damping)
+
+    def evaluate(self, positions: np.ndarray) -> tuple[Model, float]:
+        """The design at ``positions`` and its T on the 101 speeds (numpy kernel)."""
+        trial = self.trial(positions)
+        return trial, float(floor_force_curves(trial, self.loads, self.objective_speeds).max())
+
+    def scale_objective(self, first: np.ndarray) -> None:
+        """τ's scale from the first start, and the symbolic solve the damping allows."""
+        _, value = self.evaluate(first)
+        self.objective_scale = max(value, 1e-12)
+        matrices = assemble(self.trial(first))
+        eigen = np.linalg.eigvalsh(matrices.damping + matrices.hysteretic)
+        # LDLᵀ without pivoting is safe when the damping is definite; else the dense QR.
+        definite = eigen[0] > 1e-9 * max(eigen[-1], 0.0) and eigen[-1] > 0.0
+        self.method = "ldl" if definite else "qr"
+
+    def program(self, grid_hz: np.ndarray):
+        """The epigraph NLP on a speed grid (:class:`mountopt.symbolic.PositionProgram`)."""
+        from ..symbolic import PositionProgram
+
+        max_tilt, tilt_rows, max_ratio = self.limits
+        use_ranges = bool(np.isfinite(self.ranges).any())
         return PositionProgram(
-            symbolic,
-            centre,
-            half,
-            stiffness,
-            damping,
-            loads,
+            self.symbolic,
+            self.centre,
+            self.half,
+            self.stiffness,
+            self.damping,
+            self.loads,
             2.0 * np.pi * grid_hz,
-            omega_max,
-            objective_scale,
-            ranges if use_ranges else None,
-            max_static_deflection,
-            method=method,
-            pivot_speed=2.0 * np.pi * lo_hz,
+            self.omega_max,
+            self.objective_scale,
+            self.ranges if use_ranges else None,
+            self.max_static_deflection,
+            method=self.method,
+            pivot_speed=2.0 * np.pi * self.speeds_hz[0],
             # An expanded (SX) NLP costs ~0.25 s more to build and solves ~5× faster
             # (measured on the 6-DOF test problems): worth it when several starts reuse it.
-            casadi_options={"expand": True} if starts > 1 else None,
-            options=ipopt_options,
+            casadi_options={"expand": True} if self.starts > 1 else None,
+            options=self.ipopt_options,
             max_tilt=max_tilt,
             tilt_rows=tilt_rows,
             max_ratio=None if max_ratio is None else max_ratio * (1.0 - CHECK_TOLERANCE),
         )
 
-    results = []
-    total_iterations, solver_time = 0, 0.0
-    coarse_grid = np.linspace(lo_hz, hi_hz, grid_points)
-    coarse = program(coarse_grid)  # shared by every start
-    for candidate in candidates:
-        grid, nlp = coarse_grid, coarse
-        outcome = nlp.solve(nlp.initial_point(candidate))
-        total_iterations += outcome.iterations
-        solver_time += outcome.time_s
-        notes = []
-        refined = not refine
-        rounds = 0
-        while refine:
-            trial = design_model(model, free, outcome.positions, stiffness, damping)
-            on_101 = floor_force_curves(trial, loads, objective_speeds)
-            on_grid = floor_force_curves(trial, loads, grid).max()
-            excess = on_101.max() / on_grid - 1.0
-            if excess < CHECK_TOLERANCE:
-                refined = True
-                break
-            if rounds == MAX_REFINE_ROUNDS:
-                notes.append(
-                    f"refinement stopped after {rounds} rounds: the 101-point maximum exceeds "
-                    f"the grid maximum by {excess:.3g} (relative)"
-                )
-                break
-            rounds += 1
-            grid = _add_peaks(grid, objective_speeds, on_101, on_grid)
-            nlp = program(grid)
-            x0 = outcome.x.copy()
-            x0[nlp.n_z] = nlp.grid_ratio(x0[: nlp.n_z]) / objective_scale
-            outcome = nlp.solve(x0)  # warm: the previous solution, τ feasible on the new grid
-            total_iterations += outcome.iterations
-            solver_time += outcome.time_s
-        trial, objective = evaluate(outcome.positions)
-        check = _kernel_check(
-            trial,
-            free,
-            suspension,
-            omega_max,
-            ranges,
-            max_static_deflection,
-            outcome.positions,
-            centre,
-            half,
-            limits=(max_tilt, tilt_rows, max_ratio, objective),
-        )
-        converged = outcome.status == "Solve_Succeeded"
-        passed = check.violation <= CHECK_TOLERANCE
-        if converged and passed and refined:
-            status: Status = "optimal"
-        elif passed:
-            status = "feasible"
-        elif outcome.status == "Infeasible_Problem_Detected":
-            status = "infeasible"
-        else:
-            status = "failed"
-        message = f"IPOPT: {outcome.status}"
-        if rounds:
-            message += f"; {rounds} refinement round(s)"
-        if notes:
-            message += "; " + "; ".join(notes)
-        message += "; kernel check: " + ("passed" if passed else check.detail)
-        results.append((outcome, objective, status, message, check, grid))
+    def solve(self, nlp, x0):
+        outcome = nlp.solve(x0)
+        self.iterations += outcome.iterations
+        self.solver_time += outcome.time_s
+        return outcome
 
+
+def _start_points(setup: _Setup, start: np.ndarray | None, seed: int) -> list[np.ndarray]:
+    """The first start (given, clipped into the regions, or the default) and random ones."""
+    centre, half, m = setup.centre, setup.half, len(setup.free)
+    first = (
+        _default_start(setup.symbolic.positions0, centre, half)
+        if start is None
+        else np.clip(np.asarray(start, dtype=float).reshape(m, 3), centre - half, centre + half)
+    )
+    rng = np.random.default_rng(seed)
+    return [first] + [
+        centre + half * rng.uniform(-1.0, 1.0, size=(m, 3)) for _ in range(setup.starts - 1)
+    ]
+
+
+def _refine(setup: _Setup, outcome, grid: np.ndarray, refine: bool):
+    """Add the 101-point peaks above the grid maximum and re-solve warm, until they agree.
+
+    Returns (outcome, grid, refined, rounds, notes).
+    """
+    if not refine:
+        return outcome, grid, True, 0, []
+    speeds = setup.objective_speeds
+    for rounds in range(MAX_REFINE_ROUNDS + 1):
+        trial = setup.trial(outcome.positions)
+        on_101 = floor_force_curves(trial, setup.loads, speeds)
+        on_grid = floor_force_curves(trial, setup.loads, grid).max()
+        excess = on_101.max() / on_grid - 1.0
+        if excess < CHECK_TOLERANCE:
+            return outcome, grid, True, rounds, []
+        if rounds == MAX_REFINE_ROUNDS:
+            break
+        grid = _add_peaks(grid, speeds, on_101, on_grid)
+        nlp = setup.program(grid)
+        x0 = outcome.x.copy()
+        x0[nlp.n_z] = nlp.grid_ratio(x0[: nlp.n_z]) / setup.objective_scale
+        outcome = setup.solve(nlp, x0)  # warm: the previous solution, τ feasible on the grid
+    note = (
+        f"refinement stopped after {MAX_REFINE_ROUNDS} rounds: the 101-point maximum exceeds "
+        f"the grid maximum by {excess:.3g} (relative)"
+    )
+    return outcome, grid, False, MAX_REFINE_ROUNDS, [note]
+
+
+def _run_start(setup: _Setup, candidate: np.ndarray, grid: np.ndarray, nlp, refine: bool):
+    """One start: solve, refine the grid, re-check with the kernel, classify."""
+    outcome = setup.solve(nlp, nlp.initial_point(candidate))
+    outcome, grid, refined, rounds, notes = _refine(setup, outcome, grid, refine)
+    trial, objective = setup.evaluate(outcome.positions)
+    max_tilt, tilt_rows, max_ratio = setup.limits
+    check = _kernel_check(
+        trial,
+        setup.free,
+        setup.suspension,
+        setup.omega_max,
+        setup.ranges,
+        setup.max_static_deflection,
+        outcome.positions,
+        setup.centre,
+        setup.half,
+        limits=(max_tilt, tilt_rows, max_ratio, objective),
+    )
+    passed = check.violation <= CHECK_TOLERANCE
+    status = _status(outcome.status, passed, refined)
+    message = f"IPOPT: {outcome.status}"
+    if rounds:
+        message += f"; {rounds} refinement round(s)"
+    if notes:
+        message += "; " + "; ".join(notes)
+    message += "; kernel check: " + ("passed" if passed else check.detail)
+    return outcome, objective, status, message, check, grid
+
+
+def _status(ipopt_status: str, passed: bool, refined: bool) -> Status:
+    """optimal: converged, refined and kernel-checked; feasible: kernel-checked only."""
+    if ipopt_status == "Solve_Succeeded" and passed and refined:
+        return "optimal"
+    if passed:
+        return "feasible"
+    return "infeasible" if ipopt_status == "Infeasible_Problem_Detected" else "failed"
+
+
+def _best_result(runs: list, setup: _Setup, elapsed: float) -> PositionResult:
+    """The best start: kernel-feasible first by objective, else the smallest violation."""
     rank = {"optimal": 0, "feasible": 0, "infeasible": 1, "failed": 1}
     outcome, objective, status, message, check, grid = min(
-        results, key=lambda r: (rank[r[2]], r[1] if rank[r[2]] == 0 else r[4].violation)
+        runs, key=lambda r: (rank[r[2]], r[1] if rank[r[2]] == 0 else r[4].violation)
     )
     return PositionResult(
         positions=outcome.positions,
         objective=objective,
         status=status,
         solver_message=message,
-        iterations=total_iterations,
+        iterations=setup.iterations,
         max_violation=check.violation,
         grid_hz=np.sort(grid),
-        time_s=time.perf_counter() - clock,
-        solver_time_s=solver_time,
+        time_s=elapsed,
+        solver_time_s=setup.solver_time,
         frequency_hz=check.frequency_hz,
         load=check.load,
-        active_bounds=_active_bounds(outcome.positions, centre, half),
+        active_bounds=_active_bounds(outcome.positions, setup.centre, setup.half),
     )
 
 

@@ -3,9 +3,11 @@
 For a kernel :class:`~mountopt.dynamics.Model` and a set of *free* mounts, the stiffness,
 damping, static state, floor-force ratio and a whitened frequency-limit matrix become CasADi
 functions of the free mounts' positions p (3 per mount) [m], local stiffnesses k (3 per mount,
-along the mount's fixed local axes) [N/m] and local damping b (3 per mount) [N s/m]. Every
-other element — joints, the other mounts, and the rotational stiffness and damping of the free
-mounts, which do not depend on position — is a constant taken from the model.
+along the mount's local axes) [N/m], local damping b (3 per mount) [N s/m] and, for mounts
+that may tilt, their angles t [rad]. Every other element — joints, the other mounts, and the
+rotational stiffness and damping of the free mounts that do not tilt, which do not depend on
+position — is a constant taken from the model; a tilting mount's rotational stiffness turns
+with its axes.
 
 The free mounts' deformation is e_s = G_s(p) δ with G_s = R_s [E3 | −[r]×], r = P_s − C_body,
 restricted to the kept coordinates (the kernel's :meth:`Model.element_jacobians`), so
@@ -77,7 +79,8 @@ class SymbolicMounts:
         function below takes the tilt angles t (one per free mount, relative to the model's
         axes, [rad]) as a last input, and the free mounts' axes are R_s(t_s) = R_s Rot(a_s,
         t_s)ᵀ (:func:`mountopt.dynamics.inclination.tilted_axes`, Rodrigues' formula). The
-        floor-force functions do not take angles yet and refuse a tilted model.
+        floor-force functions take them after (p, k, b): the free mounts' force
+        R_s(t)ᵀ diag(z_s) G_s(p, t) δ and the stiffness follow the angle.
 
     Attributes
     ----------
@@ -137,8 +140,18 @@ class SymbolicMounts:
         eta = eta6[:, :3]
         h6 = eta6 * k6  # translational and rotational stiffness alike
         free_rows = list(free)
+        turning = [
+            j for j in range(len(free)) if tilt_axes is not None and tilt_axes[j] is not None
+        ]
+        #: Rotational (stiffness, damping, hysteretic) of each tilting free mount, (3,) each:
+        #: their axes turn with the angle, so that part is symbolic too.
+        self._rotational = {
+            j: (k6[free[j], 3:].copy(), b6[free[j], 3:].copy(), h6[free[j], 3:].copy())
+            for j in turning
+        }
         for values in (k6, b6, h6):
             values[free_rows, :3] = 0.0  # the free mounts' translational part is symbolic
+            values[[free[j] for j in turning], 3:] = 0.0
         self._c0 = _element_sum(jac, k6)
         self._b0 = _element_sum(jac, b6)
         self._h0 = _element_sum(jac, h6)
@@ -183,6 +196,18 @@ class SymbolicMounts:
         self._kf = self._free_sum(self.k)
         self._bf = self._free_sum(self.b)
         self._hf = self._free_sum(self.k * ca.DM(self._eta_free.ravel()))
+        for j, values in self._rotational.items():  # R_s(t) [0 | E3] on the body's rotations
+            body = elements[free[j]].first_body
+            g_body = ca.mtimes(self._free_axes(j), ca.horzcat(ca.DM.zeros(3, 3), ca.DM.eye(3)))
+            g = ca.SX.zeros(3, n_d)
+            for col in range(3, 6):
+                index = np.flatnonzero(kept == 6 * body + col)
+                if index.size:
+                    g[:, position_in_d[int(index[0])]] = g_body[:, col]
+            k_r, b_r, h_r = (ca.diag(ca.DM(v)) for v in values)
+            self._kf += ca.mtimes([g.T, k_r, g])
+            self._bf += ca.mtimes([g.T, b_r, g])
+            self._hf += ca.mtimes([g.T, h_r, g])
 
         scatter = _selection(n, d_idx)
         c_full = ca.DM(self._c0) + ca.mtimes([scatter, self._kf, scatter.T])
@@ -217,10 +242,6 @@ class SymbolicMounts:
     def tilted(self) -> bool:
         """True when the free mounts' angles are variables (``tilt_axes`` given)."""
         return self.tilt_axes is not None
-
-    def _refuse_tilt(self, what: str) -> None:
-        if self.tilted:
-            raise NotImplementedError(f"{what} does not take tilt angles yet")
 
     @property
     def n_free(self) -> int:
@@ -422,31 +443,35 @@ class SymbolicMounts:
         Returns
         -------
         casadi.Function
-            ``(p, k, b) -> (ratio, ratio_sq)``, each shape (nf,) [-]; use the squared ratio
-            (smooth) in optimisation.
+            ``(p, k, b) -> (ratio, ratio_sq)`` (``(p, k, b, t)`` when tilted), each shape
+            (nf,) [-]; use the squared ratio (smooth) in optimisation.
         """
         if method not in ("ldl", "qr"):
             raise ValueError(f"method must be 'ldl' or 'qr', got {method!r}")
-        self._refuse_tilt("floor_force_ratio")
         packed = self.floor_force_data(load, amplitude, omega)
         groups: dict[tuple[int, ...], list[int]] = {}
         for index in range(packed.shape[1]):
             order = self.pivot_order(packed[:, index]) if method == "ldl" else ()
             groups.setdefault(order, []).append(index)
         p, k, b = (ca.MX.sym(name, 3 * self.n_free) for name in ("p", "k", "b"))
+        angles = self._angle_symbols()
         parts, positions = [], []
         for order, members in groups.items():
             mapped = self.floor_force_map(len(members), method, order)
-            parts.append(mapped(p, k, b, ca.DM(packed[:, members])))
+            parts.append(mapped(p, k, b, *angles, ca.DM(packed[:, members])))
             positions.extend(members)
         ratio_sq = ca.vertcat(*parts)[[int(i) for i in np.argsort(positions)]]
         return ca.Function(
             "floor_force_ratio",
-            [p, k, b],
+            [p, k, b, *angles],
             [ca.sqrt(ratio_sq), ratio_sq],
-            ["p", "k", "b"],
+            ["p", "k", "b", *self._angle_names],
             ["ratio", "ratio_sq"],
         )
+
+    def _angle_symbols(self) -> list[ca.MX]:
+        """[t] (MX, one angle per free mount) when the model is tilted, else []."""
+        return [ca.MX.sym("t", self.n_free)] if self.tilted else []
 
     def floor_force_data(self, load: np.ndarray, amplitude: float, omega: np.ndarray) -> np.ndarray:
         """Numeric constants of :meth:`floor_force_map`, one column per frequency.
@@ -492,19 +517,24 @@ class SymbolicMounts:
         Returns
         -------
         casadi.Function
-            ``(p, k, b, data) -> ratio_sq`` with data from :meth:`floor_force_data`
-            (n_data, count); ratio_sq shape (count,) [-].
+            ``(p, k, b, data) -> ratio_sq`` (``(p, k, b, t, data)`` when tilted) with data
+            from :meth:`floor_force_data` (n_data, count); ratio_sq shape (count,) [-].
         """
         n_d = len(self.design_coordinates)
         order = tuple(range(n_d)) if order is None or method == "qr" else tuple(order)
         point = self._force_point(order if method == "ldl" else (), method)
         p, k, b = (ca.MX.sym(name, 3 * self.n_free) for name in ("p", "k", "b"))
+        angles = self._angle_symbols()
         data = ca.MX.sym("data", point.size1_in(6), count)
-        terms = self._design_terms()(p, k, b)
+        terms = self._design_terms()(p, k, b, *angles)
         mapped = point.map(count) if count > 1 else point
         ratio_sq = mapped(*terms, data).T
         return ca.Function(
-            "floor_force_map", [p, k, b, data], [ratio_sq], ["p", "k", "b", "data"], ["ratio_sq"]
+            "floor_force_map",
+            [p, k, b, *angles, data],
+            [ratio_sq],
+            ["p", "k", "b", *self._angle_names, "data"],
+            ["ratio_sq"],
         )
 
     def _frequency_data(self, load: np.ndarray, omega: float) -> np.ndarray:
@@ -561,6 +591,8 @@ class SymbolicMounts:
         c_re = data[1 : 1 + n_d * n_d].reshape(n_d, n_d, order="F")
         c_im = data[1 + n_d * n_d : 1 + 2 * n_d * n_d].reshape(n_d, n_d, order="F")
         nominal = (self.positions0.ravel(), self.stiffness0.ravel(), self.damping0.ravel())
+        if self.tilted:  # the angles are relative to the model's axes: 0 is the model
+            nominal = (*nominal, np.zeros(self.n_free))
         kf, hf, bf = (np.array(t) for t in self._design_terms()(*nominal)[:3])
         w = self._scale
         matrix = ((c_re + kf) + 1j * (c_im + hf + omega * bf)) * np.outer(w, w)
@@ -576,28 +608,28 @@ class SymbolicMounts:
         return tuple(order)
 
     def _design_terms(self) -> ca.Function:
-        """(p, k, b) -> (K_f, H_f, B_f, P_k, P_h, P_b): the free mounts' share (cached).
+        """(p, k, b[, t]) -> (K_f, H_f, B_f, P_k, P_h, P_b): the free mounts' share (cached).
 
         K_f, H_f, B_f = Σ_s G_sᵀ diag(k_s, η_s k_s, b_s) G_s on the design coordinates
         (n_D, n_D); P_k, P_h, P_b = Σ_s R_sᵀ diag(k_s, η_s k_s, b_s) G_s (3, n_D), the map
-        from δ_D to the free mounts' total force.
+        from δ_D to the free mounts' total force; R_s = R_s(t_s) and G_s = G_s(p, t_s) when
+        the model is tilted.
         """
         if self._terms is not None:
             return self._terms
-        self._refuse_tilt("the floor-force terms")
         eta = ca.DM(self._eta_free.ravel())
         sums = []
         for values in (self.k, self.k * eta, self.b):
             total = ca.SX.zeros(3, len(self.design_coordinates))
             for j, g in enumerate(self._g_free):
-                axes_t = ca.DM(self.model.elements[self.free[j]].axes.T)
+                axes_t = self._free_axes(j).T
                 total += ca.mtimes([axes_t, ca.diag(values[3 * j : 3 * j + 3]), g])
             sums.append(total)
         self._terms = ca.Function(
             "design_terms",
-            [self.p, self.k, self.b],
+            [self.p, self.k, self.b, *self._angle_inputs],
             [self._kf, self._hf, self._bf, *sums],
-            ["p", "k", "b"],
+            ["p", "k", "b", *self._angle_names],
             ["K", "H", "B", "Pk", "Ph", "Pb"],
         )
         return self._terms

@@ -323,3 +323,76 @@ def test_casadi_only_in_the_symbolic_package():
         "assert 'casadi' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+# -- floor force with free tilt angles -------------------------------------------------------
+_TILT_AXES = [np.array([1.0, 0.0, 0.0]), None, np.array([0.3, 0.0, 1.0]), np.array([0.0, 0.0, 1.0])]
+
+
+def _tilted_design(model: Model, free, p, k, b, t) -> Model:
+    """The kernel model with free mount j's axes R_j Rot(a_j, t_j)ᵀ (written here)."""
+    design = _design(model, free, p, k, b)
+    elements = list(design.elements)
+    for j, s in enumerate(free):
+        if _TILT_AXES[j] is not None:
+            turned = elements[s].axes @ _rotation(_TILT_AXES[j], t[j]).T
+            elements[s] = dataclasses.replace(elements[s], axes=turned)
+    return Model(design.bodies, tuple(elements), design.dofs, design.vertical, design.gravity)
+
+
+@functools.cache
+def _tilted_case():
+    model, free = asymmetric_single_body()
+    load = model.point_load(0, np.array([0.3, 0.9, 0.2]), np.array([30.0, -80.0, 50.0]))
+    return model, free, load, SymbolicMounts(model, free, tilt_axes=_TILT_AXES)
+
+
+@pytest.mark.parametrize("method", ["ldl", "qr"])
+def test_tilted_floor_force_ratio_matches_kernel(method):
+    # the floor force follows the angle: against the kernel with the axes turned by hand
+    model, free, load, symbolic = _tilted_case()
+    omega = 2.0 * np.pi * np.concatenate([np.linspace(0.5, 12.0, 16), np.linspace(14, 60, 6)])
+    ratio = symbolic.floor_force_ratio(load, 100.0, omega, method)
+    rng = np.random.default_rng(5)
+    for p, k, b in _designs(symbolic):
+        for t in (np.zeros(4), rng.uniform(-0.7, 0.7, 4)):
+            got = np.array(ratio(p, k, b, t)[0]).ravel()
+            expected = _kernel_ratio(_tilted_design(model, free, p, k, b, t), load, 100.0, omega)
+            np.testing.assert_allclose(got, expected, rtol=RTOL)
+
+
+def test_tilted_floor_force_angle_derivatives_match_central_differences():
+    """d(ratio²)/d(p, t) of the tilted model: CasADi's exact Jacobian against central
+    differences of the numpy kernel itself (steps 1e-6 m and 1e-6 rad; truncation O(h²) and
+    round-off ~ε/h keep the comparison at 1e-6 of the block's largest entry)."""
+    model, free, load, symbolic = _tilted_case()
+    p0, k0, b0 = next(iter(_designs(symbolic)))
+    t0 = np.array([0.2, 0.0, -0.3, 0.4])
+    omega = 2.0 * np.pi * np.array([3.0, 7.5, 12.0, 30.0])
+    ratio_sq = symbolic.floor_force_ratio(load, 100.0, omega)
+    m3 = len(p0)
+    x = ca.MX.sym("x", m3 + 4)
+    expr = ratio_sq(x[:m3], ca.DM(k0), ca.DM(b0), x[m3:])[1]
+    jacobian = np.array(ca.Function("j", [x], [ca.jacobian(expr, x)])(np.concatenate([p0, t0])))
+
+    def kernel(v):
+        design = _tilted_design(model, free, v[:m3], k0, b0, v[m3:])
+        return _kernel_ratio(design, load, 100.0, omega) ** 2
+
+    numeric = _central_difference(kernel, np.concatenate([p0, t0]), np.full(m3 + 4, 1e-6))
+    for block in (slice(0, m3), slice(m3, m3 + 4)):
+        exact, approx = jacobian[:, block], numeric[:, block]
+        scale = np.max(np.abs(exact))
+        assert scale > 0.0
+        assert np.max(np.abs(exact - approx)) <= 1e-6 * scale
+    assert np.all(jacobian[:, m3 + 1] == 0.0)  # mount 2 has no tilt axis
+
+
+def test_tilted_stiffness_turns_the_rotational_stiffness_too():
+    # mount 3 (index 2) has rotational stiffness and a tilt axis: its rotational part must turn
+    model, free, _, symbolic = _tilted_case()
+    t = np.array([0.3, 0.0, -0.5, 0.2])
+    for p, k, b in _designs(symbolic):
+        matrices = assemble(_tilted_design(model, free, p, k, b, t))
+        assert _rel(symbolic.stiffness(p, k, t), matrices.stiffness) < RTOL
+        assert _rel(symbolic.damping(p, b, t), matrices.damping) < RTOL
