@@ -220,4 +220,6 @@ def _finish(best, values, groups, continuous, cache, objective):
             message = "no feasible design at any listed angle; " + message
     else:
         message += f"; angles: {listed}"
+    # the inner solve's "design as written" is the written types at the chosen angles
+    message = message.replace("(design as written:", "(the written types at these angles:")
     return replace(best, status=status, mounts=mounts, search=search, message=message)

@@ -235,8 +235,7 @@ def test_solve_floor_force_with_free_inclination_matches_a_dense_angle_scan(obje
     # re-checked by the kernel) on the genset with its crank unbalance and tabled 3× firing
     # torque over idle and rated, against a scan of the common angle through analyze: 1°
     # over [30°, 60°], then 0.05° around the best. Over this range floor force and T have an
-    # interior minimum (near 45°: the floor force where the rated unbalance and idle torque
-    # cases cross, T smooth near 50°).
+    # interior minimum (the floor force near 46°, set by the idle unbalance; T near 50°).
     import tomllib
 
     from mountopt import analyze
