@@ -8,9 +8,7 @@ ranges (7 running cases × 101 speeds). Timed (median of 3, same process):
 - **engine**: ``BatchEvaluator.running_responses`` on all 81 designs at once (stacked direct
   solves over designs and speeds, complex unit loads);
 - **per-design baseline**: ``analyze_study`` of each design's own study, which computes the
-  same T and floor force (plus everything else ``analyze`` reports) one design at a time;
-- **contract**: the complex × real stiffness contraction as two real products against numpy's
-  complex @ real (which has no BLAS path).
+  same T and floor force (plus everything else ``analyze`` reports) one design at a time.
 """
 
 from __future__ import annotations
@@ -26,7 +24,6 @@ sys.path.insert(0, str(ROOT))
 
 from mountopt.analysis import analyze_study, build_study  # noqa: E402
 from mountopt.batch import BatchEvaluator  # noqa: E402
-from mountopt.batch.layout import contract  # noqa: E402
 from mountopt.optimize import design_space  # noqa: E402
 from tests.excitations.test_engine_running import running_box  # noqa: E402
 
@@ -64,17 +61,6 @@ def main() -> None:
     print(
         f"{len(designs)} designs: engine {engine * 1e3:.0f} ms, per-design analyze "
         f"{baseline * 1e3:.0f} ms, ratio {baseline / engine:.1f}x, max rel. diff {diff:.1e}"
-    )
-
-    rng = np.random.default_rng(0)
-    values = rng.random((81, 101, 4, 6)) + 1j * rng.random((81, 101, 4, 6))
-    basis = evaluator.layout.basis_hat
-    split = median_time(lambda: contract(values, basis))
-    rows, flat = values.reshape(-1, 24), basis.reshape(24, -1)
-    plain = median_time(lambda: rows @ flat, repeats=1)
-    print(
-        f"contract 81×101 designs·speeds: split {split * 1e3:.1f} ms, complex @ real "
-        f"{plain * 1e3:.0f} ms, ratio {plain / split:.0f}x"
     )
 
 

@@ -37,13 +37,7 @@ def contract(values: np.ndarray, basis: np.ndarray) -> np.ndarray:
     m, _, n, _ = basis.shape
     axes = values.shape[-1]
     lead = values.shape[:-2]
-    rows = values.reshape(-1, m * axes)
-    bases = basis[:, :axes].reshape(m * axes, n * n)
-    if np.iscomplexobj(rows) and not np.iscomplexobj(bases):
-        # numpy has no BLAS path for complex @ real (measured ~500× slower): two real products
-        flat = rows.real @ bases + 1j * (rows.imag @ bases)
-    else:
-        flat = rows @ bases
+    flat = values.reshape(-1, m * axes) @ basis[:, :axes].reshape(m * axes, n * n)
     return flat.reshape(*lead, n, n)
 
 
