@@ -253,7 +253,6 @@ class Study:
             listed = ", ".join(f"{r.operation} × {r.order:g}" for r in self.forcing_ranges)
             out.append(f"several forcing ranges ({listed})")
         return out
-
     notes: tuple[str, ...] = ()
 
 

@@ -182,7 +182,9 @@ def with_types(problem: Problem, types: Mapping[str, str]) -> Problem:
     return _edited(problem, data)
 
 
-def with_positions(problem: Problem, positions: Mapping[str, Sequence[float]]) -> Problem:
+def with_positions(
+    problem: Problem, positions: Mapping[str, Sequence[float]]
+) -> Problem:
     """A copy of `problem` in which the named mounts stand at new points.
 
     Parameters
@@ -300,3 +302,4 @@ def check_factor(value: float) -> float:
     if not (math.isfinite(value) and value > 0.0):
         raise ValueError(f"stiffness_scale must be a finite number > 0 (got {show(value)})")
     return value
+

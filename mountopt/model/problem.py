@@ -754,7 +754,9 @@ class Problem(BaseModel):
         bind_sources(self, Path("."), "<problem>", None)
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".") -> Problem:
+    def from_dict(
+        cls, data: Mapping[str, Any], base_dir: str | os.PathLike[str] = "."
+    ) -> Problem:
         """Build a validated problem from the data of a problem file.
 
         Parameters

@@ -38,7 +38,9 @@ def test_solve_optimum_is_the_best_feasible_sweep_row(lathe_select, table):
     result = mountopt.solve(lathe_select)
     best = table[table["feasible"]].sort_values("objective").iloc[0]
     assert result.objective == pytest.approx(best["objective"], rel=1e-9)  # batched vs kernel
-    assert {m.name: m.type for m in result.mounts} == {m: best[m] for m in ("M1", "M2", "M3", "M4")}
+    assert {m.name: m.type for m in result.mounts} == {
+        m: best[m] for m in ("M1", "M2", "M3", "M4")
+    }
 
 
 def test_sweep_from_python_equals_the_cli_file(lathe_select, table, tmp_path):
