@@ -26,7 +26,7 @@ import scipy.linalg
 
 from mountopt.optimize import design_space, solve
 from mountopt.optimize.evaluate import LayoutEvaluator
-from mountopt.optimize.symmetry import group_symmetries
+from mountopt.optimize.symmetry import MIRROR_TOLERANCE, group_symmetries, mirror_mismatch
 
 from ..optimize.reference import best_design
 from ..optimize.small_problems import TYPES, load, symmetric_data
@@ -39,10 +39,13 @@ HALF_TURN = [3, 2, 1, 0]
 K_REAR = [1.0e5, 2.0e5, 1.2e5]  # N/m, the soft type's stiffness for the fixed rear mounts
 
 
-def _found(data: dict) -> list[list[int]]:
+def _found(data: dict, samples: int = 8) -> list[list[int]]:
+    """The permutations kept; ``samples=0`` leaves out the sampled confirmation, so only the
+    checks on the data (the proof) decide."""
     problem = load(copy.deepcopy(data))
     space = design_space(problem)
-    return sorted(p.tolist() for p in group_symmetries(space, LayoutEvaluator(space)))
+    found = group_symmetries(space, LayoutEvaluator(space), samples=samples)
+    return sorted(p.tolist() for p in found)
 
 
 # --- the cases: (name, broken everywhere, broken but for the z mirror) -------------------
@@ -126,18 +129,33 @@ def test_the_symmetric_machine_has_both_mirrors_and_the_half_turn():
     assert _found(symmetric_data(two_bodies=True)) == sorted([Z_MIRROR, X_MIRROR, HALF_TURN])
 
 
+@pytest.mark.parametrize("samples", [8, 0], ids=["confirmed", "data checks alone"])
 @pytest.mark.parametrize("case", list(CASES))
-def test_a_part_broken_across_both_planes_leaves_no_mirror(case):
-    assert _found(CASES[case][0]()) == []
+def test_a_part_broken_across_both_planes_leaves_no_mirror(case, samples):
+    assert _found(CASES[case][0](), samples) == []
 
 
+@pytest.mark.parametrize("samples", [8, 0], ids=["confirmed", "data checks alone"])
 @pytest.mark.parametrize("case", list(CASES))
-def test_a_part_symmetric_about_z_only_leaves_the_z_mirror(case):
+def test_a_part_symmetric_about_z_only_leaves_the_z_mirror(case, samples):
     # Fixed mounts are candidates named after their mount ("M3", "M4"), so mirror-placed
     # fixed mounts never match and the reduction leaves that mirror out: conservative (the
     # search then enumerates every design), which the brute-force test below confirms.
     expected = [] if case == "fixed-mount stiffness" else [Z_MIRROR]
-    assert _found(CASES[case][1]()) == expected
+    assert _found(CASES[case][1](), samples) == expected
+
+
+@pytest.mark.parametrize("case", ["excitation", "response point", "joint", "floor wave"])
+def test_the_sampled_confirmation_alone_sees_each_false_mirror(case):
+    # The second line of defence: evaluated in full, every design and its image under a
+    # mirror the broken part does not have differ (beyond MIRROR_TOLERANCE) for some design.
+    # (A candidate list or fixed mounts it cannot see: their shared choices are the same types.)
+    problem = load(CASES[case][0]())
+    space = design_space(problem)
+    evaluator = LayoutEvaluator(space)
+    choices = np.array(list(itertools.product(range(3), repeat=4)))
+    for perm in (Z_MIRROR, X_MIRROR, HALF_TURN):
+        assert mirror_mismatch(evaluator, choices, np.array(perm)) > MIRROR_TOLERANCE, perm
 
 
 # --- solve against the brute force ------------------------------------------------------
