@@ -26,14 +26,15 @@ import time
 
 import numpy as np
 
+from mountopt.model.loading import load_problem_dict
 from mountopt.optimize import design_space
 from mountopt.optimize.discrete import search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
 
 try:  # run as a script from the repository root or as a module
-    from bench_solve import enumerate_all, problem
+    from bench_solve import problem
 except ImportError:  # pragma: no cover
-    from benchmarks.bench_solve import enumerate_all, problem
+    from benchmarks.bench_solve import problem
 
 
 def enumerate_range(evaluator, first: int, count: int, chunk: int = 20000) -> tuple[float, float]:
@@ -63,45 +64,57 @@ def enumerate_box(evaluator, subsets: list[np.ndarray]) -> float:
     return float(prices[np.arange(choice.shape[1]), choice[ok]].sum(axis=1).min())
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--slices", type=int, default=4, help="10⁶-design slices to time")
-    parser.add_argument("--boxes", type=int, default=40, help="random 3⁸ sub-boxes")
-    args = parser.parse_args(argv)
-    rng = np.random.default_rng(2026)
-    prob = problem(8)
-    evaluator = LayoutEvaluator(design_space(prob))
-    total = evaluator.space.size
-    result = search_types(evaluator, "cost")
-    optimum = result.objective
-    optimal = np.asarray(result.best)
-    print(f"search: optimum {optimum:.2f}, design {optimal.tolist()}, {result.seconds:.3f} s")
+def heavier(mass: float):
+    """`bench_solve.problem(8)` with the machine's mass (and inertia) scaled to ``mass`` [kg]."""
+    base = problem(8)
+    data = base.to_dict()
+    body = data["bodies"][0]
+    factor = mass / body["mass"]
+    body["mass"] = mass
+    body["inertia"] = [[factor * v for v in row] for row in body["inertia"]]
+    return load_problem_dict(data, catalog=base.catalog)
 
-    sample = 2 * 10**6
-    _, t_corner = enumerate_all(evaluator, limit=sample)
-    corner_rate = sample / t_corner
-    print(f"corner (bench_solve's sample, first {sample:.0e}): {corner_rate:,.0f} designs/s")
-    rates = []
-    for _ in range(args.slices):
-        a, b = rng.integers(0, 10, size=2)
-        first = int(a * 10**7 + b * 10**6)
-        best, seconds = enumerate_range(evaluator, first, 10**6)
-        rates.append(10**6 / seconds)
-        print(f"slice M0=T{a}, M1=T{b}: {rates[-1]:,.0f} designs/s, lowest cost {best:.2f}")
-    rates = np.array(rates)
+
+def check_rates(evaluator, slices: int, rounds: int, size: int, rng) -> None:
+    """Designs/s of the corner bench_solve samples and of random slices, best of ``rounds``
+    interleaved rounds (the machine's load changes by the minute; interleaving shares it)."""
+    total = evaluator.space.size
+    starts = [0] + [int(rng.integers(1, total // size)) * size for _ in range(slices)]
+    seconds = np.full(len(starts), np.inf)
+    for _ in range(rounds):
+        for i, first in enumerate(starts):
+            seconds[i] = min(seconds[i], enumerate_range(evaluator, first, size)[1])
+    rates = size / seconds
+    sizes = evaluator.space.group_sizes
+    for first, rate in zip(starts, rates, strict=True):
+        where = np.unravel_index(first, sizes)[:3]
+        print(f"  slice at index {first:>10,} (M0..M2 = {list(map(int, where))}): {rate:,.0f}/s")
     print(
-        f"slices / corner rate: {rates.min() / corner_rate:.2f}–{rates.max() / corner_rate:.2f}; "
-        f"extrapolated 10⁸ time {total / corner_rate:.0f} s (corner) vs "
-        f"{total / rates.mean():.0f} s (slices' mean rate)"
+        f"  slices / corner rate {rates[1:].min() / rates[0]:.2f}–{rates[1:].max() / rates[0]:.2f};"
+        f" 10⁸ enumeration {total / rates[0]:.0f} s at the corner's rate, "
+        f"{total / rates[1:].mean():.0f} s at the slices' mean rate"
     )
 
+
+def check_optimum(evaluator, boxes: int, rng) -> None:
+    """Random 3⁸ sub-boxes enumerated in full against the search's optimum."""
+    result = search_types(evaluator, "cost")
+    optimum, optimal = result.objective, np.asarray(result.best)
+    print(
+        f"  search: optimum {optimum:.2f}, design {optimal.tolist()}, {result.evaluated:,} "
+        f"evaluated, {result.seconds:.1f} s"
+    )
+    n_types = evaluator.space.group_sizes[0]
     inside = outside = 0
-    for _ in range(args.boxes):
+    gaps = []
+    for _ in range(boxes):
         contains = bool(rng.integers(2))
+        excluded = -1 if contains else int(rng.integers(len(optimal)))
         subsets = []
-        for opt_type in optimal:
-            others = rng.choice([t for t in range(10) if t != opt_type], size=3, replace=False)
-            subsets.append(np.sort(np.r_[opt_type, others[:2]] if contains else others))
+        for mount, opt_type in enumerate(optimal):
+            others = rng.choice([t for t in range(n_types) if t != opt_type], 3, replace=False)
+            chosen = others if mount == excluded else np.r_[opt_type, others[:2]]
+            subsets.append(np.sort(chosen))
         best = enumerate_box(evaluator, subsets)
         if contains:
             inside += 1
@@ -109,10 +122,30 @@ def main(argv: list[str] | None = None) -> None:
         else:
             outside += 1
             assert best >= optimum, (subsets, best)
+            gaps.append(best - optimum)
+    finite = [g for g in gaps if np.isfinite(g)]
     print(
-        f"sub-boxes: {inside} containing the optimal design (minimum = {optimum:.2f} in each), "
-        f"{outside} not containing it (none cheaper)"
+        f"  {inside} sub-boxes containing the optimal design: minimum {optimum:.2f} in each; "
+        f"{outside} with one mount kept off its optimal type: none cheaper "
+        f"(closest +{min(finite, default=np.inf):.2f}, {len(gaps) - len(finite)} infeasible)"
     )
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--slices", type=int, default=4, help="random slices to time")
+    parser.add_argument("--size", type=int, default=2 * 10**5, help="designs per slice")
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds")
+    parser.add_argument("--boxes", type=int, default=40, help="random 3⁸ sub-boxes")
+    args = parser.parse_args(argv)
+    rng = np.random.default_rng(2026)
+    evaluator = LayoutEvaluator(design_space(problem(8)))
+    print("1. enumeration rate, bench_solve's 8-mount problem (1800 kg):")
+    check_rates(evaluator, args.slices, args.rounds, args.size, rng)
+    print("2. optimum, bench_solve's problem (1800 kg):")
+    check_optimum(evaluator, args.boxes, rng)
+    print("2b. optimum, the same machine at 3000 kg (the cheapest design is overloaded):")
+    check_optimum(LayoutEvaluator(design_space(heavier(3000.0))), args.boxes, rng)
 
 
 if __name__ == "__main__":
