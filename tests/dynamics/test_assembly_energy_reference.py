@@ -220,8 +220,17 @@ def test_an_element_on_a_missing_body_is_refused(bad):
         if bad < 0
         else ElasticElement("J", bad, 0, np.zeros(3))
     )
-    with pytest.raises(ValueError, match=f"element 'J' refers to body index {bad}"):
+    with pytest.raises(ValueError, match=f"^element 'J' refers to body index {bad}$"):
         Model(tuple(body), (element,))
+
+
+@pytest.mark.parametrize("dofs", [("y", "q"), ("y", "y"), ()])
+def test_bad_kept_coordinates_are_refused_with_the_whole_message(dofs):
+    rng = np.random.default_rng(1)
+    expected = f"dofs must be distinct names from {COORDINATES}, got {dofs}"
+    with pytest.raises(ValueError) as info:
+        Model((_body(rng, 0),), (), dofs=dofs)
+    assert str(info.value) == expected
 
 
 def test_an_overflowing_stiffness_names_only_the_culprit_and_the_matrix():

@@ -85,8 +85,6 @@ BUGS = (
 #: Tests that fail on purpose until the bug they found is fixed (see tests/README.md).
 KNOWN_FAILING = (
     "tests/edges/test_static_equilibrium.py::test_a_mechanism_under_gravity_gets_no_false_equilibrium",
-    "tests/edges/test_symmetry_guards.py::test_off_plane_response_point_breaks_the_mirror",
-    "tests/edges/test_symmetry_guards.py::test_off_plane_floor_excitation_breaks_the_mirror",
 )
 
 
