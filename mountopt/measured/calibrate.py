@@ -334,6 +334,63 @@ def calibrate(
         For contradictory options (curves without FRFs, no factor, bad bounds) or a
         problem without excitations.
     """
+    kinds = _checked_options(measured, per, fit, parameters)
+    lower, upper = _checked_bounds(bounds)
+    study = study or build_study(problem)
+    groups = _groups(study, per)
+    setup = _Problem(study, measured, excitation, groups, kinds, fit, band_hz)
+    x0 = np.ones(len(setup.layout))
+    r0 = setup.residuals(x0)
+    if len(r0) == 0:
+        raise ValueError("the measurement gives nothing to fit (no peak values)")
+    solution = _least_squares(setup, x0, lower, upper)
+    x = solution.x
+    r = setup.residuals(x)
+    stats = _statistics(setup, x, r, lower, upper)
+    warnings = [*stats.warnings, *_fit_warnings(solution, stats, setup)]
+    fitted, bound_warnings = _fitted(study, setup, groups, x, stats, lower, upper)
+    return _calibration(
+        setup,
+        measured,
+        (per, fit),
+        fitted,
+        (x0, r0, x, r),
+        solution,
+        stats,
+        warnings + bound_warnings,
+    )
+
+
+def _calibration(setup, measured, options, fitted, points, solution, stats, warnings):
+    """The result: factors, residuals before and after, statistics and the fit's record."""
+    x0, r0, x, r = points
+    m = len(r0)
+    return Calibration(
+        problem=setup.study.name,
+        measured_file=measured.path,
+        excitation=setup.excitation.name,
+        per=options[0],
+        fit=options[1],
+        parameters=tuple(fitted),
+        residuals=tuple(float(v) for v in r),
+        residual_rms=float(np.sqrt(r @ r / m)),
+        initial_rms=float(np.sqrt(r0 @ r0 / m)),
+        variance=stats.variance,
+        degrees_of_freedom=stats.dof,
+        covariance=stats.covariance,
+        correlation=stats.correlation,
+        before=setup.table(x0),
+        after=setup.table(x),
+        success=bool(solution.success),
+        message=str(solution.message),
+        evaluations=int(solution.nfev),
+        condition_number=stats.condition,
+        warnings=tuple(warnings),
+    )
+
+
+def _checked_options(measured: MeasuredData, per: str, fit: str, parameters) -> list[str]:
+    """The factor kinds to fit, after refusing contradictory options."""
     kinds = [k for k in ("stiffness", "damping") if k in parameters]
     if not kinds or len(kinds) != len(set(parameters)):
         raise ValueError("parameters must be 'stiffness', 'damping' or both")
@@ -343,19 +400,20 @@ def calibrate(
         raise ValueError(f"fit must be 'peaks' or 'curves', not {fit!r}")
     if fit == "curves" and not measured.frfs:
         raise ValueError("fit='curves' needs measured FRFs; this file gives peaks only")
+    return kinds
+
+
+def _checked_bounds(bounds: tuple[float, float]) -> tuple[float, float]:
     lower, upper = (float(b) for b in bounds)
     if not 0.0 < lower < 1.0 < upper:
         raise ValueError(f"bounds must satisfy 0 < lower < 1 < upper, got {bounds}")
-    study = study or build_study(problem)
-    groups = _groups(study, per)
-    setup = _Problem(study, measured, excitation, groups, kinds, fit, band_hz)
-    n = len(setup.layout)
-    x0 = np.ones(n)
-    r0 = setup.residuals(x0)
-    m = len(r0)
-    if m == 0:
-        raise ValueError("the measurement gives nothing to fit (no peak values)")
-    solution = least_squares(
+    return lower, upper
+
+
+def _least_squares(setup: _Problem, x0: np.ndarray, lower: float, upper: float):
+    """Bounded trust-region least squares on the factors, from the design as written."""
+    n = len(x0)
+    return least_squares(
         setup.residuals,
         x0,
         bounds=(np.full(n, lower), np.full(n, upper)),
@@ -367,36 +425,42 @@ def calibrate(
         x_scale="jac",
         max_nfev=_MAX_EVALUATIONS_PER_FACTOR * n,
     )
-    x = solution.x
-    r = setup.residuals(x)
+
+
+@dataclass(frozen=True)
+class _Statistics:
+    """Linearised statistics of a fit at its solution."""
+
+    dof: int  # residuals minus factors
+    variance: float | None  # residual variance rᵀr / dof
+    std: list[float | None]  # standard error per factor
+    covariance: tuple | None
+    correlation: tuple | None
+    condition: float  # condition number of the Jacobian (inf when rank-deficient)
+    unidentified: np.ndarray  # per factor: its Jacobian column vanishes
+    rank_deficient: bool
+    warnings: list[str]  # the no-redundancy warning
+
+
+def _statistics(setup: _Problem, x, r, lower: float, upper: float) -> _Statistics:
+    """Covariance σ²(JᵀJ)⁻¹, standard errors, correlation and conditioning at x."""
+    n, m = len(x), len(r)
     jac = _jacobian(setup.residuals, x, lower, upper)
-    warnings: list[str] = []
     dof = m - n
     variance = float(r @ r / dof) if dof > 0 else None
+    warnings = []
     if dof <= 0:
         warnings.append(
             f"{m} residuals for {n} factors: no redundancy, so no confidence intervals "
             "(fit curves, or fewer factors)"
         )
-    covariance = correlation = None
-    std = [None] * n
     norms = np.linalg.norm(jac, axis=0)
     unidentified = norms <= 1e-10 * max(norms.max(), 1e-300)
     singular = np.linalg.svd(jac, compute_uv=False)
-    rank_deficient = singular.size == 0 or singular[-1] <= 1e-10 * singular[0]
+    rank_deficient = bool(singular.size == 0 or singular[-1] <= 1e-10 * singular[0])
     condition = float(singular[0] / singular[-1]) if not rank_deficient else float("inf")
-    if not solution.success:
-        warnings.append(f"the fit did not converge in {solution.nfev} evaluations")
-    if _CONDITION_WARNING < condition < float("inf"):
-        warnings.append(
-            f"the factors are poorly determined by these data (condition number of the "
-            f"Jacobian {condition:.2g}): see the correlation matrix"
-        )
-    for j in np.flatnonzero(unidentified):
-        kind, group = setup.layout[j]
-        warnings.append(f"{kind} factor of {group} is not identifiable from these data")
-    if rank_deficient and not unidentified.any():
-        warnings.append("the factors are not separately identifiable from these data")
+    covariance = correlation = None
+    std: list[float | None] = [None] * n
     if variance is not None and not rank_deficient:
         cov = variance * np.linalg.inv(jac.T @ jac)
         covariance = tuple(tuple(float(v) for v in row) for row in cov)
@@ -404,16 +468,50 @@ def calibrate(
         corr = cov / np.outer(sigma, sigma) if np.all(sigma > 0) else None
         correlation = None if corr is None else tuple(tuple(float(v) for v in r_) for r_ in corr)
         std = [float(s) for s in sigma]
-    quantile = float(student_t.ppf(0.975, dof)) if dof > 0 else float("nan")
+    return _Statistics(
+        dof,
+        variance,
+        std,
+        covariance,
+        correlation,
+        condition,
+        unidentified,
+        rank_deficient,
+        warnings,
+    )
+
+
+def _fit_warnings(solution, stats: _Statistics, setup: _Problem) -> list[str]:
+    """Convergence, conditioning and identifiability, said plainly."""
+    warnings = []
+    if not solution.success:
+        warnings.append(f"the fit did not converge in {solution.nfev} evaluations")
+    if _CONDITION_WARNING < stats.condition < float("inf"):
+        warnings.append(
+            f"the factors are poorly determined by these data (condition number of the "
+            f"Jacobian {stats.condition:.2g}): see the correlation matrix"
+        )
+    for j in np.flatnonzero(stats.unidentified):
+        kind, group = setup.layout[j]
+        warnings.append(f"{kind} factor of {group} is not identifiable from these data")
+    if stats.rank_deficient and not stats.unidentified.any():
+        warnings.append("the factors are not separately identifiable from these data")
+    return warnings
+
+
+def _fitted(study: Study, setup: _Problem, groups, x, stats: _Statistics, lower, upper):
+    """Each fitted factor with its interval and physical value, and the warnings of factors
+    on a bound or poorly determined."""
+    quantile = float(student_t.ppf(0.975, stats.dof)) if stats.dof > 0 else float("nan")
     mount_elements = {e.name: e for e in study.model.mounts}
-    fitted = []
+    fitted, warnings = [], []
     for j, (kind, group) in enumerate(setup.layout):
         first = mount_elements[groups[group][0]]
         nominal = float(first.stiffness[1] if kind == "stiffness" else first.damping[1])
         at_bound = bool(np.isclose(x[j], lower) or np.isclose(x[j], upper))
         if at_bound:
             warnings.append(f"{kind} factor of {group} ended on a bound ({x[j]:.4g})")
-        s = std[j]
+        s = stats.std[j]
         if s is not None and s > 0.5 * abs(x[j]):
             warnings.append(
                 f"{kind} factor of {group} is poorly determined by these data "
@@ -433,25 +531,4 @@ def calibrate(
                 nominal * float(x[j]),
             )
         )
-    return Calibration(
-        problem=study.name,
-        measured_file=measured.path,
-        excitation=setup.excitation.name,
-        per=per,
-        fit=fit,
-        parameters=tuple(fitted),
-        residuals=tuple(float(v) for v in r),
-        residual_rms=float(np.sqrt(r @ r / m)),
-        initial_rms=float(np.sqrt(r0 @ r0 / m)),
-        variance=variance,
-        degrees_of_freedom=dof,
-        covariance=covariance,
-        correlation=correlation,
-        before=setup.table(x0),
-        after=setup.table(x),
-        success=bool(solution.success),
-        message=str(solution.message),
-        evaluations=int(solution.nfev),
-        condition_number=condition,
-        warnings=tuple(warnings),
-    )
+    return fitted, warnings

@@ -121,7 +121,7 @@ def _num(n: int) -> tuple[bool, ...]:
 
 
 def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
-    """The tables of one analysis: summary, modes, mounts (static state), peaks, verdict.
+    """The tables of one analysis: summary, modes, mounts (static state), checks, peaks.
 
     Parameters
     ----------
@@ -130,11 +130,23 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
     units : DisplayUnits
         Display length unit (positions, compressions, displacements, stiffness per length).
     """
-    u = units
+    tables = [
+        _summary_table(result, units),
+        _modes_table(result),
+        _mounts_table(result, units),
+        _checks_table(result, units),
+        _peaks_table(result, units),
+    ]
+    return [t for t in tables if t is not None]
+
+
+def _summary_table(result: AnalysisResult, u: DisplayUnits) -> Table:
+    """Mass, centre of gravity, coordinates, isolation verdict and running figures."""
     lu = u.length_label
     iso = result.isolation
     verdict = {True: "isolated", False: "NOT isolated", None: "no speed range, no verdict"}
-    summary = Table(
+    window = "–" if iso.window_hz is None else f"{iso.window_hz[0]:.2f} – {iso.window_hz[1]:.2f}"
+    return Table(
         "Summary",
         ["quantity", "value"],
         [
@@ -148,26 +160,30 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
             ["vertical axis", result.vertical],
             ["isolation", verdict[iso.ok]],
             ["Ω_min/ω (required)", f"{_fmt(iso.ratio, '.3f')} (≥ {iso.required:.4g})"],
-            [
-                "forbidden window [Hz]",
-                "–"
-                if iso.window_hz is None
-                else f"{iso.window_hz[0]:.2f} – {iso.window_hz[1]:.2f}",
-            ],
+            ["forbidden window [Hz]", window],
             ["largest floor-force ratio, running", _fmt(result.transmissibility, ".4f")],
             ["largest floor force, running [N]", _fmt(result.floor_force_n, ".1f")],
             *_range_rows(iso),
         ],
     )
+
+
+def _modes_table(result: AnalysisResult) -> Table:
+    """The undamped modes, internal ones marked (:mod:`.modes`)."""
     cells = mode_rows(result)
-    modes = Table(
+    return Table(
         f"Undamped modes (first {cells.shown} of {cells.total})",
         list(MODE_COLUMNS),
         cells.rows,
         MODE_NUMERIC,
         tuple(mode_notes(cells)),
     )
-    mounts = Table(
+
+
+def _mounts_table(result: AnalysisResult, u: DisplayUnits) -> Table:
+    """Each mount's type, static load, compression, stiffness, rating use and levelling."""
+    lu = u.length_label
+    return Table(
         "Mounts: static state under gravity",
         [
             "mount",
@@ -196,51 +212,55 @@ def analysis_tables(result: AnalysisResult, units: DisplayUnits) -> list[Table]:
         ],
         (False, False) + (True,) * 7,
     )
-    tables = [summary, modes, mounts]
-    if result.design_checks:
-        verdicts = {True: "ok", False: "BROKEN", None: "not evaluated"}
-        tables.append(
-            Table(
-                "Design checks (every limit of the problem)",
-                ["constraint", "value against limit", "verdict"],
+
+
+def _checks_table(result: AnalysisResult, u: DisplayUnits) -> Table | None:
+    """Every design check: value against limit and verdict (None without checks)."""
+    if not result.design_checks:
+        return None
+    verdicts = {True: "ok", False: "BROKEN", None: "not evaluated"}
+    return Table(
+        "Design checks (every limit of the problem)",
+        ["constraint", "value against limit", "verdict"],
+        [
+            [
+                c.constraint,
+                c.text(u.length_label, u.length_factor).split(": ", 1)[1],
+                verdicts[c.ok],
+            ]
+            for c in result.design_checks
+        ],
+    )
+
+
+def _peaks_table(result: AnalysisResult, u: DisplayUnits) -> Table | None:
+    """Peak vertical displacement and K_py at each mount, per excitation (None without)."""
+    if not result.responses:
+        return None
+    rows = []
+    v = result.vertical
+    for response in result.responses:
+        freq = np.asarray(response.frequency_hz)
+        for m in response.mounts:
+            disp = np.asarray(m.displacement_m[v])
+            kpy = np.asarray(m.force_ratio[v])
+            rows.append(
                 [
-                    [
-                        c.constraint,
-                        c.text(u.length_label, u.length_factor).split(": ", 1)[1],
-                        verdicts[c.ok],
-                    ]
-                    for c in result.design_checks
-                ],
+                    response.excitation,
+                    m.name,
+                    f"{u.length_value(float(disp.max())):.4g}",
+                    f"{freq[disp.argmax()]:.2f}",
+                    f"{kpy.max():.3f}",
+                    f"{freq[kpy.argmax()]:.2f}",
+                ]
             )
-        )
-    if result.responses:
-        rows = []
-        v = result.vertical
-        for response in result.responses:
-            freq = np.asarray(response.frequency_hz)
-            for m in response.mounts:
-                disp = np.asarray(m.displacement_m[v])
-                kpy = np.asarray(m.force_ratio[v])
-                rows.append(
-                    [
-                        response.excitation,
-                        m.name,
-                        f"{u.length_value(float(disp.max())):.4g}",
-                        f"{freq[disp.argmax()]:.2f}",
-                        f"{kpy.max():.3f}",
-                        f"{freq[kpy.argmax()]:.2f}",
-                    ]
-                )
-        band = f"{result.responses[0].frequency_hz[0]:g}–{result.responses[0].frequency_hz[-1]:g}"
-        tables.append(
-            Table(
-                f"Peak {v} displacement at the mounts ({band} Hz)",
-                ["excitation", "mount", f"peak [{lu}]", "at [Hz]", "peak K_py", "at [Hz]"],
-                rows,
-                (False, False, True, True, True, True),
-            )
-        )
-    return tables
+    band = f"{result.responses[0].frequency_hz[0]:g}–{result.responses[0].frequency_hz[-1]:g}"
+    return Table(
+        f"Peak {v} displacement at the mounts ({band} Hz)",
+        ["excitation", "mount", f"peak [{u.length_label}]", "at [Hz]", "peak K_py", "at [Hz]"],
+        rows,
+        (False, False, True, True, True, True),
+    )
 
 
 def markdown_text(text: object) -> str:

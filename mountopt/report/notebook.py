@@ -124,10 +124,7 @@ def solve_html(result: SolveResult) -> str:
         parts.append(
             _table(
                 ["mount", "type", "x [m]", "y [m]", "z [m]", "static load [kN]"],
-                (
-                    (m.name, m.type, *m.at, _scaled(m.static_load_n, 1e-3))
-                    for m in result.mounts
-                ),
+                ((m.name, m.type, *m.at, _scaled(m.static_load_n, 1e-3)) for m in result.mounts),
             )
         )
     if result.infeasibility is not None:

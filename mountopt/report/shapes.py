@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
 from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..analysis.advice import INTERNAL_BELOW, mount_energy_shares
 from .figure_base import as_cases, in_units, new_figure, style
 from .units import DisplayUnits
 
@@ -20,25 +22,17 @@ __all__ = ["ked_figure", "mode_shape_figure", "suspension_modes"]
 _AXES = ("x", "y", "z")
 
 
-def suspension_modes(result: AnalysisResult, limit: int = 12, share: float = 0.5) -> list[int]:
+def suspension_modes(result: AnalysisResult, limit: int = 12) -> list[int]:
     """Indices of the suspension modes: those whose strain energy is mostly in the mounts.
 
-    For each undamped mode φ the strain energy of element s is ½ (G_s φ)ᵀ k_s (G_s φ); a
-    mode is a suspension mode when the mounts hold at least ``share`` of the total (a stiff
-    internal mode strains the joints instead). At most ``limit``, ascending.
+    A mode is a suspension mode when the mounts hold at least
+    :data:`~mountopt.analysis.advice.INTERNAL_BELOW` of its strain energy
+    (:func:`~mountopt.analysis.advice.mount_energy_shares`; an internal mode strains the
+    joints instead), the rule the mode table marks ``internal`` by. At most ``limit``,
+    ascending.
     """
-    model = as_cases(result)[0].study.model
-    jac = model.element_jacobians  # (n_elements, 6, n)
-    stiffness = np.array([e.stiffness6 for e in model.elements])  # (n_elements, 6)
-    is_mount = np.array([e.is_mount for e in model.elements])
-    chosen = []
-    for r, mode in enumerate(result.modes):
-        strain = jac @ np.asarray(mode.shape)  # (n_elements, 6)
-        energy = (stiffness * strain**2).sum(axis=1)
-        total = energy.sum()
-        if total > 0 and energy[is_mount].sum() >= share * total:
-            chosen.append(r)
-    return chosen[:limit]
+    held = mount_energy_shares(result)
+    return [r for r, h in enumerate(held) if h is not None and h >= INTERNAL_BELOW][:limit]
 
 
 def _equivalent_box(body) -> np.ndarray:
@@ -68,6 +62,149 @@ def _outline(points: np.ndarray) -> np.ndarray:
     return np.vstack([ring, ring[:1]])
 
 
+@dataclass(frozen=True)
+class _Scene:
+    """What a mode-shape figure draws, in metres: the machine at rest and its motion."""
+
+    boxes: list[np.ndarray]  # corners of each body's (equivalent) box, (8, 3)
+    mounts: list[tuple[np.ndarray, int, np.ndarray]]  # (position, body, load axis)
+    shape: np.ndarray  # the mode on all 6 coordinates of every body
+    cogs: list[np.ndarray]  # each body's centre of mass
+    every: np.ndarray  # every drawn point at rest
+    size: float  # the machine's largest extent
+    scale: float  # deformation scale: the largest motion drawn is 12 % of size
+    floor: float  # height of the floor line
+    vertical: int
+    cog: np.ndarray  # the machine's centre of gravity
+    roll: np.ndarray | None  # direction of the torque-roll axis
+
+    def moved(self, points: np.ndarray, body: int) -> np.ndarray:
+        """Displacement of points of a body in the mode, u + φ × (p − C_i)."""
+        u = self.shape[6 * body : 6 * body + 3]
+        phi = self.shape[6 * body + 3 : 6 * body + 6]
+        return np.cross(phi, points - self.cogs[body]) + u
+
+
+def _scene(case, mode: int) -> _Scene:
+    """The machine's boxes and mounts, and the scale and floor the figure draws them with."""
+    model, result = case.study.model, case.result
+    shape = np.zeros(6 * len(model.bodies))
+    shape[model.kept] = np.asarray(result.modes[mode].shape)
+    vertical = model.vertical
+    boxes = [_corners(b.cog, _equivalent_box(b)) for b in model.bodies]
+    mounts = [(e.position, e.first_body, e.axes[1]) for e in model.mounts]
+    every = np.vstack(boxes + [p[None] for p, _, _ in mounts])
+    size = float(np.ptp(every, axis=0).max()) or 1.0
+    lowest = min(p[vertical] for p, _, _ in mounts) if mounts else every[:, vertical].min()
+    roll = None if result.decoupling is None else result.decoupling.torque_roll_axis
+    scene = _Scene(
+        boxes,
+        mounts,
+        shape,
+        [b.cog for b in model.bodies],
+        every,
+        size,
+        0.0,
+        lowest - 0.08 * size,
+        vertical,
+        np.asarray(result.cog_m),
+        None if roll is None else np.asarray(roll),
+    )
+    motion = np.vstack(
+        [scene.moved(c, i) for i, c in enumerate(boxes)]
+        + [scene.moved(p[None], b) for p, b, _ in mounts]
+    )
+    largest = float(np.abs(motion).max())
+    return replace(scene, scale=0.12 * size / largest if largest > 0 else 0.0)
+
+
+def _draw_bodies(ax, scene: _Scene, view: list[int], f) -> None:
+    """Each box at rest (grey dashed) and deformed (blue)."""
+    for i, corners in enumerate(scene.boxes):
+        still = _outline(corners[:, view])
+        ax.plot(f(still[:, 0]), f(still[:, 1]), color="0.6", ls="--", lw=0.9)
+        bent = _outline((corners + scene.scale * scene.moved(corners, i))[:, view])
+        ax.fill(f(bent[:, 0]), f(bent[:, 1]), color="tab:blue", alpha=0.18)
+        ax.plot(f(bent[:, 0]), f(bent[:, 1]), color="tab:blue", lw=1.2)
+
+
+def _draw_mounts(ax, scene: _Scene, h: int, f) -> None:
+    """Each mount from its floor end, along its load axis, to its deformed top."""
+    v = scene.vertical
+    for k, (position, body, load_axis) in enumerate(scene.mounts):
+        # the floor end lies along the load axis, down to the floor line
+        drop = position[v] - scene.floor
+        length = drop / load_axis[v] if load_axis[v] > 0.25 else drop
+        base = position - length * load_axis
+        tip = position + scene.scale * scene.moved(position[None], body)[0]
+        ax.plot(f(base[h]), f(base[v]), "^", color="0.3", ms=7)
+        ax.plot(
+            f([base[h], tip[h]]),
+            f([base[v], tip[v]]),
+            color="tab:orange",
+            lw=1.6,
+            label="mount (along its load axis)" if k == 0 else None,
+        )
+        ax.plot(f(tip[h]), f(tip[v]), "o", color="tab:orange", ms=4)
+
+
+def _draw_roll_axis(ax, scene: _Scene, view: list[int], f) -> None:
+    """The torque-roll axis through the centre of gravity (a circle when seen end-on)."""
+    if scene.roll is None:
+        return
+    d = scene.roll[view]
+    cog = scene.cog[view]
+    if np.linalg.norm(d) > 0.05:
+        ends = cog + np.outer([-0.6, 0.6], d / np.linalg.norm(d)) * scene.size
+        ax.plot(
+            f(ends[:, 0]),
+            f(ends[:, 1]),
+            color="tab:purple",
+            ls="-.",
+            lw=1.2,
+            label="torque-roll axis",
+        )
+    else:
+        ax.plot(
+            f(cog[0]),
+            f(cog[1]),
+            marker="o",
+            mfc="none",
+            ms=9,
+            color="tab:purple",
+            ls="none",
+            label="torque-roll axis (end-on)",
+        )
+
+
+def _frame_view(ax, scene: _Scene, h: int, units: DisplayUnits, f) -> None:
+    """Centre of gravity, floor line, true proportions, limits fitted, labels."""
+    v, size = scene.vertical, scene.size
+    ax.plot(f(scene.cog[h]), f(scene.cog[v]), "+", color="black", ms=8, label="centre of gravity")
+    ax.axhline(f(scene.floor), color="0.3", lw=1.5)
+    ax.set_aspect("equal", adjustable="box")
+    pad = 0.12 * size
+    ax.set_xlim(f(scene.every[:, h].min() - pad), f(scene.every[:, h].max() + pad))
+    ax.set_ylim(f(scene.floor - 0.04 * size), f(scene.every[:, v].max() + pad))
+    ax.set_xlabel(f"{_AXES[h]} [{units.length_label}]")
+    ax.set_ylabel(f"{_AXES[v]} [{units.length_label}]")
+    ax.set_title(f"view along {_AXES[3 - h - v]}")
+
+
+def _mode_title(case, mode: int) -> str:
+    """Label, number, frequency and what moves (or that the mode is internal)."""
+    m = case.result.modes[mode]
+    held = mount_energy_shares(case.result)[mode]
+    if held is not None and held < INTERNAL_BELOW:
+        what = f"internal (mounts hold {100 * held:.0f} % of its strain energy)"
+    else:
+        what = f"dominant {m.dominant} ({100 * m.dominant_share:.0f} %)"
+    return (
+        f"{case.label}: mode {mode + 1}, {m.frequency_hz:.3f} Hz, {what}; "
+        "grey dashed: at rest, blue: deformed"
+    )
+
+
 def mode_shape_figure(what: Any, mode: int, units: DisplayUnits | None = None) -> Figure:
     """One mode shape: bodies (as boxes) and mounts, undeformed and deformed, two views.
 
@@ -77,7 +214,8 @@ def mode_shape_figure(what: Any, mode: int, units: DisplayUnits | None = None) -
     the same mass and inertia. Each mount is drawn along its own load axis (inclined mounts
     inclined). The deformation is scaled so that the largest displacement of a drawn point
     is 12 % of the machine's size. The torque-roll axis, when the problem sets a torque
-    axis, is drawn through the centre of gravity.
+    axis, is drawn through the centre of gravity. An internal (joint) mode says so in the
+    title.
 
     Parameters
     ----------
@@ -90,98 +228,19 @@ def mode_shape_figure(what: Any, mode: int, units: DisplayUnits | None = None) -
     """
     case = as_cases(what)[0]
     units = units or DisplayUnits()
-    model = case.study.model
-    result = case.result
-    shape = np.zeros(6 * len(model.bodies))
-    shape[model.kept] = np.asarray(result.modes[mode].shape)
-    vertical = model.vertical
-    horizontal = [a for a in range(3) if a != vertical]
-
-    def moved(points: np.ndarray, body: int) -> np.ndarray:
-        u = shape[6 * body : 6 * body + 3]
-        phi = shape[6 * body + 3 : 6 * body + 6]
-        return np.cross(phi, points - model.bodies[body].cog) + u
-
-    boxes = [_corners(b.cog, _equivalent_box(b)) for b in model.bodies]
-    mounts = [(e.position, e.first_body, e.axes[1]) for e in model.mounts]
-    every = np.vstack(boxes + [p[None] for p, _, _ in mounts])
-    size = float(np.ptp(every, axis=0).max()) or 1.0
-    motion = np.vstack(
-        [moved(c, i) for i, c in enumerate(boxes)] + [moved(p[None], b) for p, b, _ in mounts]
-    )
-    largest = float(np.abs(motion).max())
-    scale = 0.12 * size / largest if largest > 0 else 0.0
-    lowest = min(p[vertical] for p, _, _ in mounts) if mounts else every[:, vertical].min()
-    floor = lowest - 0.08 * size
-    roll = None if result.decoupling is None else result.decoupling.torque_roll_axis
-    cog = np.asarray(result.cog_m)
+    scene = _scene(case, mode)
     f = partial(in_units, units)
-    m = result.modes[mode]
     with style():
         fig, axes = new_figure(1, 2, 8.5, 3.9)
+        horizontal = [a for a in range(3) if a != scene.vertical]
         for ax, h in zip(axes[0], horizontal, strict=True):
-            view = [h, vertical]
-            for i, corners in enumerate(boxes):
-                still = _outline(corners[:, view])
-                ax.plot(f(still[:, 0]), f(still[:, 1]), color="0.6", ls="--", lw=0.9)
-                bent = _outline((corners + scale * moved(corners, i))[:, view])
-                ax.fill(f(bent[:, 0]), f(bent[:, 1]), color="tab:blue", alpha=0.18)
-                ax.plot(f(bent[:, 0]), f(bent[:, 1]), color="tab:blue", lw=1.2)
-            for k, (position, body, load_axis) in enumerate(mounts):
-                # the floor end lies along the load axis, down to the floor line
-                drop = position[vertical] - floor
-                length = drop / load_axis[vertical] if load_axis[vertical] > 0.25 else drop
-                base = position - length * load_axis
-                tip = position + scale * moved(position[None], body)[0]
-                ax.plot(f(base[h]), f(base[vertical]), "^", color="0.3", ms=7)
-                ax.plot(
-                    f([base[h], tip[h]]),
-                    f([base[vertical], tip[vertical]]),
-                    color="tab:orange",
-                    lw=1.6,
-                    label="mount (along its load axis)" if k == 0 else None,
-                )
-                ax.plot(f(tip[h]), f(tip[vertical]), "o", color="tab:orange", ms=4)
-            if roll is not None:
-                d = np.asarray(roll)[view]
-                if np.linalg.norm(d) > 0.05:
-                    ends = cog[view] + np.outer([-0.6, 0.6], d / np.linalg.norm(d)) * size
-                    ax.plot(
-                        f(ends[:, 0]),
-                        f(ends[:, 1]),
-                        color="tab:purple",
-                        ls="-.",
-                        lw=1.2,
-                        label="torque-roll axis",
-                    )
-                else:
-                    ax.plot(
-                        f(cog[h]),
-                        f(cog[vertical]),
-                        marker="o",
-                        mfc="none",
-                        ms=9,
-                        color="tab:purple",
-                        ls="none",
-                        label="torque-roll axis (end-on)",
-                    )
-            ax.plot(
-                f(cog[h]), f(cog[vertical]), "+", color="black", ms=8, label="centre of gravity"
-            )
-            ax.axhline(f(floor), color="0.3", lw=1.5)
-            ax.set_aspect("equal", adjustable="box")
-            pad = 0.12 * size
-            ax.set_xlim(f(every[:, h].min() - pad), f(every[:, h].max() + pad))
-            ax.set_ylim(f(floor - 0.04 * size), f(every[:, vertical].max() + pad))
-            ax.set_xlabel(f"{_AXES[h]} [{units.length_label}]")
-            ax.set_ylabel(f"{_AXES[vertical]} [{units.length_label}]")
-            ax.set_title(f"view along {_AXES[3 - h - vertical]}")
+            view = [h, scene.vertical]
+            _draw_bodies(ax, scene, view, f)
+            _draw_mounts(ax, scene, h, f)
+            _draw_roll_axis(ax, scene, view, f)
+            _frame_view(ax, scene, h, units, f)
         axes[0, 1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-        fig.suptitle(
-            f"{case.label}: mode {mode + 1}, {m.frequency_hz:.3f} Hz, dominant {m.dominant} "
-            f"({100 * m.dominant_share:.0f} %); grey dashed: at rest, blue: deformed",
-            fontsize=9,
-        )
+        fig.suptitle(_mode_title(case, mode), fontsize=9)
     return fig
 
 

@@ -200,6 +200,18 @@ def _render_checks(result: AnalysisResult, console: Console) -> None:
         console.print(f"[red]design check BROKEN:[/red] {escape(check.text())}")
     for check in unknown:
         console.print(escape(f"design check {check.text()}"))
+    if broken and result.study is not None:
+        _render_advice(result, console)
+
+
+def _render_advice(result: AnalysisResult, console: Console) -> None:
+    """What to change for the broken checks (:mod:`mountopt.analysis.advice`, re-analysed)."""
+    from ..analysis.advice import advise
+    from .units import DisplayUnits
+    from .verdict import what_to_change
+
+    for item in what_to_change(result, advise(result), DisplayUnits()):
+        console.print(f"  what to change: {escape(item)}")
 
 
 def _peak(values, freq) -> tuple[float, float]:

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     from ..analysis.advice import Advice, Remedy, StiffnessChange
     from ..analysis.results import AnalysisResult
 
-__all__ = ["Verdict", "build_verdict", "verdict_html", "verdict_markdown"]
+__all__ = ["Verdict", "build_verdict", "verdict_html", "verdict_markdown", "what_to_change"]
 
 
 @dataclass(frozen=True)
@@ -162,6 +162,15 @@ def _remedy_item(remedy: Remedy, result: AnalysisResult, units: DisplayUnits) ->
     return text + "."
 
 
+def what_to_change(result: AnalysisResult, advice: Advice, units: DisplayUnits) -> list[str]:
+    """The advice as sentences: verified uniform changes for isolation, the rating a mount
+    needs, the verified remedy of every other broken check, and what was assumed."""
+    change = [_change_item(c, result, units) for c in advice.changes]
+    change += _rating_advice(advice)
+    change += [_remedy_item(r, result, units) for r in advice.remedies]
+    return change + list(advice.notes)
+
+
 def _solve_items(
     solution: Any, written: AnalysisResult, optimised: AnalysisResult | None, units
 ) -> list[str]:
@@ -227,10 +236,7 @@ def build_verdict(
         blocks.append(("Broken design checks", broken))
     elif result.design_checks:
         blocks.append(("Design checks", [f"all {len(result.design_checks)} met"]))
-    change = [_change_item(c, result, units) for c in advice.changes]
-    change += _rating_advice(advice)
-    change += [_remedy_item(r, result, units) for r in advice.remedies]
-    change += list(advice.notes)
+    change = what_to_change(result, advice, units)
     if change or (solution is None and status == "not isolated"):
         if solution is None and (advice.offending or advice.broken):
             change.append(
