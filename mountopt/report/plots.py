@@ -352,7 +352,7 @@ def frequency_chart_figure(what: Any) -> Figure:
         ratio = first.result.isolation.required
         title = f"Natural frequencies; forbidden window = running speeds ÷ / × {ratio:.4g}"
         if hidden:
-            title += f"\n({hidden} stiff internal modes above {upper:.0f} Hz not drawn)"
+            title += f"\n({hidden} modes above {upper:.0f} Hz not drawn)"
         ax.set_title(title)
         outside_legend(ax)
     return fig
