@@ -100,6 +100,9 @@ class StiffnessChange:
         Whether the changed design is isolated (re-analysed, not predicted).
     max_deflection_m : float or None
         Largest static compression after the change [m].
+    newly_broken : tuple of DesignCheck
+        Design checks met as written that the change breaks (re-analysed). The load ratings
+        are those of the types as written: a uniform scale keeps the load split.
     """
 
     action: str
@@ -107,6 +110,7 @@ class StiffnessChange:
     frequencies_hz: tuple[float, ...]
     isolated: bool
     max_deflection_m: float | None
+    newly_broken: tuple[DesignCheck, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -266,7 +270,7 @@ def _isolated(freq: np.ndarray, study: Study) -> bool:
     return bool(isolation_result(freq, study)[0].ok)
 
 
-def _change(study: Study, action: str) -> StiffnessChange | None:
+def _change(study: Study, action: str, written: tuple[DesignCheck, ...]) -> StiffnessChange | None:
     """The uniform factor for one direction, refined by re-analysis; None if out of reach."""
     window = _window_hull(study)
     factor = 1.0
@@ -284,7 +288,26 @@ def _change(study: Study, action: str) -> StiffnessChange | None:
     if factor == 1.0:
         return None
     return StiffnessChange(
-        action, float(factor), tuple(float(v) for v in freq), _isolated(freq, study), deflection
+        action,
+        float(factor),
+        tuple(float(v) for v in freq),
+        _isolated(freq, study),
+        deflection,
+        _newly_broken(study, tuple(_mount_names(study)), factor, written),
+    )
+
+
+def _newly_broken(study: Study, mounts, factor: float, written) -> tuple[DesignCheck, ...]:
+    """The checks met as written that the change breaks, re-analysed (isolation aside: the
+    change reports its own verdict)."""
+    checks = _checks_with(study, mounts, factor)
+    return tuple(
+        checks[c.constraint]
+        for c in written
+        if c.ok
+        and c.constraint != "isolation"
+        and c.constraint in checks
+        and checks[c.constraint].ok is False
     )
 
 
@@ -445,7 +468,7 @@ def advise(result: AnalysisResult) -> Advice:
         )
     else:
         for action in ("soften", "stiffen"):
-            change = _change(study, action)
+            change = _change(study, action, result.design_checks)
             if change is None:
                 notes.append(
                     f"no uniform {'softening' if action == 'soften' else 'stiffening'} within "

@@ -118,6 +118,11 @@ def _change_item(change: StiffnessChange, result: AnalysisResult, units: Display
         limit = None if design is None else design.max_static_deflection
         if limit is not None and change.max_deflection_m > limit:
             text += f", which breaks max_static_deflection = {_length(units, limit)}"
+    others = [c for c in change.newly_broken if c.constraint != "max_static_deflection"]
+    if others:
+        text += "; it breaks " + "; ".join(
+            c.text(units.length_label, units.length_factor) for c in others
+        )
     return text + "."
 
 

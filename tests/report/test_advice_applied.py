@@ -47,6 +47,25 @@ def _change_text(verdict) -> str:
     return "\n".join(dict(verdict.blocks)["What to change"])
 
 
+def test_uniform_change_names_the_limit_it_breaks():
+    """A tilt limit the lathe meets by 1 %: the softening that isolates it (× 0.449) makes
+    the tilt under gravity about 1/0.449 times larger, so it must say it breaks max_tilt, as
+    the re-analysis of the edited problem finds."""
+    data = tomllib.loads(LATHE.read_text())
+    tilt = mountopt.analyze(mountopt.load_problem(LATHE)).levelling.tilt_rad
+    data.setdefault("design", {})["max_tilt"] = 1.01 * tilt
+    problem = load_problem_dict(data, base_dir=LATHE.parent)
+    result = mountopt.analyze(problem)
+    assert _check(result, "max_tilt").ok is True
+    (soften,) = [c for c in advise(result).changes if c.action == "soften"]
+    names = [m.name for m in result.mounts]
+    edited = mountopt.analyze(problem.with_stiffness_scale(dict.fromkeys(names, soften.factor)))
+    assert _check(edited, "max_tilt").ok is False
+    assert [c.constraint for c in soften.newly_broken] == ["max_tilt"]
+    assert _check(edited, "max_tilt").value == pytest.approx(soften.newly_broken[0].value, rel=1e-9)
+    assert "it breaks max_tilt" in _change_text(build_verdict(result))
+
+
 @pytest.mark.parametrize("case", sorted(BROKEN_LIMITS))
 def test_remedy_applied_through_the_problem_meets_the_check(case):
     problem = _problem(BROKEN_LIMITS[case])
@@ -95,6 +114,9 @@ def test_uniform_change_for_isolation_applied_through_the_problem_isolates():
         assert edited.isolation.ok is change.isolated is True
         frequencies = [m.frequency_hz for m in edited.modes]
         assert frequencies == pytest.approx(change.frequencies_hz, rel=1e-9)
+        written_ok = {c.constraint for c in result.design_checks if c.ok} - {"isolation"}
+        broken_after = {c.constraint for c in edited.design_checks if c.ok is False}
+        assert {c.constraint for c in change.newly_broken} == written_ok & broken_after
         assert re.search(
             rf"{change.action.capitalize()} every mount to {change.factor:.3g} ×", text
         )
