@@ -341,11 +341,21 @@ def _log_ratio(large: float, small: float) -> float:
 
 
 def _checks_with(study: Study, mounts: tuple[str, ...], factor: float) -> dict[str, DesignCheck]:
-    """Every design check, re-analysed with the named mounts' stiffness × factor."""
+    """Every design check, re-analysed with the named mounts' stiffness × factor.
+
+    One re-analysis gives every check: within one :func:`advise` call the probes are shared
+    by all broken checks (kept in ``_REANALYSED``, emptied when the call ends).
+    """
     from .analyze import analyze_study  # analyze imports this module's callers
 
-    changed = analyze_study(scaled_study(study, {n: factor for n in mounts}, {}))
-    return {c.constraint: c for c in changed.design_checks}
+    key = (id(study), mounts, float(factor))
+    if key not in _REANALYSED:
+        changed = analyze_study(scaled_study(study, {n: factor for n in mounts}, {}))
+        _REANALYSED[key] = {c.constraint: c for c in changed.design_checks}
+    return _REANALYSED[key]
+
+
+_REANALYSED: dict[tuple, dict[str, DesignCheck]] = {}
 
 
 def _groups(result: AnalysisResult) -> list[tuple[str, ...]]:
@@ -450,11 +460,20 @@ def advise(result: AnalysisResult) -> Advice:
     -------
     Advice
         Offending modes, broken checks and, for a design that is not isolated, the uniform
-        softening and stiffening of the mounts that isolates it, each re-analysed.
+        softening and stiffening of the mounts that isolates it; for every other broken
+        check the stiffness change that meets it (:class:`Remedy`); each re-analysed.
     """
     study = result.study
     if study is None:
         raise ValueError("this analysis result holds no model: cannot advise")
+    try:
+        return _advise(result, study)
+    finally:
+        _REANALYSED.clear()
+
+
+def _advise(result: AnalysisResult, study: Study) -> Advice:
+    """The steps of :func:`advise`."""
     broken = tuple(c for c in result.design_checks if c.ok is False)
     remedies, notes = _remedies(result, broken)
     if result.isolation.ok is not False:
