@@ -100,6 +100,9 @@ class StiffnessChange:
         Whether the changed design is isolated (re-analysed, not predicted).
     max_deflection_m : float or None
         Largest static compression after the change [m].
+    newly_broken : tuple of DesignCheck
+        Design checks met as written that the change breaks (re-analysed). The load ratings
+        are those of the types as written: a uniform scale keeps the load split.
     """
 
     action: str
@@ -107,6 +110,7 @@ class StiffnessChange:
     frequencies_hz: tuple[float, ...]
     isolated: bool
     max_deflection_m: float | None
+    newly_broken: tuple[DesignCheck, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -266,7 +270,7 @@ def _isolated(freq: np.ndarray, study: Study) -> bool:
     return bool(isolation_result(freq, study)[0].ok)
 
 
-def _change(study: Study, action: str) -> StiffnessChange | None:
+def _change(study: Study, action: str, written: tuple[DesignCheck, ...]) -> StiffnessChange | None:
     """The uniform factor for one direction, refined by re-analysis; None if out of reach."""
     window = _window_hull(study)
     factor = 1.0
@@ -284,7 +288,26 @@ def _change(study: Study, action: str) -> StiffnessChange | None:
     if factor == 1.0:
         return None
     return StiffnessChange(
-        action, float(factor), tuple(float(v) for v in freq), _isolated(freq, study), deflection
+        action,
+        float(factor),
+        tuple(float(v) for v in freq),
+        _isolated(freq, study),
+        deflection,
+        _newly_broken(study, tuple(_mount_names(study)), factor, written),
+    )
+
+
+def _newly_broken(study: Study, mounts, factor: float, written) -> tuple[DesignCheck, ...]:
+    """The checks met as written that the change breaks, re-analysed (isolation aside: the
+    change reports its own verdict)."""
+    checks = _checks_with(study, mounts, factor)
+    return tuple(
+        checks[c.constraint]
+        for c in written
+        if c.ok
+        and c.constraint != "isolation"
+        and c.constraint in checks
+        and checks[c.constraint].ok is False
     )
 
 
@@ -318,11 +341,21 @@ def _log_ratio(large: float, small: float) -> float:
 
 
 def _checks_with(study: Study, mounts: tuple[str, ...], factor: float) -> dict[str, DesignCheck]:
-    """Every design check, re-analysed with the named mounts' stiffness × factor."""
+    """Every design check, re-analysed with the named mounts' stiffness × factor.
+
+    One re-analysis gives every check: within one :func:`advise` call the probes are shared
+    by all broken checks (kept in ``_REANALYSED``, emptied when the call ends).
+    """
     from .analyze import analyze_study  # analyze imports this module's callers
 
-    changed = analyze_study(scaled_study(study, {n: factor for n in mounts}, {}))
-    return {c.constraint: c for c in changed.design_checks}
+    key = (id(study), mounts, float(factor))
+    if key not in _REANALYSED:
+        changed = analyze_study(scaled_study(study, {n: factor for n in mounts}, {}))
+        _REANALYSED[key] = {c.constraint: c for c in changed.design_checks}
+    return _REANALYSED[key]
+
+
+_REANALYSED: dict[tuple, dict[str, DesignCheck]] = {}
 
 
 def _groups(result: AnalysisResult) -> list[tuple[str, ...]]:
@@ -427,11 +460,20 @@ def advise(result: AnalysisResult) -> Advice:
     -------
     Advice
         Offending modes, broken checks and, for a design that is not isolated, the uniform
-        softening and stiffening of the mounts that isolates it, each re-analysed.
+        softening and stiffening of the mounts that isolates it; for every other broken
+        check the stiffness change that meets it (:class:`Remedy`); each re-analysed.
     """
     study = result.study
     if study is None:
         raise ValueError("this analysis result holds no model: cannot advise")
+    try:
+        return _advise(result, study)
+    finally:
+        _REANALYSED.clear()
+
+
+def _advise(result: AnalysisResult, study: Study) -> Advice:
+    """The steps of :func:`advise`."""
     broken = tuple(c for c in result.design_checks if c.ok is False)
     remedies, notes = _remedies(result, broken)
     if result.isolation.ok is not False:
@@ -445,7 +487,7 @@ def advise(result: AnalysisResult) -> Advice:
         )
     else:
         for action in ("soften", "stiffen"):
-            change = _change(study, action)
+            change = _change(study, action, result.design_checks)
             if change is None:
                 notes.append(
                     f"no uniform {'softening' if action == 'soften' else 'stiffening'} within "
