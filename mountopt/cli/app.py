@@ -168,6 +168,16 @@ def solve(
             "verified design found so far (status feasible; time_limit when none).",
         ),
     ] = None,
+    workers: Annotated[
+        int,
+        typer.Option(
+            "--workers",
+            "-w",
+            min=1,
+            help="Processes of the type search (subtrees sharing the incumbent; the "
+            "optimum equals that of 1).",
+        ),
+    ] = 1,
     quiet: Annotated[
         bool, typer.Option("--quiet", "-q", help="No progress display or messages on stderr.")
     ] = False,
@@ -196,6 +206,7 @@ def solve(
                 yield_samples=yield_samples,
                 time_limit=time_limit,
                 report=bar,
+                workers=workers,
             )
     except Exception as err:  # reported without a traceback, one exit code per fault
         _fail(*failure(err, file, "solve"))

@@ -13,6 +13,7 @@ is not cut is evaluated, so the best one found is the optimum over the whole spa
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, field
 
@@ -22,7 +23,7 @@ from .evaluate import Evaluation, LayoutEvaluator
 from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
-__all__ = ["DiscreteResult", "search_types"]
+__all__ = ["DiscreteResult", "SearchOptions", "TypeSearch", "search_types"]
 
 
 @dataclass
@@ -159,6 +160,7 @@ def search_types(
     time_limit: float | None = None,
     diagnose: bool = False,
     report=None,
+    workers: int = 1,
 ) -> DiscreteResult:
     """Find the best type assignment at the evaluator's positions, exactly.
 
@@ -193,172 +195,317 @@ def search_types(
         frequency bounds cut only designs that fail isolation, so every design meeting
         isolation and the rest is screened; the isolation entry is exact only with
         ``use_bounds=False``.
+    workers : int
+        Processes searching subtrees in parallel and sharing the incumbent
+        (:mod:`mountopt.optimize.parallel`); 1 searches in this process. ``ranked`` is the
+        same for every count: the ``keep`` smallest (objective, choice) pairs.
 
     Returns
     -------
     DiscreteResult
         The optimum (None if no design is feasible) and search statistics.
     """
-    start = time.perf_counter()
-    space = evaluator.space
-    sizes = np.array(space.group_sizes)
-    n_groups = len(sizes)
-    total = int(np.prod(sizes))
-    perms = group_symmetries(space, evaluator) if use_symmetry else []
+    options = SearchOptions(objective, batch, keep, use_bounds, use_symmetry, robust, diagnose)
+    if workers > 1 and not diagnose:
+        from .parallel import search_in_parallel
 
-    k_lo, k_hi = _stiffness_ranges(evaluator)
-    members = [np.array(g) for g in space.groups]
-    # Softest / stiffest value each group can contribute, over its candidates (per mount).
-    group_lo = [k_lo[g][:, : sizes[i]].min(axis=1) for i, g in enumerate(members)]
-    group_hi = [k_hi[g][:, : sizes[i]].max(axis=1) for i, g in enumerate(members)]
-    speed = evaluator.study.speed_range_hz
-    window = None
-    if speed is not None:
-        window = (
-            (2 * np.pi * speed[0] / evaluator.study.isolation_ratio) ** 2,
-            (2 * np.pi * speed[1] * evaluator.study.isolation_ratio) ** 2,
+        return search_in_parallel(evaluator, options, workers, time_limit, progress, report)
+    search = TypeSearch(evaluator, options)
+    return search.run(search.roots(), time.perf_counter(), time_limit, progress, report)
+
+
+@dataclass(frozen=True)
+class SearchOptions:
+    """The settings of one type search (see :func:`search_types`)."""
+
+    objective: str = "transmissibility"
+    batch: int = 4096
+    keep: int = 5
+    use_bounds: bool = True
+    use_symmetry: bool = True
+    robust: float | None = None
+    diagnose: bool = False
+
+
+class TypeSearch:
+    """Depth-first branch and bound over the mount groups, in batches (module docstring).
+
+    Parameters
+    ----------
+    evaluator : LayoutEvaluator
+        Positions and design space.
+    options : SearchOptions
+        What to minimise and which bounds to use.
+    shared : callable, optional
+        ``shared(values)`` publishes this search's best ``keep`` objective values and returns
+        the ``keep``-th smallest value found by every search sharing the incumbent (inf when
+        fewer are known); used by :mod:`mountopt.optimize.parallel`.
+    """
+
+    def __init__(self, evaluator: LayoutEvaluator, options: SearchOptions, shared=None):
+        self.evaluator, self.options, self.shared = evaluator, options, shared
+        space = evaluator.space
+        self.sizes = np.array(space.group_sizes)
+        self.n_groups = len(self.sizes)
+        self.perms = group_symmetries(space, evaluator) if options.use_symmetry else []
+        self._frequency_bound_data()
+        self._cost_bound_data()
+        self._fresh()
+
+    def copy(self, shared=None) -> TypeSearch:
+        """A new search with this one's bound data (symmetries, stiffness ranges, prices)."""
+        other = copy.copy(self)
+        other.shared = shared
+        other._fresh()
+        return other
+
+    def _fresh(self) -> None:
+        """No design seen yet."""
+        self.result = DiscreteResult(best=None, objective=np.inf, symmetries=self.perms)
+        self.result.violations = dict.fromkeys(
+            ("isolation", "load range", "static deflection", "tilt", "response bound"), 0
         )
-    result = DiscreteResult(best=None, objective=np.inf, symmetries=perms)
-    result.violations = {
-        "isolation": 0,
-        "load range": 0,
-        "static deflection": 0,
-        "tilt": 0,
-        "response bound": 0,
-    }
-    best_score = np.inf  # distance to feasibility of the closest infeasible design
-    ranked: list[tuple[float, np.ndarray]] = []
-    done = 0
+        self.ranked: list[tuple[float, np.ndarray]] = []
+        self.best_score = np.inf  # distance to feasibility of the closest infeasible design
+        self.done = 0
+        self.outside = np.inf  # keep-th best value known to the other searches
 
-    def bound_cut(prefixes: np.ndarray) -> np.ndarray:
+    # -- set-up ----------------------------------------------------------------------------------
+    def roots(self, depth: int = 0) -> np.ndarray:
+        """Every prefix of ``depth`` groups, (N, depth), in lexicographic order."""
+        if depth == 0:
+            return np.zeros((1, 0), dtype=np.int64)
+        sizes = tuple(int(n) for n in self.sizes[:depth])
+        index = np.arange(int(np.prod(sizes)))
+        return np.stack(np.unravel_index(index, sizes), axis=1).astype(np.int64)
+
+    def _frequency_bound_data(self) -> None:
+        """Per mount and group, the softest and stiffest operating stiffness; the window."""
+        evaluator = self.evaluator
+        self.k_lo, self.k_hi = _stiffness_ranges(evaluator)
+        self.members = [np.array(g) for g in evaluator.space.groups]
+        self.group_lo = [
+            self.k_lo[g][:, : self.sizes[i]].min(axis=1) for i, g in enumerate(self.members)
+        ]
+        self.group_hi = [
+            self.k_hi[g][:, : self.sizes[i]].max(axis=1) for i, g in enumerate(self.members)
+        ]
+        speed = evaluator.study.speed_range_hz
+        self.window = None
+        if speed is not None:
+            ratio = evaluator.study.isolation_ratio
+            self.window = ((2 * np.pi * speed[0] / ratio) ** 2, (2 * np.pi * speed[1] * ratio) ** 2)
+
+    def _cost_bound_data(self) -> None:
+        """Per group and candidate the price of all its mounts; cheapest completions."""
+        self.prices = None
+        if self.options.objective != "cost" or not self.options.use_bounds:
+            return
+        space = self.evaluator.space
+        self.prices = [
+            np.array(
+                [sum(space.mounts[m].candidates[t].price for m in g) for t in range(self.sizes[i])]
+            )
+            for i, g in enumerate(space.groups)
+        ]
+        cheapest = np.array([p.min() for p in self.prices])
+        self.completion_cost = np.concatenate([np.cumsum(cheapest[::-1])[::-1], [0.0]])
+
+    # -- the walk --------------------------------------------------------------------------------
+    def run(self, roots, start, time_limit=None, progress=None, report=None) -> DiscreteResult:
+        """Search every completion of ``roots`` (prefixes of equal depth); the result."""
+        total = len(roots) * int(np.prod(self.sizes[roots.shape[1] :]))
+        stack: list[np.ndarray] = [roots]
+        while stack:
+            if time_limit is not None and time.perf_counter() - start > time_limit:
+                self.result.timed_out = True
+                break
+            nodes = self._next_batch(stack)
+            if nodes.shape[1] < self.n_groups:
+                children = self._expand(nodes)
+                if len(children):
+                    stack.append(children)
+                continue
+            self._evaluate(nodes)
+            self.done += len(nodes)
+            if progress is not None:
+                progress(self.done, total)
+            if report is not None:
+                report(self._state(total, start))
+        return self._finish(start)
+
+    def _next_batch(self, stack: list[np.ndarray]) -> np.ndarray:
+        """The first ``batch`` nodes of the newest array (arrays are ordered best first)."""
+        nodes = stack.pop()
+        if len(nodes) > self.options.batch:
+            stack.append(nodes[self.options.batch :])
+            nodes = nodes[: self.options.batch]
+        return nodes
+
+    def _expand(self, nodes: np.ndarray) -> np.ndarray:
+        """The children of ``nodes`` that no bound cuts, the most promising first."""
+        self._share()
+        depth = nodes.shape[1]
+        size = self.sizes[depth]
+        children = np.repeat(nodes, size, axis=0)
+        children = np.hstack([children, np.tile(np.arange(size), len(nodes))[:, None]])
+        below = int(np.prod(self.sizes[depth + 1 :]))
+        if self.prices is not None:
+            children = self._cut(children, self._cost_cut(children), below)
+        if self.options.use_bounds and self.window is not None and depth + 1 < self.n_groups:
+            children = self._cut(children, self._frequency_cut(children), below)
+        if self.prices is not None and len(children):
+            # Cheapest first (the next batch is taken from the front): an early incumbent cuts
+            # more.
+            order = np.argsort(self._partial_cost(children), kind="stable")
+            children = children[order]
+        return children
+
+    def _cut(self, children: np.ndarray, cut: np.ndarray, below: int) -> np.ndarray:
+        """Drop the cut children, counting the designs under them."""
+        if not cut.any():
+            return children
+        self.result.pruned += int(cut.sum()) * below
+        self.done += int(cut.sum()) * below
+        return children[~cut]
+
+    def threshold(self) -> float:
+        """The ``keep``-th best objective known (inf when fewer designs are known)."""
+        keep = self.options.keep
+        local = self.ranked[-1][0] if len(self.ranked) >= keep else np.inf
+        return min(local, self.outside)
+
+    def _share(self) -> None:
+        if self.shared is not None:
+            self.outside = self.shared([v for v, _ in self.ranked])
+
+    # -- bounds ----------------------------------------------------------------------------------
+    def _partial_cost(self, prefixes: np.ndarray) -> np.ndarray:
+        total = np.zeros(len(prefixes))
+        for g in range(prefixes.shape[1]):
+            total += self.prices[g][prefixes[:, g]]
+        return total
+
+    def _cost_cut(self, children: np.ndarray) -> np.ndarray:
+        """Cost is additive: chosen prices plus the cheapest completion bound every leaf."""
+        threshold = self.threshold()
+        if not np.isfinite(threshold):
+            return np.zeros(len(children), dtype=bool)
+        bound = self._partial_cost(children) + self.completion_cost[children.shape[1]]
+        return bound > threshold * (1 + 1e-12)
+
+    def _frequency_cut(self, prefixes: np.ndarray) -> np.ndarray:
+        """Prefixes every completion of which has a natural frequency in the window (Loewner
+        order between the softest and the stiffest completion)."""
+        evaluator = self.evaluator
         depth = prefixes.shape[1]
         m = evaluator._k.shape[0]
         lo = np.zeros((len(prefixes), m, 6))
         hi = np.zeros_like(lo)
-        for g in range(n_groups):
+        for g, members in enumerate(self.members):
             if g < depth:
-                lo[:, members[g]] = k_lo[members[g][None, :], prefixes[:, g][:, None]]
-                hi[:, members[g]] = k_hi[members[g][None, :], prefixes[:, g][:, None]]
+                lo[:, members] = self.k_lo[members[None, :], prefixes[:, g][:, None]]
+                hi[:, members] = self.k_hi[members[None, :], prefixes[:, g][:, None]]
             else:
-                lo[:, members[g]] = group_lo[g]
-                hi[:, members[g]] = group_hi[g]
+                lo[:, members] = self.group_lo[g]
+                hi[:, members] = self.group_hi[g]
         lam_lo = np.linalg.eigvalsh(evaluator._stiffness(lo, whitened=True))
         lam_hi = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))
+        window = self.window
         return np.any((lam_lo >= window[0]) & (lam_hi <= window[1]), axis=1)
 
-    prices = None
-    if objective == "cost" and use_bounds:
-        # Per group and candidate: price of all its mounts.
-        prices = [
-            np.array([sum(space.mounts[m].candidates[t].price for m in g) for t in range(sizes[i])])
-            for i, g in enumerate(space.groups)
-        ]
-        cheapest = np.array([p.min() for p in prices])
-        completion_cost = np.concatenate([np.cumsum(cheapest[::-1])[::-1], [0.0]])
+    # -- leaves ----------------------------------------------------------------------------------
+    def _evaluate(self, nodes: np.ndarray) -> None:
+        """Screen a batch of complete assignments and rank the feasible ones."""
+        self._share()
+        leaves = self._canonical(nodes)
+        if not len(leaves):
+            return
+        evaluator, result = self.evaluator, self.result
+        screen = evaluator.screen(leaves)  # nominal stiffness
+        self._bookkeep(screen, leaves)
+        ok = screen.feasible
+        if ok.any() and self.options.use_bounds and not self.options.diagnose:
+            ok = self._leaf_bound(leaves, ok)
+        if ok.any():
+            self._rank(leaves[ok])
+        result.evaluated += len(leaves)
 
-        def _partial_cost(prefixes: np.ndarray) -> np.ndarray:
-            total = np.zeros(len(prefixes))
-            for g in range(prefixes.shape[1]):
-                total += prices[g][prefixes[:, g]]
-            return total
+    def _canonical(self, leaves: np.ndarray) -> np.ndarray:
+        """One design per mirror orbit."""
+        if not self.perms:
+            return leaves
+        canonical = is_canonical(leaves, self.perms)
+        self.result.orbits_skipped += int((~canonical).sum())
+        return leaves[canonical]
 
-    stack: list[np.ndarray] = [np.zeros((1, 0), dtype=np.int64)]
-    while stack:
-        if time_limit is not None and time.perf_counter() - start > time_limit:
-            result.timed_out = True
-            break
-        nodes = stack.pop()
-        if len(nodes) > batch:
-            stack.append(nodes[batch:])
-            nodes = nodes[:batch]
-        depth = nodes.shape[1]
-        if depth == n_groups:
-            leaves = nodes
-            if perms:
-                canonical = is_canonical(leaves, perms)
-                result.orbits_skipped += int((~canonical).sum())
-                leaves = leaves[canonical]
-            if len(leaves):
-                screen = evaluator.screen(leaves)  # nominal stiffness
-                _record(result, screen, leaves)
-                _track_closest(result, screen, leaves, evaluator)
-                if diagnose:
-                    _diagnose(result, screen, leaves, evaluator)
-                ok = screen.feasible
-                if not ok.all():
-                    score = _infeasibility(screen, evaluator)
-                    i = int(np.argmin(np.where(ok, np.inf, score)))
-                    if score[i] < best_score:
-                        best_score = score[i]
-                        result.closest = (leaves[i].copy(), _row(screen, i))
-                if ok.any() and use_bounds and not diagnose and len(ranked) >= keep:
-                    # Sound leaf bound: the objective on a subset of the 101 speeds is at most
-                    # its max over all of them; designs it already puts at or above the k-th
-                    # best (or beyond a response bound) are not evaluated in full.
-                    cut = _speed_subset_cut(evaluator, leaves[ok], objective, ranked[-1][0])
-                    if cut.any():
-                        result.response_cut += int(cut.sum())
-                        ok = ok.copy()
-                        ok[np.flatnonzero(ok)[cut]] = False
-                if ok.any():
-                    values, within = _objective(evaluator, leaves[ok], objective)
-                    result.violations["response bound"] += int((~within).sum())
-                    feasible_leaves = leaves[ok][within]
-                    values = values[within]
-                    if robust and len(values):
-                        feasible_leaves, values = _robust_entrants(
-                            result, evaluator, feasible_leaves, values, ranked, keep, robust
-                        )
-                    for v, c in zip(values, feasible_leaves, strict=True):
-                        ranked.append((float(v), c.copy()))
-                    ranked.sort(key=lambda item: item[0])
-                    del ranked[keep:]
-                    result.feasible += len(values)
-                result.evaluated += len(leaves)
-            done += len(nodes)
-            if progress is not None:
-                progress(done, total)
-            if report is not None:
-                report(
-                    {
-                        "done": done,
-                        "total": total,
-                        "evaluated": result.evaluated,
-                        "cut": result.pruned + result.response_cut,
-                        "incumbent": ranked[0][0] if ranked else None,
-                        "seconds": time.perf_counter() - start,
-                    }
-                )
-            continue
-        children = np.repeat(nodes, sizes[depth], axis=0)
-        children = np.hstack([children, np.tile(np.arange(sizes[depth]), len(nodes))[:, None]])
-        below = int(np.prod(sizes[depth + 1 :]))
-        if prices is not None and ranked and len(ranked) >= keep:
-            # Cost is additive: chosen prices plus the cheapest completion bound every leaf.
-            bound = _partial_cost(children) + completion_cost[depth + 1]
-            cut = bound > ranked[-1][0] * (1 + 1e-12)
-            if cut.any():
-                result.pruned += int(cut.sum()) * below
-                done += int(cut.sum()) * below
-                children = children[~cut]
-        if use_bounds and window is not None and depth + 1 < n_groups and len(children):
-            cut = bound_cut(children)
-            if cut.any():
-                result.pruned += int(cut.sum()) * below
-                done += int(cut.sum()) * below
-                children = children[~cut]
-        if prices is not None and len(children):
-            # Cheapest first (the stack pops from the end): an early incumbent cuts more.
-            order = np.argsort(-_partial_cost(children), kind="stable")
-            children = children[order]
-        if len(children):
-            stack.append(children)
-    if ranked:
-        result.best = ranked[0][1]
-        result.objective = ranked[0][0]
-    result.ranked = ranked
-    result.seconds = time.perf_counter() - start
-    return result
+    def _bookkeep(self, screen: Evaluation, leaves: np.ndarray) -> None:
+        """Constraint counts and the designs closest to feasibility."""
+        evaluator, result = self.evaluator, self.result
+        _record(result, screen, leaves)
+        _track_closest(result, screen, leaves, evaluator)
+        if self.options.diagnose:
+            _diagnose(result, screen, leaves, evaluator)
+        ok = screen.feasible
+        if not ok.all():
+            score = _infeasibility(screen, evaluator)
+            i = int(np.argmin(np.where(ok, np.inf, score)))
+            if score[i] < self.best_score:
+                self.best_score = score[i]
+                result.closest = (leaves[i].copy(), _row(screen, i))
+
+    def _leaf_bound(self, leaves: np.ndarray, ok: np.ndarray) -> np.ndarray:
+        """Sound leaf bound: the objective on a subset of the 101 speeds is at most its max
+        over all of them; designs it puts above the keep-th best (or beyond a response bound)
+        are not evaluated in full. Strictly above: ties stay, so ``ranked`` does not depend
+        on the order of the search."""
+        threshold = self.threshold()
+        if not np.isfinite(threshold):
+            return ok
+        cut = _speed_subset_cut(self.evaluator, leaves[ok], self.options.objective, threshold)
+        if not cut.any():
+            return ok
+        self.result.response_cut += int(cut.sum())
+        ok = ok.copy()
+        ok[np.flatnonzero(ok)[cut]] = False
+        return ok
+
+    def _rank(self, feasible: np.ndarray) -> None:
+        """Objectives of screened-feasible designs; keep the best (objective, choice)."""
+        values, within = _objective(self.evaluator, feasible, self.options.objective)
+        self.result.violations["response bound"] += int((~within).sum())
+        feasible, values = feasible[within], values[within]
+        keep = self.options.keep
+        if self.options.robust and len(values):
+            robust = self.options.robust
+            feasible, values = _robust_entrants(
+                self.result, self.evaluator, feasible, values, self.ranked, keep, robust
+            )
+        self.ranked.extend((float(v), c.copy()) for v, c in zip(values, feasible, strict=True))
+        self.ranked.sort(key=lambda item: (item[0], tuple(item[1])))
+        del self.ranked[keep:]
+        self.result.feasible += len(values)
+        self._share()
+
+    def _state(self, total: int, start: float) -> dict:
+        result = self.result
+        return {
+            "done": self.done,
+            "total": total,
+            "evaluated": result.evaluated,
+            "cut": result.pruned + result.response_cut,
+            "incumbent": self.ranked[0][0] if self.ranked else None,
+            "seconds": time.perf_counter() - start,
+        }
+
+    def _finish(self, start: float) -> DiscreteResult:
+        result = self.result
+        if self.ranked:
+            result.best = self.ranked[0][1]
+            result.objective = self.ranked[0][0]
+        result.ranked = self.ranked
+        result.seconds = time.perf_counter() - start
+        return result
 
 
 #: Indices into the 101 running speeds of the leaf bound: dense at the low end of the band,
@@ -373,7 +520,12 @@ def speed_subset_bound(evaluator: LayoutEvaluator, leaves: np.ndarray) -> tuple:
 
 
 def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
-    """Designs the speed-subset bound proves unable to enter the best few (or infeasible)."""
+    """Designs the speed-subset bound proves unable to enter the best few (or infeasible).
+
+    Strictly above the threshold with a relative margin of 1e-12 (the subset's values are
+    computed in another batch shape, so a tie could differ in the last bits): a design tying
+    the keep-th best is never cut, and ``ranked`` does not depend on the search order.
+    """
     design = evaluator.space.problem.design
     uses_force = objective in ("transmissibility", "displacement")
     bounded = design.max_transmissibility is not None or design.max_displacement is not None
@@ -382,9 +534,9 @@ def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
     force, disp = speed_subset_bound(evaluator, leaves)
     cut = np.zeros(len(leaves), dtype=bool)
     if objective == "transmissibility":
-        cut |= force >= threshold
+        cut |= force > threshold * (1 + 1e-12)
     elif objective == "displacement":
-        cut |= disp >= threshold
+        cut |= disp > threshold * (1 + 1e-12)
     if design.max_transmissibility is not None:
         cut |= force > design.max_transmissibility
     if design.max_displacement is not None:
@@ -401,7 +553,7 @@ def _robust_entrants(result, evaluator, leaves, values, ranked, keep, robust, ch
     kept_leaves, kept_values = [], []
     for start in range(0, len(values), chunk):
         best_so_far = sorted([v for v, _ in ranked] + kept_values)
-        if len(best_so_far) >= keep and values[start] >= best_so_far[keep - 1]:
+        if len(best_so_far) >= keep and values[start] > best_so_far[keep - 1]:
             break
         part = leaves[start : start + chunk]
         check, result.robust_check = robust_screen(evaluator, part, robust)

@@ -308,9 +308,11 @@ def _diagnosis(space, evaluator, search, objective, robust) -> Infeasibility:
     return explain(space, evaluator, diagnosis)
 
 
-def _search_fixed(space, evaluator, objective, robust, time_limit, say, report=None):
+def _search_fixed(space, evaluator, objective, robust, time_limit, say, report=None, workers=1):
     """The exact type search at fixed positions, guarded by the mirror check."""
-    search = search_types(evaluator, objective, robust=robust, time_limit=time_limit, report=report)
+    search = search_types(
+        evaluator, objective, robust=robust, time_limit=time_limit, report=report, workers=workers
+    )
     if search.timed_out:
         say(
             f"time limit of {time_limit:g} s reached after {search.evaluated} designs "
@@ -344,6 +346,7 @@ def solve(
     seed: int = 0,
     time_limit: float | None = None,
     report: Callable[[dict], None] | None = None,
+    workers: int = 1,
 ) -> SolveResult:
     """Optimise the design freedom declared in a problem (DESIGN §3, §5, §8).
 
@@ -369,6 +372,9 @@ def solve(
     report : callable, optional
         Receives the type search's state after each batch (a dict: ``done``, ``total``,
         ``evaluated``, ``cut``, ``incumbent``, ``seconds``), e.g. a progress display.
+    workers : int
+        Processes of the type search at fixed positions (subtrees sharing the incumbent,
+        :mod:`mountopt.optimize.parallel`); the optimum and status equal those of 1 worker.
 
     Returns
     -------
@@ -431,7 +437,7 @@ def solve(
         stats["positions"] = "fixed at the written positions (clipped into the regions)"
     else:
         stats["positions"] = "fixed"
-    search = _search_fixed(space, evaluator, objective, robust, time_limit, say, report)
+    search = _search_fixed(space, evaluator, objective, robust, time_limit, say, report, workers)
     stats.update(
         evaluated=search.evaluated,
         pruned=search.pruned,
