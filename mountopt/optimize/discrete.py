@@ -58,6 +58,9 @@ class DiscreteResult:
         (choice, row, window depth [-]) of the design within its ratings nearest isolation.
     counts : dict
         Designs meeting ``isolation``, ``load range`` and ``both``.
+    candidates : list
+        Of a subtree's search (:mod:`mountopt.optimize.parallel`): its best designs with those
+        tying the keep-th, before :func:`settle`.
     """
 
     best: np.ndarray | None
@@ -78,6 +81,7 @@ class DiscreteResult:
     blocking: dict = field(default_factory=dict)
     response_cut: int = 0
     symmetries: list = field(default_factory=list)
+    candidates: list = field(default_factory=list)
 
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
@@ -372,12 +376,12 @@ class TypeSearch:
     def threshold(self) -> float:
         """The ``keep``-th best objective known (inf when fewer designs are known)."""
         keep = self.options.keep
-        local = self.ranked[-1][0] if len(self.ranked) >= keep else np.inf
+        local = self.ranked[keep - 1][0] if len(self.ranked) >= keep else np.inf
         return min(local, self.outside)
 
     def _share(self) -> None:
         if self.shared is not None:
-            self.outside = self.shared([v for v, _ in self.ranked])
+            self.outside = self.shared([v for v, _ in self.ranked[: self.options.keep]])
 
     # -- bounds ----------------------------------------------------------------------------------
     def _partial_cost(self, prefixes: np.ndarray) -> np.ndarray:
@@ -392,7 +396,7 @@ class TypeSearch:
         if not np.isfinite(threshold):
             return np.zeros(len(children), dtype=bool)
         bound = self._partial_cost(children) + self.completion_cost[children.shape[1]]
-        return bound > threshold * (1 + 1e-12)
+        return bound > threshold * (1 + 2 * TIE)
 
     def _frequency_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes every completion of which has a natural frequency in the window (Loewner
@@ -482,8 +486,7 @@ class TypeSearch:
                 self.result, self.evaluator, feasible, values, self.ranked, keep, robust
             )
         self.ranked.extend((float(v), c.copy()) for v, c in zip(values, feasible, strict=True))
-        self.ranked.sort(key=lambda item: (item[0], tuple(item[1])))
-        del self.ranked[keep:]
+        self.ranked = _within_tie(self.ranked, keep)
         self.result.feasible += len(values)
         self._share()
 
@@ -499,13 +502,45 @@ class TypeSearch:
         }
 
     def _finish(self, start: float) -> DiscreteResult:
-        result = self.result
-        if self.ranked:
-            result.best = self.ranked[0][1]
-            result.objective = self.ranked[0][0]
-        result.ranked = self.ranked
-        result.seconds = time.perf_counter() - start
-        return result
+        return settle(self.evaluator, self.options, self.result, self.ranked, start)
+
+
+#: Relative band of objective values treated as ties [-]: the same design's objective differs
+#: by a few ulp (≈1e-16) between batches of other shapes, far below this.
+TIE = 1e-12
+#: Designs kept beyond ``keep`` for ties at the keep-th value (more: plain truncation, and
+#: which of the tied designs are listed may then depend on the search order).
+TIE_CAP = 1000
+
+
+def _within_tie(ranked: list, keep: int) -> list:
+    """The best ``keep`` (objective, choice) pairs and those tying the keep-th within
+    :data:`TIE`."""
+    ranked.sort(key=lambda item: (item[0], tuple(item[1])))
+    if len(ranked) <= keep:
+        return ranked
+    limit = ranked[keep - 1][0] * (1 + TIE)
+    tied = keep
+    while tied < min(len(ranked), keep + TIE_CAP) and ranked[tied][0] <= limit:
+        tied += 1
+    return ranked[:tied]
+
+
+def settle(evaluator, options: SearchOptions, result: DiscreteResult, ranked, start):
+    """The final ``ranked``: the candidates' objectives evaluated once more in one batch in
+    lexicographic order (so the floats do not depend on the batches of the search), sorted
+    by (objective, choice), the first ``keep``."""
+    if ranked:
+        choices = np.array(sorted(tuple(int(x) for x in c) for _, c in ranked), dtype=np.int64)
+        values, _ = _objective(evaluator, choices, options.objective)
+        ranked = sorted(
+            zip(values.tolist(), choices, strict=True), key=lambda i: (i[0], tuple(i[1]))
+        )
+        ranked = ranked[: options.keep]
+        result.objective, result.best = ranked[0]
+    result.ranked = ranked
+    result.seconds = time.perf_counter() - start
+    return result
 
 
 #: Indices into the 101 running speeds of the leaf bound: dense at the low end of the band,
@@ -522,9 +557,9 @@ def speed_subset_bound(evaluator: LayoutEvaluator, leaves: np.ndarray) -> tuple:
 def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
     """Designs the speed-subset bound proves unable to enter the best few (or infeasible).
 
-    Strictly above the threshold with a relative margin of 1e-12 (the subset's values are
-    computed in another batch shape, so a tie could differ in the last bits): a design tying
-    the keep-th best is never cut, and ``ranked`` does not depend on the search order.
+    Strictly above the threshold with a relative margin of 2·:data:`TIE` (the subset's values
+    are computed in another batch shape and can differ in the last bits): a design tying the
+    keep-th best is never cut, and ``ranked`` does not depend on the search order.
     """
     design = evaluator.space.problem.design
     uses_force = objective in ("transmissibility", "displacement")
@@ -534,9 +569,9 @@ def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
     force, disp = speed_subset_bound(evaluator, leaves)
     cut = np.zeros(len(leaves), dtype=bool)
     if objective == "transmissibility":
-        cut |= force > threshold * (1 + 1e-12)
+        cut |= force > threshold * (1 + 2 * TIE)
     elif objective == "displacement":
-        cut |= disp > threshold * (1 + 1e-12)
+        cut |= disp > threshold * (1 + 2 * TIE)
     if design.max_transmissibility is not None:
         cut |= force > design.max_transmissibility
     if design.max_displacement is not None:

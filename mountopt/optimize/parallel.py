@@ -24,7 +24,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 import numpy as np
 
-from .discrete import DiscreteResult, SearchOptions, TypeSearch
+from .discrete import DiscreteResult, SearchOptions, TypeSearch, settle
 from .evaluate import LayoutEvaluator
 
 __all__ = ["search_in_parallel"]
@@ -124,6 +124,7 @@ def _task(index: int, roots: np.ndarray, start: float, time_limit: float | None)
     search = top.copy(shared)
     result = search.run(roots, start, time_limit, None, report)
     report(search._state(0, start))
+    result.candidates = search.ranked  # with the designs tying the keep-th (settled by the parent)
     return result, search.best_score
 
 
@@ -146,11 +147,6 @@ def _state(top: TypeSearch, values, counts, total: int, start: float) -> dict:
 def _merge(top: TypeSearch, parts: list, start: float) -> DiscreteResult:
     """One result from the tasks' results and the parent's cuts at the top of the tree."""
     out = top.result
-    ranked = [item for part, _ in parts for item in part.ranked]
-    ranked.sort(key=lambda item: (item[0], tuple(item[1])))
-    out.ranked = ranked[: top.options.keep]
-    if out.ranked:
-        out.objective, out.best = out.ranked[0]
     best_score = np.inf
     for part, score in parts:
         for name in ("evaluated", "feasible", "pruned", "orbits_skipped", "response_cut"):
@@ -167,5 +163,5 @@ def _merge(top: TypeSearch, parts: list, start: float) -> DiscreteResult:
                 setattr(out, name, theirs)
         out.robust_check = out.robust_check or part.robust_check
         out.timed_out = out.timed_out or part.timed_out
-    out.seconds = time.perf_counter() - start
-    return out
+    ranked = [item for part, _ in parts for item in part.candidates]
+    return settle(top.evaluator, top.options, out, ranked, start)
