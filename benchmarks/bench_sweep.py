@@ -1,32 +1,38 @@
-"""``mountopt sweep`` against a naive per-design loop, screen rate, memory, both cores.
+"""``mountopt sweep`` against a competent per-design baseline, screen rate, memory, both cores.
 
 A single-body 1800 kg machine on 7 mounts, each choosing among 5 catalogue types (78 125
 designs; stiffness graded ×1.4, load ratings and prices growing with it), objective
 ``transmissibility`` over 22–60 Hz (101 speeds), one excitation. Every figure is measured in
-this run:
+this run, as wall time and as CPU time of the process doing the work (``time.process_time``;
+``RUSAGE_CHILDREN`` for the CLI subprocesses): on a machine shared with other sessions the
+wall time of each measurement depends on the load at that moment, the CPU time far less, so
+the CPU-time ratios are the ones to compare across runs.
 
 1. **competent baseline** (the reference): per design, build the model (``build_study``),
    assemble, ``scipy.linalg.eigh``, the static solve, and the 101 speeds as one stacked
    ``numpy.linalg.solve``; timed on 500 designs and extrapolated;
-   **naive loop** (second baseline): per design, build the model (``build_study``), assemble
-   (``mountopt.dynamics.assemble``), ``scipy.linalg.eigh`` of (C, M), static solve
-   (``scipy.linalg.solve``), then the floor force by one ``scipy.linalg.solve`` per speed;
-   timed on 500 designs spread over the space and extrapolated to 78 125;
-2. **sweep**: ``mountopt.sweep.run_sweep`` to a Parquet file, in-process, including building
-   the evaluator, every response, the table and the atomic file writes; also the whole CLI as a
-   subprocess (interpreter start-up and imports included);
-3. **screen**: the eigen + static screen alone (``LayoutEvaluator.screen``) and a
+   **naive loop** (second baseline): the same with one ``scipy.linalg.solve`` per speed;
+2. **sweep, CLI**: the whole ``mountopt sweep`` as a fresh subprocess, timed from outside
+   (interpreter start-up, imports, loading the problem, the compiled kernel, every response,
+   the table and the atomic file writes): **cold** with an empty numba cache directory of its
+   own (``NUMBA_CACHE_DIR``: the kernel is compiled), then **warm** (the cache is loaded); and
+   ``mountopt --help`` alone (start-up); then ``run_sweep`` in-process;
+3. **screen**: the eigen + static screen alone (``BatchEvaluator.screen``) against the
+   competent per-design screen (build, assemble, ``eigh``, static solve), and a
    ``--responses none`` sweep of the cost variant (screen + table + files);
-4. **memory**: peak RSS of screen-only in-process CLI sweeps of 10⁵, 10⁶ and 10⁷ designs
+4. **memory**: peak RSS of screen-only CLI sweeps of 10⁵, 10⁶ and 10⁷ designs
    (7 mounts × 10 types, ``--limit``), each in a fresh process;
 5. **both cores**: ``--workers 1`` against ``--workers 2`` (and Dask ``--scheduler local``);
 6. **response method**: modal sum against batched direct solve at 6, 18 and 30 coordinates.
 
-Run: ``.venv/bin/python benchmarks/bench_sweep.py [--quick]`` (``--quick`` skips the 10⁷ run).
+Run: ``.venv/bin/python benchmarks/bench_sweep.py [--core] [--quick]`` (``--core``: items
+1–3 only; ``--quick`` skips the 10⁷ run).
 """
 
 from __future__ import annotations
 
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -80,19 +86,21 @@ def _force_operators(model):
     return pk, pb
 
 
-def competent(prob, ids: np.ndarray) -> tuple[float, np.ndarray]:
-    """The competent per-design baseline: seconds per design and T of each sampled design.
+def competent(prob, ids: np.ndarray, responses: bool = True) -> tuple[float, float, np.ndarray]:
+    """The competent per-design baseline: wall and CPU seconds per design, T of each design.
 
     Per design: build the model (``build_study``), assemble, ``scipy.linalg.eigh(C, M)``,
-    the static solve, then the 101 speeds as one stacked ``numpy.linalg.solve`` and the
-    floor force of all speeds by one vectorised product (no Python loop over speeds).
+    the static solve, then (``responses``) the 101 speeds as one stacked
+    ``numpy.linalg.solve`` and the floor force of all speeds by one vectorised product (no
+    Python loop over speeds). Without ``responses`` it is the baseline of the eigen + static
+    screen.
     """
     space = design_space(prob)
     speed = prob.operation.speed_range
     omega = 2 * np.pi * np.linspace(speed[0], speed[1], SPEED_POINTS)
     w = omega[:, None, None]
     out_t = []
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for flat in ids:
         groups = np.array(np.unravel_index(flat, space.group_sizes))
         study = build_study(prob, types=space.types_of(groups))
@@ -100,6 +108,8 @@ def competent(prob, ids: np.ndarray) -> tuple[float, np.ndarray]:
         mats = assemble(model)
         scipy.linalg.eigh(mats.stiffness, mats.mass, eigvals_only=True)
         scipy.linalg.solve(mats.stiffness, model.gravity_load(), assume_a="pos")
+        if not responses:
+            continue
         z = mats.stiffness + 1j * mats.hysteretic - w**2 * mats.mass + 1j * w * mats.damping
         pk, pb = _force_operators(model)
         worst = 0.0
@@ -109,7 +119,8 @@ def competent(prob, ids: np.ndarray) -> tuple[float, np.ndarray]:
             force = x @ pk.T + 1j * omega[:, None] * (x @ pb.T)
             worst = max(worst, float(np.linalg.norm(force, axis=1).max()) / e.amplitude)
         out_t.append(worst)
-    return (time.perf_counter() - start) / len(ids), np.array(out_t)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    return wall / len(ids), cpu / len(ids), np.array(out_t)
 
 
 def naive(prob, ids: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -137,23 +148,38 @@ def naive(prob, ids: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     return (time.perf_counter() - start) / len(ids), np.array(out_t), np.array(out_f)
 
 
-def cli(args: list[str]) -> tuple[float, float]:
-    """Wall time [s] and peak RSS [MB] of one CLI run in a fresh process."""
+def cli(args: list[str], env: dict | None = None) -> tuple[float, float, float]:
+    """Wall time [s], CPU time [s] and peak RSS [MB] of one CLI run in a fresh process.
+
+    Both times are taken from outside: from spawning the interpreter to its exit (start-up,
+    imports and loading or compiling the numba kernel included); the CPU time is the child's
+    user + system time (``RUSAGE_CHILDREN``), which the other sessions' load inflates far less
+    than the wall time.
+    """
     code = (
-        "import resource, sys, time\n"
-        "t = time.perf_counter()\n"
+        "import resource\n"
         "from mountopt.cli import app\n"
         "try:\n"
         f"    app({args!r})\n"
         "except SystemExit as e:\n"
         "    assert not e.code, e.code\n"
-        "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
     )
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
     done = subprocess.run(
-        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+        env=None if env is None else {**os.environ, **env},
     )
-    seconds, rss_kb = done.stdout.strip().splitlines()[-1].split()
-    return float(seconds), float(rss_kb) / 1024
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    rss_kb = done.stdout.strip().splitlines()[-1]
+    return wall, cpu, float(rss_kb) / 1024
 
 
 def main() -> None:
@@ -165,11 +191,12 @@ def main() -> None:
     print(f"problem: 1 body, 7 free mounts x 5 types = {total:,} designs, 6 coordinates\n")
 
     sample = np.linspace(0, total - 1, 500).astype(np.int64)
-    per_competent, t_competent = competent(prob, sample)
-    competent_total = per_competent * total
+    per_competent, cpu_competent, t_competent = competent(prob, sample)
+    competent_total, competent_cpu = per_competent * total, cpu_competent * total
     print(
         f"competent baseline (stacked solve of the 101 speeds): {1e3 * per_competent:.2f} "
-        f"ms/design on 500 designs → {competent_total:,.0f} s for all (extrapolated)"
+        f"ms/design wall, {1e3 * cpu_competent:.2f} ms/design CPU on 500 designs → "
+        f"{competent_total:,.0f} s wall, {competent_cpu:,.0f} s CPU for all (extrapolated)"
     )
     per_design, t_naive, f_naive = naive(prob, sample)
     naive_total = per_design * total
@@ -177,80 +204,89 @@ def main() -> None:
         f"naive loop: {1e3 * per_design:.2f} ms/design ({1 / per_design:,.0f} designs/s) on "
         f"500 designs → {naive_total:,.0f} s for all (extrapolated)"
     )
-    from mountopt.batch import compiled
 
-    if compiled.available:
-        start = time.perf_counter()
-        run_sweep(prob, limit=200, load=False)  # compiles (or loads the cached) kernel
-        print(
-            f"compiled kernel warm-up (first use compiles, later runs load the cache): "
-            f"{time.perf_counter() - start:.1f} s"
+    def ratios(wall: float, cpu: float) -> str:
+        return (
+            f"{competent_total / wall:.1f}× the competent baseline by wall time, "
+            f"{competent_cpu / cpu:.1f}× by CPU time, {naive_total / wall:.0f}× the naive loop"
         )
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        start = time.perf_counter()
+        path = write_toml(tmp, 5, "transmissibility")
+        # Cold: a numba cache directory of its own, empty: the first run compiles the kernel.
+        cache = {"NUMBA_CACHE_DIR": str(tmp / "numba-cache")}
+        out = ["--out", str(tmp / "c0.parquet"), "--quiet"]
+        t_cold, cpu_cold, _ = cli(["sweep", str(path), *out], cache)
+        print(
+            f"sweep (CLI subprocess, --workers 1, COLD: empty numba cache, compiles the "
+            f"kernel): {t_cold:.2f} s wall, {cpu_cold:.2f} s CPU → {ratios(t_cold, cpu_cold)}"
+        )
+        t_cli1, cpu_cli1, rss1 = cli(["sweep", str(path), *out], cache)
+        print(
+            f"sweep (CLI subprocess, --workers 1, WARM: the same cache, loads the kernel): "
+            f"{t_cli1:.2f} s wall, {cpu_cli1:.2f} s CPU incl. interpreter start-up and "
+            f"imports → {ratios(t_cli1, cpu_cli1)}; peak RSS {rss1:.0f} MB"
+        )
+        t_start, cpu_start, _ = cli(["--help"])
+        print(f"CLI start-up alone (mountopt --help): {t_start:.2f} s wall, {cpu_start:.2f} s CPU")
+
+        run_sweep(prob, limit=200, load=False)  # loads (or compiles) the kernel in-process
+        start, cpu = time.perf_counter(), time.process_time()
         run = run_sweep(prob, tmp / "bench.parquet", load=True)
-        t_sweep = time.perf_counter() - start
+        t_sweep, cpu_sweep = time.perf_counter() - start, time.process_time() - cpu
         table = run.table.to_pandas().set_index("design")
         rows = table.loc[sample]
         diff_t = np.max(np.abs(rows["transmissibility"].to_numpy() - t_naive) / t_naive)
         diff_f = np.max(np.abs(rows["f1_hz"].to_numpy() - f_naive) / f_naive)
         diff_c = np.max(np.abs(rows["transmissibility"].to_numpy() - t_competent) / t_competent)
         print(
-            f"sweep (library, in-process, to Parquet): {t_sweep:.2f} s = "
-            f"{total / t_sweep:,.0f} designs/s → {competent_total / t_sweep:.1f}× the competent "
-            f"baseline, {naive_total / t_sweep:.0f}× the naive loop (max rel. diff. T "
-            f"{max(diff_t, diff_c):.1e}, f1 {diff_f:.1e}; "
+            f"sweep (library, in-process, to Parquet): {t_sweep:.2f} s wall, {cpu_sweep:.2f} s "
+            f"CPU = {total / t_sweep:,.0f} designs/s → {ratios(t_sweep, cpu_sweep)} (max rel. "
+            f"diff. T {max(diff_t, diff_c):.1e}, f1 {diff_f:.1e}; "
             f"{int(table['feasible'].sum()):,} feasible)"
         )
-        path = write_toml(tmp, 5, "transmissibility")
-        t_cli1, rss1 = cli(["sweep", str(path), "--out", str(tmp / "c1.parquet"), "--quiet"])
-        print(
-            f"sweep (CLI subprocess, --workers 1): {t_cli1:.2f} s incl. imports → "
-            f"{competent_total / t_cli1:.1f}× the competent baseline, "
-            f"{naive_total / t_cli1:.0f}× the naive loop; peak RSS {rss1:.0f} MB"
-        )
-        t_cli2, rss2 = cli(
+        t_cli2, _, rss2 = cli(
             ["sweep", str(path), "--out", str(tmp / "c2.parquet"), "--quiet", "--workers", "2"]
         )
         print(
             f"sweep (CLI subprocess, --workers 2): {t_cli2:.2f} s → {t_cli1 / t_cli2:.2f}× "
             f"--workers 1; peak RSS of the parent {rss2:.0f} MB"
         )
-        t_dask, _ = cli(
-            [
-                "sweep",
-                str(path),
-                "--out",
-                str(tmp / "c3.parquet"),
-                "--quiet",
-                "--workers",
-                "2",
-                "--scheduler",
-                "local",
-            ]
-        )
-        print(
-            f"sweep (CLI subprocess, Dask LocalCluster, 2 workers): {t_dask:.2f} s → "
-            f"{t_cli1 / t_dask:.2f}× --workers 1"
-        )
+        if not core:
+            t_dask, _, _ = cli(
+                [
+                    *("sweep", str(path), "--out", str(tmp / "c3.parquet"), "--quiet"),
+                    *("--workers", "2", "--scheduler", "local"),
+                ]
+            )
+            print(
+                f"sweep (CLI subprocess, Dask LocalCluster, 2 workers): {t_dask:.2f} s → "
+                f"{t_cli1 / t_dask:.2f}× --workers 1"
+            )
 
-        # eigen + static screen alone
+        # eigen + static screen alone, against the competent per-design screen
+        screen_sample = sample[:200]
+        screen_wall, screen_cpu, _ = competent(prob, screen_sample, responses=False)
         evaluator = LayoutEvaluator(space)
         from threadpoolctl import threadpool_limits
 
         with threadpool_limits(1, user_api="blas"):
-            best = np.inf
+            best, best_cpu = np.inf, np.inf
             for _ in range(3):
-                start = time.perf_counter()
+                start, cpu = time.perf_counter(), time.process_time()
                 for first in range(0, total, 10_000):
                     ids = np.arange(first, min(first + 10_000, total))
                     evaluator.screen(np.stack(np.unravel_index(ids, space.group_sizes), axis=1))
                 best = min(best, time.perf_counter() - start)
+                best_cpu = min(best_cpu, time.process_time() - cpu)
         print(
-            f"eigen + static screen alone (LayoutEvaluator.screen, chunks of 10 000): "
-            f"{total / best:,.0f} designs/s"
+            f"eigen + static screen alone (BatchEvaluator.screen, chunks of 10 000, one BLAS "
+            f"thread): {total / best:,.0f} designs/s wall, {total / best_cpu:,.0f} designs/s "
+            f"CPU; competent per-design screen (build, assemble, eigh, static solve): "
+            f"{1 / screen_wall:,.0f} designs/s wall, {1 / screen_cpu:,.0f} designs/s CPU → "
+            f"{screen_wall * total / best:.0f}× by wall, {screen_cpu * total / best_cpu:.0f}× "
+            "by CPU"
         )
         cost = problem(objective="cost")
         start = time.perf_counter()
@@ -260,23 +296,6 @@ def main() -> None:
             f"screen-only sweep (--responses none, cost objective, table + files): "
             f"{total / t_screen:,.0f} designs/s"
         )
-        t_screen2, _ = cli(
-            [
-                "sweep",
-                str(write_toml(tmp, 5, "cost")),
-                "--out",
-                str(tmp / "s2.parquet"),
-                "--quiet",
-                "--responses",
-                "none",
-                "--workers",
-                "2",
-            ]
-        )
-        print(
-            f"screen-only sweep, CLI --workers 2: {total / t_screen2:,.0f} designs/s incl. start-up"
-        )
-
         if core:
             return
         # memory: screen-only sweeps of growing size, same chunk size
@@ -285,7 +304,7 @@ def main() -> None:
         base = ["sweep", str(big), "--quiet", "--responses", "none"]
         for n in sizes:
             out = tmp / f"m{n}.parquet"
-            seconds, rss = cli([*base, "--out", str(out), "--limit", str(n)])
+            seconds, _, rss = cli([*base, "--out", str(out), "--limit", str(n)])
             size = out.stat().st_size / 1e6
             print(
                 f"memory: {n:>10,} designs screen-only, in-process: {seconds:7.1f} s "
@@ -295,7 +314,7 @@ def main() -> None:
             out.unlink()
         n = sizes[-1]
         out = tmp / "w2.parquet"
-        seconds2, rss2 = cli([*base, "--out", str(out), "--limit", str(n), "--workers", "2"])
+        seconds2, _, rss2 = cli([*base, "--out", str(out), "--limit", str(n), "--workers", "2"])
         print(
             f"both cores: {n:,} designs screen-only with --workers 2: {seconds2:.1f} s "
             f"({n / seconds2:,.0f} designs/s) → {seconds / seconds2:.2f}× in-process; "
@@ -305,8 +324,8 @@ def main() -> None:
         # both cores on a longer sweep with every response (start-up amortised)
         full = write_toml(tmp, 10, "transmissibility")
         base = ["sweep", str(full), "--quiet", "--limit", str(LONG)]
-        t1, _ = cli([*base, "--out", str(tmp / "r1.parquet")])
-        t2, _ = cli([*base, "--out", str(tmp / "r2.parquet"), "--workers", "2"])
+        t1, _, _ = cli([*base, "--out", str(tmp / "r1.parquet")])
+        t2, _, _ = cli([*base, "--out", str(tmp / "r2.parquet"), "--workers", "2"])
         print(
             f"both cores: {LONG:,} designs with responses: --workers 1 {t1:.1f} s "
             f"({LONG / t1:,.0f} designs/s), --workers 2 {t2:.1f} s ({LONG / t2:,.0f} designs/s) "

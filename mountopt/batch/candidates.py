@@ -65,7 +65,9 @@ def tangent_range(curve: ForceDeflectionCurve, d_lo: float, d_hi: float) -> tupl
 
 def per_mount(table: np.ndarray, choice: np.ndarray) -> np.ndarray:
     """Look a (m, T, ...) table up for per-mount choices (D, m) → (D, m, ...)."""
-    return table[np.arange(choice.shape[1]), choice]
+    m, width = table.shape[:2]
+    flat = choice + width * np.arange(m)  # row of (mount, candidate) in the flattened table
+    return np.take(table.reshape(m * width, *table.shape[2:]), flat, axis=0)
 
 
 class CandidateTables:

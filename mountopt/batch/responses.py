@@ -124,8 +124,10 @@ class ResponseKernel:
         if self.hysteretic:
             h_hat = lay.h0_hat + contract(eta * k, lay.basis_hat)  # all six axes
             k_force = k[..., :3] * (1 + 1j * eta[..., :3])
-        pk = np.einsum("dsa,sabi->dbi", k_force, lay.force_basis_hat)
-        pb = np.einsum("dsa,sabi->dbi", b[..., :3], lay.force_basis_hat)
+        # Σ_sa value_sa R_sᵀ e_a ĝ_sa as one product: (D, m·3) @ (m·3, 3·n) → (D, 3, n).
+        force_basis = lay.force_basis_hat.reshape(-1, 3 * self.n)
+        pk = (k_force.reshape(len(k), -1) @ force_basis).reshape(len(k), 3, self.n)
+        pb = (b[..., :3].reshape(len(b), -1) @ force_basis).reshape(len(b), 3, self.n)
         return k_hat, h_hat, b_hat, pk, pb
 
     def _batch(self, n_freq: int, method: str = "modal") -> int:

@@ -171,8 +171,8 @@ def test_loads_of_one_axis_mounts_peak_at_a_vertex_of_the_tolerance_box():
     # the box lie at vertices. Dense interior grid (5⁴ = 625 points) on random 4-mount
     # machines, 60 of them: no load leaves the range spanned by the 16 vertices (1e-9
     # relative: round-off of the batched static solve).
-    from mountopt.optimize.evaluate import LayoutEvaluator
     from mountopt.batch.tolerance import _static_exact, tolerance_vertices
+    from mountopt.optimize.evaluate import LayoutEvaluator
 
     rng = np.random.default_rng(7)
     grid = np.array(list(itertools.product(np.linspace(0.8, 1.2, 5), repeat=4)))
