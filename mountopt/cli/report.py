@@ -10,34 +10,23 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, NoReturn
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.table import Table as RichTable
 
-from ..report.terminal import SafeConsole
+from .command import error_console, fail, load_problem_or_exit, output_console, run_or_exit
+from .faults import EXIT_BAD_INPUT, EXIT_FAILURE
 
 if TYPE_CHECKING:
+    from rich.console import Console
+
     from ..measured import ComparisonTable, MeasuredData
     from ..model import Problem
     from ..report.units import DisplayUnits
 
 __all__ = ["calibrate", "compare", "report"]
-
-from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
-
-
-def _fail(message: str, code: int) -> NoReturn:
-    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(
-        f"error: {message}", markup=False
-    )
-    raise typer.Exit(code)
-
-
-def _console() -> Console:
-    return SafeConsole(highlight=False, width=max(130, SafeConsole().width))
 
 
 def _units(text: str) -> DisplayUnits:
@@ -46,16 +35,7 @@ def _units(text: str) -> DisplayUnits:
     try:
         return parse_units(text)
     except ValueError as err:
-        _fail(f"--units: {err}", EXIT_BAD_INPUT)
-
-
-def _problem(file: Path) -> Problem:
-    from ..model import InputError, load_problem
-
-    try:
-        return load_problem(file)
-    except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
+        fail(f"--units: {err}", EXIT_BAD_INPUT)
 
 
 def _measured(path: Path) -> MeasuredData:
@@ -65,7 +45,7 @@ def _measured(path: Path) -> MeasuredData:
     try:
         return read_measured(path)
     except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
+        fail(str(err), EXIT_BAD_INPUT)
 
 
 def _study(file: Path, problem: Problem):
@@ -74,7 +54,7 @@ def _study(file: Path, problem: Problem):
     try:
         return build_study(problem)
     except Exception as err:
-        _fail(f"{file}: cannot build the model: {err}", EXIT_FAILURE)
+        fail(f"{file}: cannot build the model: {err}", EXIT_FAILURE)
 
 
 def _excitation(file: Path, study, name: str | None):
@@ -85,7 +65,7 @@ def _excitation(file: Path, study, name: str | None):
     except ValueError as err:
         where = "excitations" if not study.excitations else "--excitation"
         prefix = f"{file}: {where}" if where == "excitations" else where
-        _fail(f"{prefix}: {err}", EXIT_BAD_INPUT)
+        fail(f"{prefix}: {err}", EXIT_BAD_INPUT)
 
 
 def _rich_table(title: str, columns: list[str], rows: list[list[str]], numeric) -> RichTable:
@@ -122,23 +102,23 @@ def report(
     try:
         chosen = parse_formats(formats)
     except ValueError as err:
-        _fail(f"--formats: {err}", EXIT_BAD_INPUT)
-    problem = _problem(file)
-    err_console = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
-    try:
-        output = build_report(
+        fail(f"--formats: {err}", EXIT_BAD_INPUT)
+    problem = load_problem_or_exit(file)
+    err_console = error_console()
+    output = run_or_exit(
+        lambda: build_report(
             problem,
             out,
             solve=solve,
             units=display,
             formats=chosen,
             progress=lambda m: err_console.print(m, markup=False),
-        )
-    except OSError as err:
-        _fail(f"{out}: cannot write: {err.strerror or err}", EXIT_FAILURE)
-    except Exception as err:  # reported without a traceback, one exit code per fault
-        _fail(*failure(err, file, "report"))
-    console = _console()
+        ),
+        file,
+        "report",
+        out,
+    )
+    console = output_console()
     if output.solve_status is not None:
         console.print(f"optimisation: {output.solve_status}")
     console.print(f"wrote {len(output.paths)} files to {out}:")
@@ -171,7 +151,7 @@ def compare(
     from ..model import InputError
 
     display = _units(units)
-    problem = _problem(file)
+    problem = load_problem_or_exit(file)
     data = _measured(measured)
     study = _study(file, problem)
     exc = _excitation(file, study, excitation)
@@ -179,20 +159,22 @@ def compare(
         result = analyze_study(study)
         table = run_compare(result, data, excitation=exc.name, force_n=exc.amplitude)
     except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
+        fail(str(err), EXIT_BAD_INPUT)
     except ValueError as err:
-        _fail(f"{measured}: {err}", EXIT_BAD_INPUT)
+        fail(f"{measured}: {err}", EXIT_BAD_INPUT)
     except Exception as err:
-        _fail(f"{file}: compare failed: {err}", EXIT_FAILURE)
+        fail(f"{file}: compare failed: {err}", EXIT_FAILURE)
     if out is not None:
-        try:
-            _write_comparison(out, problem, study, result, data, table, exc, display)
-        except OSError as err:
-            _fail(f"{out}: cannot write: {err.strerror or err}", EXIT_FAILURE)
+        run_or_exit(
+            lambda: _write_comparison(out, problem, study, result, data, table, exc, display),
+            file,
+            "compare",
+            out,
+        )
     if json_output:
         sys.stdout.write(table.to_json() + "\n")
         return
-    console = _console()
+    console = output_console()
     title = (
         f"Measured and computed peaks: {table.problem}; measured {table.measured_file}; "
         f"excitation '{table.excitation}' ({table.force_n:g} N)"
@@ -265,10 +247,10 @@ def calibrate(
 
     display = _units(units)
     if per not in ("type", "mount"):
-        _fail(f"--per: must be 'type' or 'mount', not {per!r}", EXIT_BAD_INPUT)
+        fail(f"--per: must be 'type' or 'mount', not {per!r}", EXIT_BAD_INPUT)
     if fit not in ("peaks", "curves"):
-        _fail(f"--fit: must be 'peaks' or 'curves', not {fit!r}", EXIT_BAD_INPUT)
-    problem = _problem(file)
+        fail(f"--fit: must be 'peaks' or 'curves', not {fit!r}", EXIT_BAD_INPUT)
+    problem = load_problem_or_exit(file)
     data = _measured(measured)
     study = _study(file, problem)
     exc = _excitation(file, study, excitation)
@@ -282,15 +264,15 @@ def calibrate(
             study=study,  # type: ignore[arg-type]
         )
     except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
+        fail(str(err), EXIT_BAD_INPUT)
     except ValueError as err:
-        _fail(f"{measured}: {err}", EXIT_BAD_INPUT)
+        fail(f"{measured}: {err}", EXIT_BAD_INPUT)
     except Exception as err:
-        _fail(f"{file}: calibrate failed: {err}", EXIT_FAILURE)
+        fail(f"{file}: calibrate failed: {err}", EXIT_FAILURE)
     if json_output:
         sys.stdout.write(result.to_json() + "\n")
         return
-    console = _console()
+    console = output_console()
     rows = []
     for p in result.parameters:
         if p.kind == "stiffness":

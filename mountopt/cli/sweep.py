@@ -11,23 +11,17 @@ import json
 import math
 import signal
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
-from ..report.terminal import SafeConsole
+from .command import error_console, fail, output_console
 from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 
 EXIT_INTERRUPTED = 130
 _PRINT_ROWS = 25
-
-
-def _fail(message: str, code: int) -> None:
-    """One line on stderr (an exception's text may hold newlines), then exit with ``code``."""
-    text = " ".join(line.strip() for line in str(message).splitlines() if line.strip())
-    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(f"error: {text}", markup=False)
-    raise typer.Exit(code)
 
 
 def _plain(value: Any) -> Any:
@@ -111,15 +105,40 @@ def sweep(
     ] = False,
 ) -> None:
     """Evaluate every combination of the mounts' candidate types; one row per design."""
-    from ..model import InputError, load_problem
+    problem = _checked_inputs(file, out, tolerance, samples, robust_top, top, scheduler)
+    from .app import layout_warnings, print_warnings
 
-    err = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
+    talk = not quiet and not json_output
+    warnings = [] if quiet else layout_warnings(problem, file, "sweep")
+    try:
+        keep = max(top, robust_top if tolerance is not None else 0, 1)
+        options = {
+            **dict(workers=workers, scheduler=scheduler, chunk=chunk, resume=resume),
+            **dict(limit=limit, yes=yes, responses=responses, method=method, modes=modes),
+            **dict(pareto=pareto, keep=keep),
+        }
+        run = _run(problem, file, out, options, talk, show_bar=talk and sys.stderr.isatty())
+        extra = _follow_ups(problem, file, out, run, pareto, tolerance, robust_top, samples, seed)
+        summary = run.summary
+        best = summary.best.head(top) if summary.best is not None else None
+        if json_output:
+            doc = _document(problem, out, run, best, pareto, tolerance, samples, seed, extra)
+            sys.stdout.write(json.dumps(doc, allow_nan=False) + "\n")
+            return
+        _render(run, best, extra.robust, extra.pareto_path, extra.robust_path, tolerance, samples)
+    finally:  # the warnings after the result, or after the error line
+        print_warnings(warnings, error_console())
+
+
+def _checked_inputs(file, out, tolerance, samples, robust_top, top, scheduler):
+    """The problem, after every option is checked (exit 2 naming the file or the option)."""
+    from ..model import InputError, load_problem
+    from ..sweep.store import output_format
+
+    label = str(file)
     try:
         problem = load_problem(file)
-        from ..sweep.store import output_format
-
         output_format(out)
-        label = str(file)
         if tolerance is not None and not 0 < tolerance < 1:
             raise InputError(label, "--tolerance", f"must lie between 0 and 1 (got {tolerance})")
         if samples < 1:
@@ -133,126 +152,117 @@ def sweep(
                 label, "--scheduler", f"expected tcp://host:port or 'local' (got {scheduler!r})"
             )
     except InputError as error:
-        _fail(str(error), EXIT_BAD_INPUT)
+        fail(str(error), EXIT_BAD_INPUT)
+    return problem
 
-    from ..sweep.api import SweepInterrupted, run_sweep, sidecar_path, write_table
 
-    show_bar = not quiet and not json_output and sys.stderr.isatty()
-    talk = not quiet and not json_output
-    from .app import layout_warnings, print_warnings
+def _run(problem, file, out, options: dict, talk: bool, show_bar: bool):
+    """The sweep itself, SIGTERM stopping it like Ctrl-C (finished chunks kept, exit 130)."""
+    from ..sweep.api import SweepInterrupted, run_sweep
 
-    warnings = [] if quiet else layout_warnings(problem, file, "sweep")
+    err = error_console()
+
+    def on_start(plan, resumed: int) -> None:
+        if talk:
+            again = f", {resumed:,} already done" if resumed else ""
+            err.print(
+                f"sweep: {plan.designs:,} designs in {plan.chunks:,} chunks of {plan.chunk:,}"
+                f"{again} → {out}",
+                markup=False,
+            )
+
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
+        progress = True if show_bar else None
+        return run_sweep(problem, out, progress=progress, load=False, on_start=on_start, **options)
+    except SweepInterrupted as stop:
+        where = f" are kept in {stop.parts}" if stop.parts is not None else " are lost"
+        fail(
+            f"interrupted: {stop.done:,} of {stop.total:,} designs{where}; continue with: "
+            f"mountopt sweep {file} --out {out} --resume",
+            EXIT_INTERRUPTED,
+        )
+    except KeyboardInterrupt:
+        fail("interrupted before the sweep started", EXIT_INTERRUPTED)
+    except Exception as error:  # reported without a traceback, one exit code per fault
+        fail(*failure(error, file, "sweep"))
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
-        def on_start(plan, resumed: int) -> None:
-            if talk:
-                again = f", {resumed:,} already done" if resumed else ""
-                err.print(
-                    f"sweep: {plan.designs:,} designs in {plan.chunks:,} chunks of {plan.chunk:,}"
-                    f"{again} → {out}",
-                    markup=False,
-                )
 
-        previous = signal.signal(signal.SIGTERM, _raise_interrupt)
-        keep = max(top, robust_top if tolerance is not None else 0, 1)
-        try:
-            run = run_sweep(
-                problem,
-                out,
-                workers=workers,
-                scheduler=scheduler,
-                chunk=chunk,
-                resume=resume,
-                progress=True if show_bar else None,
-                limit=limit,
-                yes=yes,
-                responses=responses,
-                method=method,
-                modes=modes,
-                pareto=pareto,
-                keep=keep,
-                load=False,
-                on_start=on_start,
-            )
-        except SweepInterrupted as stop:
-            where = f" are kept in {stop.parts}" if stop.parts is not None else " are lost"
-            _fail(
-                f"interrupted: {stop.done:,} of {stop.total:,} designs{where}; continue with: "
-                f"mountopt sweep {file} --out {out} --resume",
-                EXIT_INTERRUPTED,
-            )
-        except KeyboardInterrupt:
-            _fail("interrupted before the sweep started", EXIT_INTERRUPTED)
-        except Exception as error:  # reported without a traceback, one exit code per fault
-            _fail(*failure(error, file, "sweep"))
-        finally:
-            signal.signal(signal.SIGTERM, previous)
+@dataclass(frozen=True)
+class _FollowUps:
+    """The Pareto front's and the tolerance study's files, and the study's rows."""
 
-        summary = run.summary
-        pareto_path = robust_path = None
-        robust = None
-        try:
-            if pareto is not None and summary.pareto is not None:
-                pareto_path = sidecar_path(out, "pareto")
-                write_table(summary.pareto, pareto_path)
-            if tolerance is not None and summary.best is not None and len(summary.best):
-                from ..sweep.robust import robustness
+    robust: Any = None
+    pareto_path: Path | None = None
+    robust_path: Path | None = None
 
-                ids = summary.best["design"].to_numpy()[:robust_top]
-                robust = robustness(problem, ids, tolerance, samples, seed, run.plan.method)
-                robust_path = sidecar_path(out, "robust")
-                write_table(robust, robust_path)
-        except Exception as error:
-            _fail(
-                f"{file}: sweep finished ({out}), but the follow-up failed: {error}", EXIT_FAILURE
-            )
 
-        best = summary.best.head(top) if summary.best is not None else None
-        if json_output:
-            doc = {
-                "out": str(out),
-                "designs": run.plan.designs,
-                "space_size": run.plan.space_size,
-                "feasible": summary.feasible,
-                "objective": problem.design.objective,
-                "violations": summary.violations,
-                "seconds": run.seconds,
-                "designs_per_second": _plain(run.rate),
-                "evaluated": run.evaluated,
-                "resumed_designs": run.resumed,
-                "already_complete": run.already_complete,
-                "executor": run.executor,
-                "workers": run.workers,
-                "chunk": run.plan.chunk,
-                "columns": run.columns,
-                "best": _records(best),
-            }
-            if pareto is not None:
-                doc["pareto"] = {
-                    "objectives": summary.pareto_objectives,
-                    "out": None if pareto_path is None else str(pareto_path),
-                    "rows": _records(summary.pareto),
-                }
-            if tolerance is not None:
-                doc["robustness"] = {
-                    "tolerance": tolerance,
-                    "samples": samples,
-                    "seed": seed,
-                    "out": None if robust_path is None else str(robust_path),
-                    "rows": _records(robust),
-                }
-            sys.stdout.write(json.dumps(doc, allow_nan=False) + "\n")
-            return
-        _render(run, best, robust, pareto_path, robust_path, tolerance, samples)
+def _follow_ups(problem, file, out, run, pareto, tolerance, robust_top, samples, seed):
+    """Write the Pareto front and the tolerance study of the best designs beside ``out``."""
+    from ..sweep.api import sidecar_path, write_table
 
-    finally:  # the warnings after the result, or after the error line
-        print_warnings(warnings, err)
+    summary = run.summary
+    pareto_path = robust_path = robust = None
+    try:
+        if pareto is not None and summary.pareto is not None:
+            pareto_path = sidecar_path(out, "pareto")
+            write_table(summary.pareto, pareto_path)
+        if tolerance is not None and summary.best is not None and len(summary.best):
+            from ..sweep.robust import robustness
+
+            ids = summary.best["design"].to_numpy()[:robust_top]
+            robust = robustness(problem, ids, tolerance, samples, seed, run.plan.method)
+            robust_path = sidecar_path(out, "robust")
+            write_table(robust, robust_path)
+    except Exception as error:
+        fail(f"{file}: sweep finished ({out}), but the follow-up failed: {error}", EXIT_FAILURE)
+    return _FollowUps(robust, pareto_path, robust_path)
+
+
+def _document(problem, out, run, best, pareto, tolerance, samples, seed, extra) -> dict:
+    """The ``--json`` document (DESIGN §8)."""
+    summary = run.summary
+    doc = {
+        "out": str(out),
+        "designs": run.plan.designs,
+        "space_size": run.plan.space_size,
+        "feasible": summary.feasible,
+        "objective": problem.design.objective,
+        "violations": summary.violations,
+        "seconds": run.seconds,
+        "designs_per_second": _plain(run.rate),
+        "evaluated": run.evaluated,
+        "resumed_designs": run.resumed,
+        "already_complete": run.already_complete,
+        "executor": run.executor,
+        "workers": run.workers,
+        "chunk": run.plan.chunk,
+        "columns": run.columns,
+        "best": _records(best),
+    }
+    if pareto is not None:
+        doc["pareto"] = {
+            "objectives": summary.pareto_objectives,
+            "out": None if extra.pareto_path is None else str(extra.pareto_path),
+            "rows": _records(summary.pareto),
+        }
+    if tolerance is not None:
+        doc["robustness"] = {
+            "tolerance": tolerance,
+            "samples": samples,
+            "seed": seed,
+            "out": None if extra.robust_path is None else str(extra.robust_path),
+            "rows": _records(extra.robust),
+        }
+    return doc
 
 
 def _render(run, best, robust, pareto_path, robust_path, tolerance, samples) -> None:
     from rich.table import Table
 
-    console = SafeConsole(highlight=False, width=max(130, SafeConsole().width))
+    console = output_console()
     plan, summary = run.plan, run.summary
     objective = plan.problem.design.objective
     share = summary.feasible / summary.designs if summary.designs else 0.0

@@ -306,43 +306,12 @@ def run_sweep(
     SweepRun
         Rows (if ``load``), summary, timing.
     """
-    if not isinstance(problem, str | os.PathLike) and not hasattr(problem, "mounts"):
-        raise TypeError("problem must be a Problem or the path of a problem file")
-    if isinstance(problem, str | os.PathLike):
-        problem = load_problem(problem)
+    problem = _problem_of(problem)
     label = _label(problem)
     if workers < 1:
         raise InputError(label, "--workers", f"must be at least 1 (got {workers})")
     out_path = None if out is None else Path(out)
-    store = None
-    manifest = None
-    if out_path is not None:
-        output_format(out_path)
-        if not out_path.parent.is_dir():
-            raise InputError(
-                str(out_path), "--out", f"folder {str(out_path.parent)!r} does not exist"
-            )
-        if out_path.is_dir():
-            raise InputError(str(out_path), "--out", "is a directory, not a file")
-        store = PartStore(out_path)
-        if store.exists():
-            if store.in_use():
-                raise InputError(
-                    str(out_path),
-                    "--out",
-                    f"{store.dir} is in use by a sweep running now: wait for it to finish, or "
-                    "write this one to another --out",
-                )
-            if not resume:
-                raise InputError(
-                    str(out_path),
-                    "--out",
-                    f"{store.dir} holds an interrupted sweep: continue it with --resume, or "
-                    "delete that folder to start again",
-                )
-            manifest = store.read_manifest()
-    elif resume:
-        raise InputError(label, "--resume", "needs an output file (--out) to resume")
+    store, manifest = _open_store(out_path, resume, label)
     if manifest is not None:
         # Options not given again are the interrupted sweep's.
         chunk = manifest["chunk"] if chunk is None else chunk
@@ -360,88 +329,16 @@ def run_sweep(
         modes=modes,
     )
     columns = plan_columns(plan)
-    if pareto is not None:
-        from .pareto import resolve_objectives
-
-        try:
-            pareto_columns = resolve_objectives(pareto, columns)
-        except ValueError as err:
-            raise InputError(label, "--pareto", str(err)) from None
-    else:
-        pareto_columns = None
+    pareto_columns = _pareto_columns(pareto, columns, label)
     summary = Summary(keep=max(1, keep), pareto_objectives=pareto_columns, descending=plan.maximise)
-    if manifest is not None and manifest.get("token") != plan.token:
-        differ = [
-            k
-            for k in ("designs", "chunk", "responses", "method", "modes")
-            if manifest.get(k) != getattr(plan, k)
-        ]
-        recorded = manifest.get("files_sha256", {})
-        changed = [k for k, v in file_digests(problem).items() if recorded.get(k) != v]
-        what = (
-            "options " + ", ".join(differ)
-            if differ
-            else "problem (content changed: " + ", ".join(changed) + ")"
-            if changed
-            else "problem (file or catalogue content)"
-        )
-        raise InputError(
-            str(out_path),
-            "--resume",
-            f"{store.dir} was started for a different {what}; rerun with the same problem "
-            "and options, or delete that folder to start again",
-        )
-    if plan.designs > MAX_ROWS and limit is None and not yes:
-        fmt = output_format(out_path) if out_path is not None else "parquet"
-        raise InputError(
-            label,
-            "--limit",
-            f"the sweep has {plan.designs:,} designs (about "
-            f"{_human(estimate_bytes(plan, fmt))} of {fmt.upper()}); sweep a part with "
-            "--limit N or confirm with --yes",
-        )
+    _check_resumable(manifest, plan, problem, store, out_path)
+    _check_size(plan, limit, yes, out_path, label)
     started = time.perf_counter()
     if out_path is not None and manifest is None and resume and out_path.exists():
-        # Nothing interrupted: the finished file is the result.
-        table = None
-        for piece in iter_file_batches(out_path):
-            summary.add(piece)
-            if load:
-                import pyarrow as pa
-
-                table = piece if table is None else pa.concat_tables([table, piece])
-        return SweepRun(
-            plan,
-            columns,
-            table,
-            summary.finish(),
-            time.perf_counter() - started,
-            0,
-            summary.designs,
-            "none",
-            0,
-            out_path,
-            already_complete=True,
-        )
+        return _finished_file(plan, columns, summary, out_path, load, started)
     if out_path is not None and manifest is None:
-        fmt = output_format(out_path)
-        need = estimate_bytes(plan, "parquet") + estimate_bytes(plan, fmt)
-        free = shutil.disk_usage(out_path.parent).free
-        if need > free:
-            raise OSError(
-                f"{out_path}: the sweep needs about {_human(need)} (chunks and final file), "
-                f"but only {_human(free)} are free there; use --limit or another folder"
-            )
-    done: set[int] = set()
-    if store is not None:
-        if manifest is None:
-            store.create(_manifest(plan, out_path, columns))
-        else:
-            store.lock()
-            store.clean_temporaries()
-            done = store.finished(
-                lambda i: (lambda b: b[1] - b[0])(plan.bounds(i)) if i < plan.chunks else None
-            )
+        _check_disk(plan, out_path)
+    done = _start_store(store, manifest, plan, out_path, columns)
     resumed = sum(plan.bounds(i)[1] - plan.bounds(i)[0] for i in done)
     for i in sorted(done):
         summary.add(store.read_chunk(i))
@@ -449,75 +346,17 @@ def run_sweep(
     if on_start is not None:
         on_start(plan, resumed)
     memory: dict[int, pa.Table] = {}
-    state = {"done": resumed}
-    bar = None
-    if progress is True:
-        from .progress import SweepProgress
-
-        bar = SweepProgress(plan.designs, resumed)
-        callback = bar
-    elif callable(progress):
-        callback = progress
-    else:
-        callback = None
-
-    def on_result(index: int, table: pa.Table) -> None:
-        if store is not None:
-            store.write_chunk(index, table)
-        else:
-            memory[index] = table
-        summary.add(table)
-        state["done"] += table.num_rows
-        if callback is not None:
-            callback(state["done"], plan.designs)
-
     from .executors import make_executor
 
     executor = make_executor(workers, scheduler)
-    try:
-        with contextlib.ExitStack() as stack:
-            stack.enter_context(executor)
-            if bar is not None:
-                stack.enter_context(bar)
-            executor.run(plan, pending, on_result)
-    except KeyboardInterrupt:
-        if store is not None:
-            store.unlock()
-        raise SweepInterrupted(
-            state["done"], plan.designs, None if store is None else store.dir
-        ) from None
-    except BaseException as err:
-        if store is not None:
-            if manifest is None and state["done"] == 0:
-                store.remove()  # started here and nothing finished: leave nothing behind
-            else:
-                store.unlock()
-                if isinstance(err, OSError) and err.errno in _STORAGE_FULL:
-                    raise SweepStorageFullError(
-                        state["done"], plan.designs, store.dir, err
-                    ) from None
-        raise
-    if store is not None and _repair_damaged(store, plan, pending, workers, scheduler, on_result):
+    finished = _execute(
+        executor, plan, pending, store, manifest, summary, memory, progress, resumed
+    )
+    if store is not None and _repair_damaged(store, plan, pending, workers, scheduler, finished):
         summary = _summary_of(store, plan, keep, pareto_columns)
-    evaluated = state["done"] - resumed
-    import pyarrow as pa
-
-    table = None
-    if store is not None:
-        try:
-            if load:
-                memory = {i: store.read_chunk(i) for i in range(plan.chunks)}
-            store.assemble(plan.chunks, plan.bounds)
-        except KeyboardInterrupt:
-            store.unlock()
-            raise SweepInterrupted(plan.designs, plan.designs, store.dir) from None
-        except BaseException:
-            store.unlock()
-            raise
-        store.remove()
+    table = _collect(store, plan, memory, load)
     seconds = time.perf_counter() - started
-    if load:
-        table = pa.concat_tables([memory[i] for i in range(plan.chunks)])
+    evaluated = finished.done - resumed
     return SweepRun(
         plan,
         columns,
@@ -530,6 +369,217 @@ def run_sweep(
         executor.workers,
         out_path,
     )
+
+
+def _problem_of(problem) -> Problem:
+    """A Problem, loading it when given a path."""
+    if not isinstance(problem, str | os.PathLike) and not hasattr(problem, "mounts"):
+        raise TypeError("problem must be a Problem or the path of a problem file")
+    return load_problem(problem) if isinstance(problem, str | os.PathLike) else problem
+
+
+def _open_store(out_path: Path | None, resume: bool, label: str):
+    """The chunk store of ``out_path`` (None without one) and the manifest of an interrupted
+    sweep there (None unless resuming one); every refusal names ``--out`` or ``--resume``."""
+    if out_path is None:
+        if resume:
+            raise InputError(label, "--resume", "needs an output file (--out) to resume")
+        return None, None
+    output_format(out_path)
+    if not out_path.parent.is_dir():
+        raise InputError(str(out_path), "--out", f"folder {str(out_path.parent)!r} does not exist")
+    if out_path.is_dir():
+        raise InputError(str(out_path), "--out", "is a directory, not a file")
+    store = PartStore(out_path)
+    if not store.exists():
+        return store, None
+    if store.in_use():
+        raise InputError(
+            str(out_path),
+            "--out",
+            f"{store.dir} is in use by a sweep running now: wait for it to finish, or "
+            "write this one to another --out",
+        )
+    if not resume:
+        raise InputError(
+            str(out_path),
+            "--out",
+            f"{store.dir} holds an interrupted sweep: continue it with --resume, or "
+            "delete that folder to start again",
+        )
+    return store, store.read_manifest()
+
+
+def _pareto_columns(pareto, columns: list[str], label: str) -> list[str] | None:
+    """The Pareto front's objective columns (None without ``--pareto``)."""
+    if pareto is None:
+        return None
+    from .pareto import resolve_objectives
+
+    try:
+        return resolve_objectives(pareto, columns)
+    except ValueError as err:
+        raise InputError(label, "--pareto", str(err)) from None
+
+
+def _check_resumable(manifest, plan: SweepPlan, problem, store, out_path) -> None:
+    """An interrupted sweep is resumed only with the same problem and options."""
+    if manifest is None or manifest.get("token") == plan.token:
+        return
+    differ = [
+        k
+        for k in ("designs", "chunk", "responses", "method", "modes")
+        if manifest.get(k) != getattr(plan, k)
+    ]
+    recorded = manifest.get("files_sha256", {})
+    changed = [k for k, v in file_digests(problem).items() if recorded.get(k) != v]
+    what = (
+        "options " + ", ".join(differ)
+        if differ
+        else "problem (content changed: " + ", ".join(changed) + ")"
+        if changed
+        else "problem (file or catalogue content)"
+    )
+    raise InputError(
+        str(out_path),
+        "--resume",
+        f"{store.dir} was started for a different {what}; rerun with the same problem "
+        "and options, or delete that folder to start again",
+    )
+
+
+def _check_size(plan: SweepPlan, limit, yes: bool, out_path, label: str) -> None:
+    """More than :data:`MAX_ROWS` designs need ``--limit`` or ``--yes``."""
+    if plan.designs > MAX_ROWS and limit is None and not yes:
+        fmt = output_format(out_path) if out_path is not None else "parquet"
+        raise InputError(
+            label,
+            "--limit",
+            f"the sweep has {plan.designs:,} designs (about "
+            f"{_human(estimate_bytes(plan, fmt))} of {fmt.upper()}); sweep a part with "
+            "--limit N or confirm with --yes",
+        )
+
+
+def _check_disk(plan: SweepPlan, out_path: Path) -> None:
+    """Refuse to start a sweep whose chunks and final file would not fit on the disk."""
+    fmt = output_format(out_path)
+    need = estimate_bytes(plan, "parquet") + estimate_bytes(plan, fmt)
+    free = shutil.disk_usage(out_path.parent).free
+    if need > free:
+        raise OSError(
+            f"{out_path}: the sweep needs about {_human(need)} (chunks and final file), "
+            f"but only {_human(free)} are free there; use --limit or another folder"
+        )
+
+
+def _finished_file(plan, columns, summary, out_path: Path, load: bool, started: float):
+    """``--resume`` with nothing interrupted: the finished file is the result."""
+    table = None
+    for piece in iter_file_batches(out_path):
+        summary.add(piece)
+        if load:
+            import pyarrow as pa
+
+            table = piece if table is None else pa.concat_tables([table, piece])
+    return SweepRun(
+        plan,
+        columns,
+        table,
+        summary.finish(),
+        time.perf_counter() - started,
+        0,
+        summary.designs,
+        "none",
+        0,
+        out_path,
+        already_complete=True,
+    )
+
+
+def _start_store(store, manifest, plan: SweepPlan, out_path, columns) -> set[int]:
+    """Create the chunk store (new sweep) or lock it and list its finished chunks (resume)."""
+    if store is None:
+        return set()
+    if manifest is None:
+        store.create(_manifest(plan, out_path, columns))
+        return set()
+    store.lock()
+    store.clean_temporaries()
+    return store.finished(
+        lambda i: (lambda b: b[1] - b[0])(plan.bounds(i)) if i < plan.chunks else None
+    )
+
+
+class _ChunkSink:
+    """Where each finished chunk goes: the store (or memory), the summary, the progress."""
+
+    def __init__(self, store, summary, memory, callback, total: int, done: int) -> None:
+        self.store, self.summary, self.memory = store, summary, memory
+        self.callback, self.total, self.done = callback, total, done
+
+    def __call__(self, index: int, table: pa.Table) -> None:
+        if self.store is not None:
+            self.store.write_chunk(index, table)
+        else:
+            self.memory[index] = table
+        self.summary.add(table)
+        self.done += table.num_rows
+        if self.callback is not None:
+            self.callback(self.done, self.total)
+
+
+def _execute(executor, plan, pending, store, manifest, summary, memory, progress, resumed):
+    """Run the pending chunks; an interrupt keeps the finished chunks, any other failure of
+    a sweep started here with nothing finished leaves nothing behind."""
+    bar = None
+    callback = progress if callable(progress) else None
+    if progress is True:
+        from .progress import SweepProgress
+
+        bar = callback = SweepProgress(plan.designs, resumed)
+    sink = _ChunkSink(store, summary, memory, callback, plan.designs, resumed)
+    try:
+        with contextlib.ExitStack() as stack:
+            stack.enter_context(executor)
+            if bar is not None:
+                stack.enter_context(bar)
+            executor.run(plan, pending, sink)
+    except KeyboardInterrupt:
+        if store is not None:
+            store.unlock()
+        raise SweepInterrupted(
+            sink.done, plan.designs, None if store is None else store.dir
+        ) from None
+    except BaseException as err:
+        if store is not None:
+            if manifest is None and sink.done == 0:
+                store.remove()  # started here and nothing finished: leave nothing behind
+            else:
+                store.unlock()
+                if isinstance(err, OSError) and err.errno in _STORAGE_FULL:
+                    raise SweepStorageFullError(sink.done, plan.designs, store.dir, err) from None
+        raise
+    return sink
+
+
+def _collect(store, plan: SweepPlan, memory: dict, load: bool):
+    """Assemble the output file from the chunks and remove them; the rows if ``load``."""
+    import pyarrow as pa
+
+    if store is not None:
+        try:
+            if load:
+                memory = {i: store.read_chunk(i) for i in range(plan.chunks)}
+            store.assemble(plan.chunks, plan.bounds)
+        except KeyboardInterrupt:
+            store.unlock()
+            raise SweepInterrupted(plan.designs, plan.designs, store.dir) from None
+        except BaseException:
+            store.unlock()
+            raise
+        store.remove()
+    return pa.concat_tables([memory[i] for i in range(plan.chunks)]) if load else None
 
 
 def write_table(frame: pd.DataFrame, path: Path) -> None:
