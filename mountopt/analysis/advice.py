@@ -158,6 +158,8 @@ class Remedy:
         The check on the design as written and after the change (re-analysed).
     newly_broken : tuple of DesignCheck
         Checks met as written that the change breaks (re-analysed).
+    worsened : tuple of DesignCheck
+        Other checks broken as written that the change breaks further (re-analysed).
     """
 
     constraint: str
@@ -166,6 +168,7 @@ class Remedy:
     before: DesignCheck
     after: DesignCheck
     newly_broken: tuple[DesignCheck, ...]
+    worsened: tuple[DesignCheck, ...] = ()
 
 
 def _mount_names(study: Study) -> list[str]:
@@ -425,7 +428,17 @@ def _remedy(result: AnalysisResult, check: DesignCheck) -> Remedy | None:
             for c in written
             if c.ok and c.constraint in checks and checks[c.constraint].ok is False
         )
-        return Remedy(check.constraint, group, factor, check, checks[check.constraint], newly)
+        worse = tuple(
+            checks[c.constraint]
+            for c in written
+            if c.ok is False
+            and c.constraint not in (check.constraint, "isolation")
+            and c.constraint in checks
+            and _excess(checks[c.constraint]) is not None
+            and _excess(checks[c.constraint]) > _excess(c)
+        )
+        after = checks[check.constraint]
+        return Remedy(check.constraint, group, factor, check, after, newly, worse)
     return None
 
 

@@ -130,9 +130,29 @@ def _check_items(advice: Advice, units: DisplayUnits) -> list[str]:
     return [c.text(units.length_label, units.length_factor) for c in advice.broken]
 
 
-def _rating_advice(advice: Advice) -> list[str]:
-    """A mount loaded outside its rating: the load a replacement type must be rated for."""
+def _rating_advice(advice: Advice, result: AnalysisResult) -> list[str]:
+    """A mount loaded outside its rating: the load a replacement type must be rated for; and
+    when the weight exceeds the sum of the upper ratings, that no load split can help."""
     items = []
+    rated = [m.load_range_n for m in result.mounts]
+    overloaded = any(
+        c.constraint.startswith("load_range:") and c.value is not None and c.value > c.limit[1]
+        for c in advice.broken
+    )
+    model = None if result.study is None else result.study.model
+    upright = model is not None and all(
+        abs(e.axes[1][model.vertical]) > 1 - 1e-9 for e in model.mounts
+    )  # vertical load axes: together they carry the weight, however it splits
+    if overloaded and upright and all(r is not None for r in rated):
+        weight = sum(m.static_load_n for m in result.mounts)
+        capacity = sum(r[1] for r in rated)
+        if weight > capacity:
+            items.append(
+                f"The mounts carry {weight:.0f} N along their load axes in all, more than the "
+                f"{capacity:.0f} N their ratings allow together: no change of stiffness or "
+                f"load split fixes that; choose types rated for {weight - capacity:.0f} N more "
+                f"in all, or add mounts."
+            )
     for c in advice.broken:
         if c.constraint.startswith("load_range:") and c.value is not None:
             name = c.constraint.split(":", 1)[1]
@@ -164,6 +184,10 @@ def _remedy_item(remedy: Remedy, result: AnalysisResult, units: DisplayUnits) ->
         text += "; but it breaks " + "; ".join(
             c.text(units.length_label, units.length_factor) for c in remedy.newly_broken
         )
+    if remedy.worsened:
+        text += "; and it worsens " + "; ".join(
+            c.text(units.length_label, units.length_factor) for c in remedy.worsened
+        )
     return text + "."
 
 
@@ -171,7 +195,7 @@ def what_to_change(result: AnalysisResult, advice: Advice, units: DisplayUnits) 
     """The advice as sentences: verified uniform changes for isolation, the rating a mount
     needs, the verified remedy of every other broken check, and what was assumed."""
     change = [_change_item(c, result, units) for c in advice.changes]
-    change += _rating_advice(advice)
+    change += _rating_advice(advice, result)
     change += [_remedy_item(r, result, units) for r in advice.remedies]
     return change + list(advice.notes)
 

@@ -132,3 +132,38 @@ def test_a_check_no_stiffness_change_can_meet_is_said_so():
     assert not advice.remedies
     assert any(n.startswith("max_static_deflection: no stiffness change") for n in advice.notes)
     assert "max_static_deflection: no stiffness change" in _change_text(build_verdict(result))
+
+
+def test_overloaded_ratings_say_the_weight_exceeds_them_and_each_remedy_what_it_worsens():
+    """Four ES 2x50 under the 3-DOF lathe: 49245 N of weight against 4 × 11718 N of rating.
+    The verdict says no load split can fix it (the sum is statics: vertical mounts carry the
+    weight), and each single-mount remedy, applied through the problem, meets its own
+    rating while it worsens exactly the other ratings it says (re-analysed)."""
+    names = ["M1", "M2", "M3", "M4"]
+    problem = mountopt.load_problem(LATHE_3DOF).with_types(dict.fromkeys(names, "ES 2x50"))
+    result = mountopt.analyze(problem)
+    weight = sum(m.static_load_n for m in result.mounts)
+    capacity = sum(m.load_range_n[1] for m in result.mounts)
+    assert weight == pytest.approx(result.mass_kg * 9.80665, rel=1e-9) and weight > capacity
+    text = _change_text(build_verdict(result))
+    assert f"carry {weight:.0f} N along their load axes in all, more than the {capacity:.0f} N" in (
+        text
+    )
+    advice = advise(result)
+    assert {r.constraint for r in advice.remedies} == {f"load_range:{n}" for n in names}
+    for remedy in advice.remedies:
+        edited = mountopt.analyze(
+            problem.with_stiffness_scale({m: remedy.factor for m in remedy.mounts})
+        )
+        checks = {c.constraint: c for c in edited.design_checks}
+        assert checks[remedy.constraint].ok is True
+        before = {c.constraint: c for c in result.design_checks}
+        worse = {
+            name
+            for name, c in checks.items()
+            if name != remedy.constraint
+            and before[name].ok is False
+            and c.value > before[name].value > before[name].limit[1]  # further above
+        }
+        assert {c.constraint for c in remedy.worsened} == worse
+        assert worse  # the weight has to go somewhere
