@@ -663,3 +663,20 @@ def test_names_are_escaped_in_report_md_and_on_the_terminal(tmp_path: Path) -> N
     assert rows and all(line.endswith("|") for line in rows)  # no row broken by a newline
     mount_rows = [line for line in rows if "M1" in line]
     assert mount_rows and all("\\\\n" in line or "\\n" in line for line in mount_rows)
+
+
+@pytest.mark.parametrize(
+    "example",
+    [
+        # F16, F17 of the issue-15 follow-up run (seed 151216): one mount under a box of
+        # 10⁹–10¹⁰ kg with 10⁻⁷ kg m²; the Gram matrix of the free rotations had negative
+        # computed eigenvalues (nan shapes, then "array must not contain infs or NaNs"), and
+        # the projected mass of their complement was indefinite (LinAlgError from eigh)
+        ("point", [0.0, 0.015625] + [0.0] * 10, 9.0, -7.0),
+        ("point", [0.0] * 12, 9.951736739188169, -6.713693929747584),
+    ],
+)
+def test_degenerate_model_of_extreme_mass_spread(workspace, example) -> None:
+    from .degenerate import run_degenerate_model
+
+    assert run_degenerate_model(workspace, example) == "3 free"
