@@ -50,7 +50,6 @@ MODULES = (
     "mountopt/dynamics/excitation.py",
     "mountopt/dynamics/inclination.py",
     "mountopt/batch/candidates.py",
-    "mountopt/batch/compiled.py",
     "mountopt/batch/engine.py",
     "mountopt/batch/layout.py",
     "mountopt/batch/modes.py",
