@@ -7,12 +7,26 @@ additive cost bound and mirror symmetry. Enumeration's time is measured on the f
 10⁶ designs; at 10⁸ its rate is measured on 2·10⁶ designs and multiplied out (a full run would
 take hours); the optimum there is the search's, certified by its exhaustiveness over the cut
 tree. Run: ``.venv/bin/python benchmarks/bench_solve.py``.
+
+``--cli [instances]``: issue 13's targets, the command line timed in fresh processes in one
+run: ``mountopt solve --workers 1``, ``--workers 2`` and ``mountopt sweep --responses
+feasible`` on the same space (instances of ``benchmarks/instances.py``: ``free`` = 6 × 10
+where isolation never binds, ``big`` = 8 × 10 = 10⁸, ``genset`` = the 2-body kind 6 × 10).
+A sweep of more than ``--sweep-limit`` designs is timed on its first designs (``--limit``)
+and extrapolated linearly (its cost per design does not depend on the design); a solve
+longer than ``--solve-limit`` seconds is stopped by ``--time-limit`` and reported as such.
 """
 
 from __future__ import annotations
 
+import argparse
 import itertools
+import json
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -116,5 +130,80 @@ def main() -> None:
         )
 
 
+MOUNTOPT = str(Path(sys.executable).with_name("mountopt"))
+
+
+def _timed(args: list[str]) -> tuple[float, dict | None]:
+    """Wall time of one CLI run in a fresh process, and its JSON (None if not JSON)."""
+    clock = time.perf_counter()
+    done = subprocess.run([MOUNTOPT, *args], capture_output=True, text=True, check=False)
+    seconds = time.perf_counter() - clock
+    try:
+        return seconds, json.loads(done.stdout)
+    except json.JSONDecodeError:
+        return seconds, None
+
+
+def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
+    """Time solve (1 and 2 workers) against the screened sweep on each instance."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    import instances
+
+    builders = {
+        "free": lambda: instances.single_body(6, 10, isolation_binds=False),
+        "big": lambda: instances.single_body(8, 10),
+        "genset": lambda: instances.genset(6, 10),
+    }
+    folder = Path(tempfile.mkdtemp())
+    for name in names:
+        path = instances.write_files(folder, builders[name](), name)
+        rows = {}
+        for workers in (1, 2):
+            seconds, out = _timed(
+                [
+                    *("solve", str(path), "--json", "-q", "--workers", str(workers)),
+                    *("--time-limit", str(solve_limit)),
+                ]
+            )
+            rows[f"solve --workers {workers}"] = (seconds, out)
+        table = folder / f"{name}.parquet"
+        seconds, out = _timed(
+            [
+                *("sweep", str(path), "-o", str(table), "--responses", "feasible", "--json"),
+                *("-q", "--limit", str(sweep_limit), "--yes"),
+            ]
+        )
+        size = rows["solve --workers 1"][1]["search"]["designs"]
+        swept = min(size, sweep_limit)
+        sweep_seconds = seconds * size / swept
+        best = None
+        if out is not None and out.get("best"):
+            best = out["best"][0].get("objective")
+        print(f"== {name}: {size:.3g} designs")
+        print(
+            f"  sweep --responses feasible: {seconds:.1f} s on {swept} designs"
+            + (f", extrapolated {sweep_seconds:.0f} s" if swept < size else "")
+            + f"; best {best}"
+        )
+        for label, (t, res) in rows.items():
+            s = res["search"] if res else {}
+            print(
+                f"  {label}: {t:.1f} s, status {res and res['status']}, objective "
+                f"{res and res['objective']}, evaluated {s.get('evaluated')}, cut "
+                f"{s.get('pruned')}, speed-subset cut {s.get('response_cut')}; "
+                f"sweep / solve {sweep_seconds / t:.2f}"
+            )
+
+
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cli", nargs="*", help="instances: free, big, genset")
+    parser.add_argument("--sweep-limit", type=int, default=10**6)
+    parser.add_argument("--solve-limit", type=float, default=1800.0)
+    options = parser.parse_args()
+    if options.cli is None:
+        main()
+    else:
+        cli_targets(
+            options.cli or ["free", "big", "genset"], options.sweep_limit, options.solve_limit
+        )
