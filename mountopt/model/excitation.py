@@ -29,7 +29,12 @@ from pydantic import (
     model_validator,
 )
 
-from mountopt.model.errors import FieldValueError, _most_helpful_first, from_validation_error
+from mountopt.model.errors import (
+    FieldValueError,
+    _describe,
+    _most_helpful_first,
+    from_validation_error,
+)
 from mountopt.model.fields import (
     STRICT,
     Direction,
@@ -341,7 +346,11 @@ def validate_operation(value: Any) -> Any:
         return tuple(_one_operation(item, (i,)) for i, item in enumerate(value))
     if isinstance(value, dict):
         return _one_operation(value, ())
-    return value
+    if value is None:
+        return value
+    # A string or number: said here, since pydantic's union error would name its own
+    # validators ("function-after[...]") in the field path (found by the fuzz run).
+    raise FieldValueError(f"expected a table or an array of tables, got {_describe(value)}")
 
 
 def _one_operation(item: Any, prefix: tuple[int, ...]) -> Operation:

@@ -680,3 +680,20 @@ def test_degenerate_model_of_extreme_mass_spread(workspace, example) -> None:
     from .degenerate import run_degenerate_model
 
     assert run_degenerate_model(workspace, example) == "3 free"
+
+
+@pytest.mark.parametrize("value", ["J1", 5, True])
+def test_operation_that_is_not_a_table_is_named_without_pydantic_words(value) -> None:
+    # F18 of the issue-15 follow-up run (problem_mutation): `operation = 'J1'` was reported at
+    # `operation."function-after[_check(), Operation]"`, pydantic's name of a union member.
+    from mountopt.model.loading import load_problem_dict
+
+    from ..edges.machines import machine_dict
+
+    data = machine_dict()
+    data["operation"] = value
+    with pytest.raises(InputError) as caught:
+        load_problem_dict(data)
+    message = str(caught.value)
+    assert ": operation: expected a table or an array of tables, got " in message
+    assert "function-after" not in message
