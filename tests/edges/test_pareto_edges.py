@@ -152,3 +152,29 @@ def test_bad_value_arrays_get_the_whole_message(values, message):
 def test_integer_values_give_the_front_of_their_floats():
     values = np.array([[3, 1], [1, 3], [2, 2], [3, 3]])
     assert nondominated(values).tolist() == [True, True, True, False]
+
+
+def test_the_mask_is_boolean():
+    mask = nondominated(np.array([[1.0, 2.0], [2.0, 1.0], [3.0, 3.0]]))
+    assert mask.dtype == bool and mask.tolist() == [True, True, False]
+
+
+def test_an_objective_column_with_missing_values_as_none_leaves_those_rows_out():
+    # a sweep's cost column holds None where a type has no price (object dtype)
+    table = _table(np.array([[1.0, 0.0], [2.0, 0.0], [0.5, 0.0]]))
+    table["o1"] = pd.Series([3.0, 1.0, None], dtype=object)
+    front = pareto_front(table, ["o0", "o1"])
+    assert front["design"].tolist() == [0, 1]
+
+
+def test_an_empty_list_of_pieces_names_the_missing_column():
+    with pytest.raises(ValueError) as info:
+        pareto_front([], ["cost"])
+    assert str(info.value) == "'cost' is not a column of this sweep (no candidate type has a price)"
+
+
+def test_the_tie_tolerance_given_is_used():
+    table = _table(np.array([[1.0, 2.0], [1.05, 1.0]]))
+    assert len(pareto_front(table, ["o0", "o1"])) == 2  # 1.05 > 1.0: a trade-off
+    # within 10 %, 1.05 and 1.0 are tied, so the second row dominates the first
+    assert pareto_front(table, ["o0", "o1"], rtol=0.1)["design"].tolist() == [1]
