@@ -198,6 +198,49 @@ def search_regions(
         Seed of the sampled positions.
     """
     out = RegionSearch()
+    choices = _not_excluded(space, evaluator, out, say)
+    if not len(choices):
+        out.complete = True
+        return out
+    sets = _position_sets(space, seed)
+    best_value, best_set = _sampled(space, sets, choices, objective, out, say)
+    verified: list[tuple[float, int, dict, bool]] = []  # (objective, index, positions, local)
+    for j in np.flatnonzero(np.isfinite(best_value)):
+        ok, value = verify(choices[j], sets[best_set[j]])
+        if ok:
+            verified.append((value, int(j), sets[best_set[j]], False))
+    if objective == "cost":  # cost does not depend on positions: cheapest first
+        order = np.argsort([best_cost(space, c) for c in choices], kind="stable")
+    else:  # sampled-feasible first, best sampled objective first
+        order = np.argsort(best_value, kind="stable")
+    ipopt = _ipopt_runner(space, evaluator, objective)
+    limit = POSITION_BUDGET if budget is None else budget
+    if ipopt is None:
+        out.notes.append(
+            "positions only sampled: the IPOPT position step handles the transmissibility "
+            "objective with a speed range and linear mounts"
+        )
+        searched = 0
+    else:
+        starts = [sets[i] if i >= 0 else sets[0] for i in best_set]
+        searched = _position_searches(
+            space, choices, order, starts, ipopt, verify, verified, out, objective, limit, say
+        )
+    out.complete = ipopt is not None and searched == len(choices)
+    if not out.complete and ipopt is not None:
+        out.notes.append(
+            f"positions searched by IPOPT for {searched} of {len(choices)} assignments within "
+            f"the {limit:g} s budget (the others only at sampled positions)"
+        )
+    if verified:
+        value, j, positions, local = min(verified, key=lambda v: (v[0], not v[3]))
+        out.best, out.objective, out.positions = choices[j], value, positions
+        out.locally_optimal = local
+    return out
+
+
+def _not_excluded(space, evaluator, out: RegionSearch, say) -> np.ndarray:
+    """The assignments the bound valid over the regions does not exclude."""
     choices = _all_choices(space)
     eps = region_slack(evaluator, space)
     excluded = np.zeros(len(choices), dtype=bool)
@@ -210,12 +253,13 @@ def search_regions(
         f"regions: {out.excluded} assignments fail isolation at every position of the regions "
         f"(eigenvalue bound ε = {eps:.4g} rad²/s²), {out.candidates} remain"
     )
-    if not len(choices):
-        out.complete = True
-        return out
+    return choices
+
+
+def _sampled(space, sets, choices, objective, out: RegionSearch, say):
+    """Per assignment, the best objective over the sampled position sets and which set."""
     best_value = np.full(len(choices), np.inf)
     best_set = np.full(len(choices), -1)
-    sets = _position_sets(space, seed)
     for i, positions in enumerate(sets):
         ok, values = _screen_at(space, positions, choices, objective)
         better = ok & (values < best_value)
@@ -226,59 +270,39 @@ def search_regions(
         f"regions: {out.sampled_feasible} of {out.candidates} assignments feasible at one of "
         f"{len(sets)} sampled position sets"
     )
-    verified: list[tuple[float, int, dict, bool]] = []
-    for j in np.flatnonzero(np.isfinite(best_value)):
-        ok, value = verify(choices[j], sets[best_set[j]])
-        if ok:
-            verified.append((value, int(j), sets[best_set[j]], False))
-    if objective == "cost":  # cost does not depend on positions: cheapest first
-        order = np.argsort([best_cost(space, c) for c in choices], kind="stable")
-    else:  # sampled-feasible first, best sampled objective first
-        order = np.argsort(best_value, kind="stable")
-    ipopt = _ipopt_runner(space, evaluator, objective)
+    return best_value, best_set
+
+
+def _position_searches(
+    space, choices, order, starts, ipopt, verify, verified, out, objective, limit, say
+) -> int:
+    """IPOPT position searches in ``order`` within ``limit`` seconds; every answer the kernel
+    accepts goes to ``verified``. Returns the number of assignments searched."""
     clock = time.perf_counter()
-    limit = POSITION_BUDGET if budget is None else budget
     searched = 0
-    if ipopt is None:
-        out.notes.append(
-            "positions only sampled: the IPOPT position step handles the transmissibility "
-            "objective with a speed range and linear mounts"
+    for j in order:
+        if time.perf_counter() - clock > limit:
+            break
+        cost = best_cost(space, choices[j]) if objective == "cost" else None
+        if cost is not None and verified and min(verified)[0] <= cost:
+            searched += 1  # cost does not depend on positions: nothing to gain
+            continue
+        result = ipopt(choices[j], starts[j])
+        searched += 1
+        out.position_searches += 1
+        if result is None:
+            continue
+        positions, status = result
+        ok, value = verify(choices[j], positions)
+        if not ok:
+            out.rejected += 1
+            continue
+        verified.append((value, int(j), positions, status == "optimal"))
+        say(
+            f"positions for {[t.name for t in space.types_of(choices[j]).values()]}: "
+            f"{status}, {objective} = {value:.4g}"
         )
-    else:
-        for j in order:
-            if time.perf_counter() - clock > limit:
-                break
-            cost = best_cost(space, choices[j]) if objective == "cost" else None
-            if cost is not None and verified and min(verified)[0] <= cost:
-                searched += 1  # cost does not depend on positions: nothing to gain
-                continue
-            start = sets[best_set[j]] if best_set[j] >= 0 else sets[0]
-            result = ipopt(choices[j], start)
-            searched += 1
-            out.position_searches += 1
-            if result is None:
-                continue
-            positions, status = result
-            ok, value = verify(choices[j], positions)
-            if not ok:
-                out.rejected += 1
-                continue
-            verified.append((value, int(j), positions, status == "optimal"))
-            say(
-                f"positions for {[t.name for t in space.types_of(choices[j]).values()]}: "
-                f"{status}, {objective} = {value:.4g}"
-            )
-    out.complete = ipopt is not None and searched == len(choices)
-    if not out.complete and ipopt is not None:
-        out.notes.append(
-            f"positions searched by IPOPT for {searched} of {len(choices)} assignments within "
-            f"the {limit:g} s budget (the others only at sampled positions)"
-        )
-    if verified:
-        value, j, positions, local = min(verified, key=lambda v: (v[0], not v[3]))
-        out.best, out.objective, out.positions = choices[j], value, positions
-        out.locally_optimal = local
-    return out
+    return searched
 
 
 def best_cost(space: DesignSpace, choice: np.ndarray) -> float:

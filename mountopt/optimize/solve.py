@@ -338,6 +338,32 @@ def _best_verified(space, search, positions, say):
     return None, None
 
 
+def _other_search(problem, say, progress, robust, yield_samples, seed, time_limit):
+    """The result of the searches of other freedoms (None when the type search applies):
+    roll decoupling and focalisation (angles and positions by IPOPT, types as written) and
+    free mount angles (an outer search around :func:`solve`)."""
+    if problem.design.objective in ("focalisation", "roll_decoupling"):
+        from .roll import solve_roll
+
+        return solve_roll(problem, say)
+    if any(
+        m.tilt is not None and (m.tilt.min, m.tilt.angles) != (None, None) for m in problem.mounts
+    ):
+        from .angles import solve_over_angles
+
+        return solve_over_angles(
+            problem,
+            solve,
+            say,
+            progress=progress,
+            robust=robust,
+            yield_samples=yield_samples,
+            seed=seed,
+            time_limit=time_limit,
+        )
+    return None
+
+
 def solve(
     problem: Problem,
     progress: Callable[[str], None] | None = None,
@@ -382,25 +408,9 @@ def solve(
         The chosen design re-analysed with the numpy kernel, or an explained infeasibility.
     """
     say = progress or (lambda message: None)
-    if problem.design.objective in ("focalisation", "roll_decoupling"):
-        from .roll import solve_roll  # angles and positions by IPOPT, types as written
-
-        return solve_roll(problem, say)
-    if any(
-        m.tilt is not None and (m.tilt.min, m.tilt.angles) != (None, None) for m in problem.mounts
-    ):
-        from .angles import solve_over_angles  # free mount angles: an outer search
-
-        return solve_over_angles(
-            problem,
-            solve,
-            say,
-            progress=progress,
-            robust=robust,
-            yield_samples=yield_samples,
-            seed=seed,
-            time_limit=time_limit,
-        )
+    other = _other_search(problem, say, progress, robust, yield_samples, seed, time_limit)
+    if other is not None:
+        return other
     started = time.perf_counter()
     space = design_space(problem)
     objective = problem.design.objective
@@ -438,6 +448,14 @@ def solve(
     else:
         stats["positions"] = "fixed"
     search = _search_fixed(space, evaluator, objective, robust, time_limit, say, report, workers)
+    return _from_search(run, evaluator, search, positions, robust, notes)
+
+
+def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResult:
+    """The solve result of a type search at fixed positions: the best design that passes
+    the kernel's re-check, its status and margins, or the explained absence of one."""
+    space, stats, say, time_limit = run.space, run.stats, run.say, run.time_limit
+    objective = space.problem.design.objective
     stats.update(
         evaluated=search.evaluated,
         pruned=search.pruned,
