@@ -90,7 +90,7 @@ def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarra
 
 
 def _objective(
-    evaluator: LayoutEvaluator, choices: np.ndarray, kind: str
+    evaluator: LayoutEvaluator, choices: np.ndarray, kind: str, screen: Evaluation | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Objective values of screened designs, and which of them meet the response bounds.
 
@@ -103,6 +103,8 @@ def _objective(
     kind : str
         ``transmissibility``, ``displacement``, ``cost``, ``floor_transmissibility`` or
         ``floor_motion``.
+    screen : Evaluation, optional
+        A nominal screen of ``choices``: its static state is reused by the responses.
     """
     design = evaluator.space.problem.design
     ok = np.ones(len(choices), dtype=bool)
@@ -112,7 +114,9 @@ def _objective(
         or design.max_transmissibility is not None
         or design.max_displacement is not None
     ):
-        values["transmissibility"], values["displacement"] = evaluator.responses(choices)
+        values["transmissibility"], values["displacement"] = evaluator.responses(
+            choices, screen=screen
+        )
         if design.max_transmissibility is not None:
             ok &= values["transmissibility"] <= design.max_transmissibility
         if design.max_displacement is not None:
@@ -430,9 +434,9 @@ class TypeSearch:
         self._bookkeep(screen, leaves)
         ok = screen.feasible
         if ok.any() and self.options.use_bounds and not self.options.diagnose:
-            ok = self._leaf_bound(leaves, ok)
+            ok = self._leaf_bound(leaves, ok, screen)
         if ok.any():
-            self._rank(leaves[ok])
+            self._rank(leaves[ok], screen.take(np.flatnonzero(ok)))
         result.evaluated += len(leaves)
 
     def _canonical(self, leaves: np.ndarray) -> np.ndarray:
@@ -458,7 +462,7 @@ class TypeSearch:
                 self.best_score = score[i]
                 result.closest = (leaves[i].copy(), _row(screen, i))
 
-    def _leaf_bound(self, leaves: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    def _leaf_bound(self, leaves: np.ndarray, ok: np.ndarray, screen: Evaluation) -> np.ndarray:
         """Sound leaf bound: the objective on a subset of the 101 speeds is at most its max
         over all of them; designs it puts above the keep-th best (or beyond a response bound)
         are not evaluated in full. Strictly above: ties stay, so ``ranked`` does not depend
@@ -466,7 +470,8 @@ class TypeSearch:
         threshold = self.threshold()
         if not np.isfinite(threshold):
             return ok
-        cut = _speed_subset_cut(self.evaluator, leaves[ok], self.options.objective, threshold)
+        rows = screen.take(np.flatnonzero(ok))  # its static state is reused
+        cut = _speed_subset_cut(self.evaluator, leaves[ok], self.options.objective, threshold, rows)
         if not cut.any():
             return ok
         self.result.response_cut += int(cut.sum())
@@ -474,9 +479,9 @@ class TypeSearch:
         ok[np.flatnonzero(ok)[cut]] = False
         return ok
 
-    def _rank(self, feasible: np.ndarray) -> None:
+    def _rank(self, feasible: np.ndarray, screen: Evaluation) -> None:
         """Objectives of screened-feasible designs; keep the best (objective, choice)."""
-        values, within = _objective(self.evaluator, feasible, self.options.objective)
+        values, within = _objective(self.evaluator, feasible, self.options.objective, screen)
         self.result.violations["response bound"] += int((~within).sum())
         feasible, values = feasible[within], values[within]
         keep = self.options.keep
@@ -548,13 +553,16 @@ def settle(evaluator, options: SearchOptions, result: DiscreteResult, ranked, st
 BOUND_SPEEDS = np.array([0, 1, 2, 3, 4, 6, 8, 11, 15, 20, 27, 36, 48, 64, 82, 100])
 
 
-def speed_subset_bound(evaluator: LayoutEvaluator, leaves: np.ndarray) -> tuple:
+def speed_subset_bound(
+    evaluator: LayoutEvaluator, leaves: np.ndarray, screen: Evaluation | None = None
+) -> tuple:
     """(T, displacement) over :data:`BOUND_SPEEDS` only: lower bounds of the objective's max
-    over all 101 speeds (a max over a subset of a set is at most the max over the set)."""
-    return evaluator.responses(leaves, speeds=BOUND_SPEEDS)
+    over all 101 speeds (a max over a subset of a set is at most the max over the set).
+    ``screen``: a nominal screen of ``leaves`` whose static state is reused."""
+    return evaluator.responses(leaves, screen=screen, speeds=BOUND_SPEEDS)
 
 
-def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
+def _speed_subset_cut(evaluator, leaves, objective, threshold, screen=None) -> np.ndarray:
     """Designs the speed-subset bound proves unable to enter the best few (or infeasible).
 
     Strictly above the threshold with a relative margin of 2·:data:`TIE` (the subset's values
@@ -566,7 +574,7 @@ def _speed_subset_cut(evaluator, leaves, objective, threshold) -> np.ndarray:
     bounded = design.max_transmissibility is not None or design.max_displacement is not None
     if not (uses_force or bounded) or evaluator.study.speed_range_hz is None:
         return np.zeros(len(leaves), dtype=bool)
-    force, disp = speed_subset_bound(evaluator, leaves)
+    force, disp = speed_subset_bound(evaluator, leaves, screen)
     cut = np.zeros(len(leaves), dtype=bool)
     if objective == "transmissibility":
         cut |= force > threshold * (1 + 2 * TIE)
