@@ -178,3 +178,13 @@ def test_the_tie_tolerance_given_is_used():
     assert len(pareto_front(table, ["o0", "o1"])) == 2  # 1.05 > 1.0: a trade-off
     # within 10 %, 1.05 and 1.0 are tied, so the second row dominates the first
     assert pareto_front(table, ["o0", "o1"], rtol=0.1)["design"].tolist() == [1]
+
+
+def test_a_single_row_is_its_own_front():
+    assert nondominated(np.array([[4.0, 2.0]])).tolist() == [True]
+
+
+def test_the_tie_tolerance_given_to_nondominated_is_used():
+    values = np.array([[1.0, 2.0], [1.05, 1.0]])
+    assert nondominated(values).tolist() == [True, True]
+    assert nondominated(values, rtol=0.1).tolist() == [False, True]  # 1.05 ties 1.0
