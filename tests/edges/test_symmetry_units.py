@@ -114,7 +114,25 @@ def _floor_wave(angle: float) -> dict:
     return data
 
 
+def _tilted(angle_deg: float) -> list[list[float]]:
+    """Local axes of a mount tilted about x (rows: local x, y, z in global axes)."""
+    c, s = np.cos(np.deg2rad(angle_deg)), np.sin(np.deg2rad(angle_deg))
+    return [[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]]
+
+
+def _mount_axes(mirrored: bool) -> dict:
+    data = symmetric_data()
+    # mirrored: M1, M2 tilted by +20°/−20° and M3, M4 by +5°/−5°, mirror images through z = 0
+    # (not through x = 0); otherwise +20° on M1, M2, M3 and +5° on M4: no mirror (the
+    # reflection of a +θ mount through z = 0 is a −θ one)
+    angles = (20.0, -20.0, 5.0, -5.0) if mirrored else (20.0, 20.0, 20.0, 5.0)
+    for mount, angle in zip(data["mounts"], angles, strict=True):
+        mount["axes"] = _tilted(angle)
+    return data
+
+
 CASES = {
+    "free-mount axes": (lambda: _mount_axes(False), lambda: _mount_axes(True)),
     "excitation": (lambda: _excitation(0.15), lambda: _excitation(0.0)),
     "candidate list": (lambda: _candidates(False), lambda: _candidates(True)),
     "fixed-mount stiffness": (lambda: _fixed_rear(1.5), lambda: _fixed_rear(1.0)),
