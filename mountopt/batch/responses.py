@@ -126,8 +126,9 @@ class ResponseKernel:
             k_force = k[..., :3] * (1 + 1j * eta[..., :3])
         # Σ_sa value_sa R_sᵀ e_a ĝ_sa as one product: (D, m·3) @ (m·3, 3·n) → (D, 3, n).
         force_basis = lay.force_basis_hat.reshape(-1, 3 * self.n)
-        pk = (k_force.reshape(len(k), -1) @ force_basis).reshape(len(k), 3, self.n)
-        pb = (b[..., :3].reshape(len(b), -1) @ force_basis).reshape(len(b), 3, self.n)
+        rows = force_basis.shape[0]  # m·3 (explicit: an empty batch has no -1 to infer)
+        pk = (k_force.reshape(len(k), rows) @ force_basis).reshape(len(k), 3, self.n)
+        pb = (b[..., :3].reshape(len(b), rows) @ force_basis).reshape(len(b), 3, self.n)
         return k_hat, h_hat, b_hat, pk, pb
 
     def _batch(self, n_freq: int, method: str = "modal") -> int:

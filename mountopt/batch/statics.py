@@ -84,12 +84,12 @@ def static_state(
     k_static = k_nominal.copy()
     index, bases = _free_motions(layout, k_nominal)
     free_count = np.array([b.shape[1] for b in bases], dtype=int)[index]
-    # Local translations of every mount, G_s δ, as one product: (m·3, n).
+    # Local translations of every mount, G_s δ, as one product: (m·3, n); strains (D, m, 3).
     translational = layout.jacobians[:, :3].reshape(-1, layout.jacobians.shape[-1])
     for _ in range(_SECANT_ITERATIONS if curved.any() else 1):
         c = layout.stiffness(k_static, whitened=False)
         delta = _static_coordinates(layout, c, index, bases)
-        strain = (delta @ translational.T).reshape(len(delta), -1, 3)  # (D, m, 3)
+        strain = (delta @ translational.T).reshape(len(delta), len(layout.jacobians), 3)
         compression = -strain[..., 1]
         if not curved.any():
             break

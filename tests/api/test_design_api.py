@@ -131,7 +131,11 @@ def test_sweep_and_solve_honour_stiffness_scale(lathe_select):
         types = {m: row[m] for m in ("M1", "M2", "M3", "M4")}
         result = mountopt.analyze(scaled.with_types(types))
         assert row["transmissibility"] == pytest.approx(result.transmissibility, rel=1e-9)
-        assert row["f1_hz"] == pytest.approx(result.modes[0].frequency_hz, rel=1e-9)
+        # 5e-9: the sweep's batched eigensolver carries the ε ω²_max / ω² floor of the
+        # lathe's 10⁹ N/m joints (about 1e-9 on f1 here); analyze condenses the joints, and an
+        # element-wise Rayleigh quotient agrees with its f1 to 1e-13
+        # (tests/dynamics/test_condensation_rayleigh.py).
+        assert row["f1_hz"] == pytest.approx(result.modes[0].frequency_hz, rel=5e-9)
     assert not np.allclose(table["f1_hz"], plain["f1_hz"], rtol=1e-3)
     solution = mountopt.solve(scaled)
     best = table[table["feasible"]].sort_values("objective").iloc[0]

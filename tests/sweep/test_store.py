@@ -121,7 +121,9 @@ def _wait_for_chunks(process, parts, count, timeout=60.0):
 @pytest.mark.parametrize("how", ["kill", "interrupt"])
 def test_killed_sweep_resumes_to_every_design_exactly_once(tmp_path, how, skid_table):
     out = tmp_path / "skid.parquet"
-    limit = 2500
+    # Eight chunks still to go when the signal is sent (after two): the sweep cannot finish
+    # before it lands, however fast the engine or slow the signal on a loaded machine.
+    limit = 5000
     args = ["--out", out, "--chunk", SKID_CHUNK, "--limit", limit, "--responses", "feasible"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     process = subprocess.Popen(
