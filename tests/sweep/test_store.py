@@ -118,30 +118,14 @@ def _wait_for_chunks(process, parts, count, timeout=60.0):
     pytest.fail("no chunks appeared")
 
 
-def _interrupt(process, grace=3.0, attempts=10):
-    """Ctrl-C as a user gives it: again if the sweep is still running after ``grace`` s.
-
-    One SIGINT is normally handled in under a second (0.55–0.7 s measured). Once, in CI under
-    pytest-xdist at full load, a single SIGINT was lost and the sweep ran to the end (exit 0);
-    it was not reproduced in eight trials by hand (see the issue 15 note). A second Ctrl-C is
-    what the user would press; the test still demands exit 130, the --resume message and a
-    lossless resume.
-    """
-    for _ in range(attempts):
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=grace)
-            return
-        except subprocess.TimeoutExpired:
-            continue
+def _foreground_signals() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.mark.parametrize("how", ["kill", "interrupt"])
 def test_killed_sweep_resumes_to_every_design_exactly_once(tmp_path, how, skid_table):
     out = tmp_path / "skid.parquet"
-    # Eight chunks still to go when the signal is sent (after two): the sweep cannot finish
-    # before it lands, however fast the engine or slow the signal on a loaded machine.
-    limit = 5000
+    limit = 2500
     args = ["--out", out, "--chunk", SKID_CHUNK, "--limit", limit, "--responses", "feasible"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     process = subprocess.Popen(
@@ -151,13 +135,14 @@ def test_killed_sweep_resumes_to_every_design_exactly_once(tmp_path, how, skid_t
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # A foreground command, as a user runs it: a shell without job control starts
+        # background jobs (`make test &`) with SIGINT ignored, which every child inherits and
+        # Python then keeps; the sweep would rightly not stop on Ctrl-C.
+        preexec_fn=_foreground_signals,
     )
     _wait_for_chunks(process, parts_dir(out), 2)
     assert process.poll() is None
-    if how == "kill":
-        process.send_signal(signal.SIGKILL)
-    else:
-        _interrupt(process)
+    process.send_signal(signal.SIGKILL if how == "kill" else signal.SIGINT)
     _, stderr = process.communicate(timeout=60)
     if how == "kill":
         assert process.returncode == -signal.SIGKILL
