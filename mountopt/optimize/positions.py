@@ -12,6 +12,23 @@ auxiliary lower-triangular matrix with a non-negative diagonal (OPTIMISATION-NOT
 formulation that stays reliable at repeated eigenvalues, where λ_max formulations fail). The
 grid is then refined where the 101-point objective peaks, and the answer is re-checked with
 the numpy kernel before it is reported.
+
+The position program (:func:`optimise_positions`).
+Minimises t subject to ratio²_e(Ω) ≤ t² for every excitation e on a grid of
+``grid_points`` speeds ``linspace(lo, hi, grid_points)``; every suspension natural
+frequency ≤ ω_max (as A(p) = L Lᵀ); each free mount's static load inside its range;
+every mount's static compression ≤ ``max_static_deflection``; positions within their
+regions. With ``refine``, the objective is evaluated on the 101 speeds of DESIGN §5 with
+the numpy kernel, the speeds where it exceeds the grid maximum are added to the grid and
+the NLP is re-solved warm-started, until the 101-point maximum exceeds the grid maximum by
+less than 1e-6 (relative), at most 5 rounds. The answer is a **local** optimum (IPOPT on a
+non-convex problem); ``starts > 1`` adds random starts inside the regions.
+
+The frequency limit is :meth:`SymbolicMounts.frequency_slack`: for free mounts on one
+body of a multi-body model, that body's modes (as many as its kept coordinates) must be
+≤ ω_max and every other mode above it; for free mounts on several bodies, every mode of
+the model must be ≤ ω_max. The free mounts keep their axes, rotational stiffness and loss
+factors from the model; only their translational stiffness and damping are replaced.
 """
 
 from __future__ import annotations
@@ -287,21 +304,8 @@ def optimise_positions(
 ) -> PositionResult:
     """Move the free mounts inside their regions to minimise the floor-force objective.
 
-    Minimises t subject to ratio²_e(Ω) ≤ t² for every excitation e on a grid of
-    ``grid_points`` speeds ``linspace(lo, hi, grid_points)``; every suspension natural
-    frequency ≤ ω_max (as A(p) = L Lᵀ); each free mount's static load inside its range;
-    every mount's static compression ≤ ``max_static_deflection``; positions within their
-    regions. With ``refine``, the objective is evaluated on the 101 speeds of DESIGN §5 with
-    the numpy kernel, the speeds where it exceeds the grid maximum are added to the grid and
-    the NLP is re-solved warm-started, until the 101-point maximum exceeds the grid maximum by
-    less than 1e-6 (relative), at most 5 rounds. The answer is a **local** optimum (IPOPT on a
-    non-convex problem); ``starts > 1`` adds random starts inside the regions.
-
-    The frequency limit is :meth:`SymbolicMounts.frequency_slack`: for free mounts on one
-    body of a multi-body model, that body's modes (as many as its kept coordinates) must be
-    ≤ ω_max and every other mode above it; for free mounts on several bodies, every mode of
-    the model must be ≤ ω_max. The free mounts keep their axes, rotational stiffness and loss
-    factors from the model; only their translational stiffness and damping are replaced.
+    The program, its refinement and its frequency limit are described in the module
+    docstring ("The position program"). The answer is a **local** optimum.
 
     Parameters
     ----------
