@@ -141,14 +141,54 @@ def test_well_separated_modes_are_not_flagged():
         assert error <= AGREEMENT
 
 
-def test_the_direct_fallback_is_verified_by_its_residual():
-    # A solve that does not meet its backward-error bound is refused, not returned: a matrix
-    # singular to double precision (rank one plus round-off) cannot be solved to it.
+def _backward_error(z, delta, load):
+    """‖Z δ − F‖ / (‖Z‖ ‖δ‖ + ‖F‖), Frobenius norms, written out independently."""
+    residual = np.linalg.norm(z @ delta - load)
+    return residual / (np.linalg.norm(z) * np.linalg.norm(delta) + np.linalg.norm(load))
+
+
+def test_the_direct_fallback_is_verified_by_its_residual(monkeypatch):
+    # A solve that does not meet its backward-error bound is refused, not returned. LU with
+    # partial pivoting is backward stable, so a real LAPACK rarely fails the check: a solver
+    # that returns a wrong answer (relative error 1e-6, far above 64·n·ε) stands in for one.
+    import mountopt.dynamics.response as response
+
     rng = np.random.default_rng(3)
+    good = rng.normal(size=(3, 6, 6)) + 6 * np.eye(6)
+    load = rng.normal(size=6)
+    exact_solve = np.linalg.solve
+
+    class WrongLinalg:
+        def __getattr__(self, name):
+            return getattr(np.linalg, name)
+
+        @staticmethod
+        def solve(a, b):
+            return exact_solve(a, b) * (1 + 1e-6)
+
+    class WrongNumpy:
+        linalg = WrongLinalg()
+
+        def __getattr__(self, name):
+            return getattr(np, name)
+
+    monkeypatch.setattr(response, "np", WrongNumpy())
+    with pytest.raises(UnverifiedSolveError, match="residual check"):
+        solve_verified(good.astype(complex), load)
+    monkeypatch.undo()
+
+    # A matrix singular to double precision (rank one plus round-off): either refused, or the
+    # answer returned meets the backward-error bound (checked here independently).
     v = rng.normal(size=(6, 1)) + 1j * rng.normal(size=(6, 1))
     z = (v @ v.T)[None] + 1e-300 * np.eye(6)[None]
-    with pytest.raises((UnverifiedSolveError, np.linalg.LinAlgError)):
-        solve_verified(z, rng.normal(size=6))
+    singular_load = rng.normal(size=6)
+    try:
+        delta = solve_verified(z, singular_load)
+    except (UnverifiedSolveError, np.linalg.LinAlgError):
+        pass
+    else:
+        assert np.all(np.isfinite(delta))
+        assert _backward_error(z[0], delta[0], singular_load) <= 64 * 6 * np.finfo(float).eps
     good = rng.normal(size=(3, 6, 6)) + 6 * np.eye(6)
     load = rng.normal(size=6)
     np.testing.assert_allclose(

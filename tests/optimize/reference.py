@@ -138,3 +138,22 @@ def best_design(problem, objective=None, positions=None):
         if values["feasible"] and values[objective] < best[0]:
             best = (values[objective], design)
     return best
+
+
+def optimal_designs(problem, rel=1e-9, objective=None, positions=None):
+    """(value, designs) of every feasible design within ``rel`` of the best, by enumeration.
+
+    Mirror images of a design tie exactly in exact arithmetic, yet their computed objectives can
+    differ by an ulp, so which tied design is "the" optimum depends on rounding: a test compares a
+    search's design with this set, not with one arbitrary member of it.
+    """
+    objective = objective or problem.design.objective
+    rows = [
+        (values[objective], design)
+        for design, values in enumerate_designs(problem, positions)
+        if values["feasible"]
+    ]
+    if not rows:
+        return np.inf, []
+    best = min(value for value, _ in rows)
+    return best, [design for value, design in rows if value <= best * (1 + rel)]

@@ -21,7 +21,7 @@ from mountopt.optimize.symmetry import (
     mirror_mismatch,
 )
 
-from .reference import best_design
+from .reference import best_design, optimal_designs
 from .small_problems import load, symmetric_data
 
 
@@ -132,12 +132,13 @@ def test_asymmetric_data_disables_the_mirror_and_the_optimum_equals_enumeration(
     data = make()
     problem, perms = _symmetries(data)
     assert len(perms) == kept, case
-    value, design = best_design(problem)
+    value, designs = optimal_designs(problem)
     result = solve(problem)
-    assert design is not None and result.status == "optimal"
+    assert designs and result.status == "optimal"
     # 1e-9: the evaluator and the kernel solve the same systems by different factorisations.
     assert result.objective == pytest.approx(value, rel=1e-9)
-    assert {m.name: m.type for m in result.mounts} == design
+    # A kept mirror makes mirror-image designs tie to an ulp: any of the tied optima is right.
+    assert {m.name: m.type for m in result.mounts} in designs
 
 
 def test_symmetric_machines_keep_their_mirrors_and_the_optimum():
