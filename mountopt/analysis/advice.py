@@ -24,12 +24,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..dynamics import assemble, undamped_modes
+from . import moves
+from .moves import PositionRemedy, position_remedies
 from .scaling import scaled_study
 from .sensitivity import mount_scale_sensitivity, strain_energy_shares
 from .speed import isolation_result
 from .statics import static_summary
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from .build import Study
     from .checks import DesignCheck
     from .results import AnalysisResult
@@ -38,9 +42,11 @@ __all__ = [
     "INTERNAL_BELOW",
     "Advice",
     "OffendingMode",
+    "PositionRemedy",
     "Remedy",
     "StiffnessChange",
     "advise",
+    "effects",
     "mount_energy_shares",
 ]
 
@@ -132,6 +138,10 @@ class Advice:
     remedies : tuple of Remedy
         For each broken check other than isolation, the verified stiffness change that meets
         it (checks without one are named in ``notes``).
+    moves : tuple of PositionRemedy
+        Verified moves of the mounts (:mod:`.moves`): the elastic centre put under the centre
+        of gravity for a broken tilt or load rating, the mounts spread or drawn in for
+        isolation broken by a rocking mode.
     """
 
     isolated: bool | None
@@ -140,6 +150,7 @@ class Advice:
     changes: tuple[StiffnessChange, ...]
     notes: tuple[str, ...]
     remedies: tuple[Remedy, ...] = ()
+    moves: tuple[PositionRemedy, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -401,13 +412,15 @@ def _refined(study: Study, check: DesignCheck, step: float, group: tuple[str, ..
     x0, e0 = 0.0, _excess(check)
     x1 = step
     for _ in range(2 * REFINEMENTS):
+        if not abs(x1) <= np.log(MAX_FACTOR):
+            return None  # beyond ×/÷ MAX_FACTOR (or not a number): not analysed, not proposed
         checks = _checks_with(study, group, float(np.exp(x1)))
         e1 = _excess(checks[check.constraint])
         if e1 is None:
             return None
         if e1 <= 0:
             return float(np.exp(x1)), checks
-        if e1 == e0 or abs(x1) > np.log(MAX_FACTOR):
+        if e1 == e0:
             return None
         x0, e0, x1 = x1, e1, x1 + (TARGET - e1) * (x1 - x0) / (e1 - e0)
     return None
@@ -423,23 +436,43 @@ def _remedy(result: AnalysisResult, check: DesignCheck) -> Remedy | None:
         if found is None:
             continue
         factor, checks = found
-        newly = tuple(
-            checks[c.constraint]
-            for c in written
-            if c.ok and c.constraint in checks and checks[c.constraint].ok is False
-        )
-        worse = tuple(
-            checks[c.constraint]
-            for c in written
-            if c.ok is False
-            and c.constraint not in (check.constraint, "isolation")
-            and c.constraint in checks
-            and _excess(checks[c.constraint]) is not None
-            and _excess(checks[c.constraint]) > _excess(c)
-        )
+        newly, worse = effects(written, checks, check.constraint)
         after = checks[check.constraint]
         return Remedy(check.constraint, group, factor, check, after, newly, worse)
     return None
+
+
+def effects(
+    written: tuple[DesignCheck, ...], checks: Mapping[str, DesignCheck], constraint: str
+) -> tuple[tuple[DesignCheck, ...], tuple[DesignCheck, ...]]:
+    """What a change does to the other checks, re-analysed: those met as written that it
+    breaks, and those broken as written (other than `constraint` and isolation) that it
+    breaks further.
+
+    Parameters
+    ----------
+    written : tuple of DesignCheck
+        The checks of the design as written.
+    checks : mapping
+        Check name → the check after the change.
+    constraint : str
+        The check the change is for.
+    """
+    newly = tuple(
+        checks[c.constraint]
+        for c in written
+        if c.ok and c.constraint in checks and checks[c.constraint].ok is False
+    )
+    worse = tuple(
+        checks[c.constraint]
+        for c in written
+        if c.ok is False
+        and c.constraint not in (constraint, "isolation")
+        and c.constraint in checks
+        and _excess(checks[c.constraint]) is not None
+        and _excess(checks[c.constraint]) > _excess(c)
+    )
+    return newly, worse
 
 
 def _remedies(result: AnalysisResult, broken: tuple[DesignCheck, ...]) -> tuple[list, list]:
@@ -483,14 +516,20 @@ def advise(result: AnalysisResult) -> Advice:
         return _advise(result, study)
     finally:
         _REANALYSED.clear()
+        moves.clear()
 
 
 def _advise(result: AnalysisResult, study: Study) -> Advice:
     """The steps of :func:`advise`."""
     broken = tuple(c for c in result.design_checks if c.ok is False)
     remedies, notes = _remedies(result, broken)
+    window = _window_hull(study) if study.forcing_ranges else None
+    moved, move_notes = position_remedies(result, broken, window)
+    notes += move_notes
     if result.isolation.ok is not False:
-        return Advice(result.isolation.ok, (), broken, (), tuple(notes), tuple(remedies))
+        return Advice(
+            result.isolation.ok, (), broken, (), tuple(notes), tuple(remedies), tuple(moved)
+        )
     offending = _offending(result, study)
     changes: list[StiffnessChange] = []
     if study.tables:
@@ -513,4 +552,6 @@ def _advise(result: AnalysisResult, study: Study) -> Advice:
         "from the exact modal sensitivities ∂f/∂k and confirmed by re-analysis of the modes "
         "and the static state (the linearised operating point is recomputed)"
     )
-    return Advice(False, offending, broken, tuple(changes), tuple(notes), tuple(remedies))
+    return Advice(
+        False, offending, broken, tuple(changes), tuple(notes), tuple(remedies), tuple(moved)
+    )

@@ -170,11 +170,14 @@ class MountInfo:
         Catalogue type of the design as written (None for explicit stiffness).
     load_range : tuple of float or None
         Allowed static load on the load axis [N].
+    region : tuple of two (float, float, float) or None
+        The mount's ``region`` (lower and upper corner [m]): where it may be moved.
     """
 
     name: str
     type: str | None
     load_range: tuple[float, float] | None
+    region: tuple[tuple[float, ...], tuple[float, ...]] | None = None
 
 
 @dataclass(frozen=True)
@@ -253,6 +256,7 @@ class Study:
             listed = ", ".join(f"{r.operation} × {r.order:g}" for r in self.forcing_ranges)
             out.append(f"several forcing ranges ({listed})")
         return out
+
     notes: tuple[str, ...] = ()
 
 
@@ -400,9 +404,21 @@ def _mount_elements(problem, index, types, positions, angles, first: int) -> _Mo
             )
         )
         out.infos.append(
-            MountInfo(mount.name, None if mount_type is None else mount_type.name, load_range)
+            MountInfo(
+                mount.name,
+                None if mount_type is None else mount_type.name,
+                load_range,
+                _region(mount),
+            )
         )
     return out
+
+
+def _region(mount) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    """A mount's region as its two corners [m], or None."""
+    if mount.region is None:
+        return None
+    return tuple(map(float, mount.region.min)), tuple(map(float, mount.region.max))
 
 
 def _property_table(mount_type: ResolvedMountType) -> PropertyTable:

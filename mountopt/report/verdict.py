@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 from .units import DisplayUnits
 
 if TYPE_CHECKING:
-    from ..analysis.advice import Advice, Remedy, StiffnessChange
+    from ..analysis.advice import Advice, PositionRemedy, Remedy, StiffnessChange
     from ..analysis.results import AnalysisResult
 
 __all__ = ["Verdict", "build_verdict", "verdict_html", "verdict_markdown", "what_to_change"]
@@ -164,6 +164,20 @@ def _rating_advice(advice: Advice, result: AnalysisResult) -> list[str]:
     return items
 
 
+def _consequences(change: Remedy | PositionRemedy, units: DisplayUnits) -> str:
+    """What a verified change breaks and worsens (re-analysed), ending the sentence."""
+    text = ""
+    if change.newly_broken:
+        text += "; but it breaks " + "; ".join(
+            c.text(units.length_label, units.length_factor) for c in change.newly_broken
+        )
+    if change.worsened:
+        text += "; and it worsens " + "; ".join(
+            c.text(units.length_label, units.length_factor) for c in change.worsened
+        )
+    return text + "."
+
+
 def _remedy_item(remedy: Remedy, result: AnalysisResult, units: DisplayUnits) -> str:
     """One verified remedy: which mounts, which way, by how much, and what re-analysis found."""
     every = len(remedy.mounts) == len(result.mounts) and len(result.mounts) > 1
@@ -180,23 +194,43 @@ def _remedy_item(remedy: Remedy, result: AnalysisResult, units: DisplayUnits) ->
         f"{'stiffer' if raise_ else 'softer'} type): re-analysed, {remedy.constraint} is "
         f"then {after}"
     )
-    if remedy.newly_broken:
-        text += "; but it breaks " + "; ".join(
-            c.text(units.length_label, units.length_factor) for c in remedy.newly_broken
+    return text + _consequences(remedy, units)
+
+
+def _move_item(move: PositionRemedy, units: DisplayUnits) -> str:
+    """One verified move of the mounts: how, to which points, and what re-analysis found."""
+    points = ", ".join(
+        f"{name} ({', '.join(f'{v:.4f}' for v in at)})" for name, at in move.positions
+    )
+    if move.action == "centre":
+        shift = ", ".join(f"{v:+.4f}" for v in move.shift_m)
+        how = (
+            f"move every mount by ({shift}) m so that their elastic centre stands under the "
+            "centre of gravity"
         )
-    if remedy.worsened:
-        text += "; and it worsens " + "; ".join(
-            c.text(units.length_label, units.length_factor) for c in remedy.worsened
+    else:
+        how = (
+            f"{move.action} the mounts: their horizontal distances from the centre of gravity "
+            f"× {move.spread:.4g}"
         )
-    return text + "."
+    if move.held:
+        whose = "its" if len(move.held) == 1 else "their"
+        how += f" ({', '.join(move.held)} held at the edge of {whose} region)"
+    after = move.after.text(units.length_label, units.length_factor).split(": ", 1)[1]
+    text = (
+        f"{move.constraint}: {how}, to {points} m: re-analysed, {move.constraint} is then {after}"
+    )
+    return text + _consequences(move, units)
 
 
 def what_to_change(result: AnalysisResult, advice: Advice, units: DisplayUnits) -> list[str]:
     """The advice as sentences: verified uniform changes for isolation, the rating a mount
-    needs, the verified remedy of every other broken check, and what was assumed."""
+    needs, the verified remedy of every other broken check, the verified moves of the mounts,
+    and what was assumed."""
     change = [_change_item(c, result, units) for c in advice.changes]
     change += _rating_advice(advice, result)
     change += [_remedy_item(r, result, units) for r in advice.remedies]
+    change += [_move_item(m, units) for m in advice.moves]
     return change + list(advice.notes)
 
 
