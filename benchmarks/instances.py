@@ -22,6 +22,7 @@ from pathlib import Path
 
 from mountopt.model import Catalog
 from mountopt.model.loading import load_problem_dict
+from mountopt.model.machines import box_machine
 
 __all__ = ["genset", "linear_types", "single_body", "write_files"]
 
@@ -74,6 +75,23 @@ def _points(mounts: int) -> list[tuple[float, float]]:
     return (base + extra)[:mounts]
 
 
+def _base(name, body, mass, cog, principal, mounts, candidates, force, speed, design) -> dict:
+    """A box machine (:func:`mountopt.model.machines.box_machine`) with diagonal inertia
+    ``principal`` [kg m²] on the first ``mounts`` of :func:`_points`, at floor level."""
+    return box_machine(
+        name,
+        mass,
+        cog,
+        {f"M{i + 1}": [x, 0.0, z] for i, (x, z) in enumerate(_points(mounts))},
+        inertia=[[principal[0], 0, 0], [0, principal[1], 0], [0, 0, principal[2]]],
+        body=body,
+        types=candidates,
+        force=force,
+        speed_range=speed,
+        design=design,
+    )
+
+
 def single_body(
     mounts: int = 7,
     types: int = 5,
@@ -82,93 +100,63 @@ def single_body(
     loss: float = 0.0,
 ) -> tuple[dict, list[dict]]:
     """Problem data and catalogue of one 1800 kg body (asymmetric CoG)."""
-    mass = 1800.0
     speed = [22.0, 60.0] if isolation_binds else [150.0, 300.0]
-    data = {
-        "name": f"single body {mounts} x {types}" + ("" if isolation_binds else " (free band)"),
-        "bodies": [
-            {
-                "name": "m",
-                "mass": mass,
-                "cog": [0.13, 0.5, 0.0],
-                "inertia": [[mass * 0.12, 0, 0], [0, mass * 0.3, 0], [0, 0, mass * 0.25]],
-            }
-        ],
-        "mounts": [
-            {
-                "name": f"M{i + 1}",
-                "body": "m",
-                "at": [x, 0.0, z],
-                "types": [f"T{t}" for t in range(types)],
-            }
-            for i, (x, z) in enumerate(_points(mounts))
-        ],
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "f",
-                "body": "m",
-                "at": [0.4, 1.0, 0.0],
-                "direction": [0.0, 1.0, 0.2],
-                "amplitude": 100.0,
-            }
-        ],
-        "operation": {"speed_range": speed},
-        "design": {"objective": objective, "isolation_ratio": 2.0},
-    }
+    data = _base(
+        f"single body {mounts} x {types}" + ("" if isolation_binds else " (free band)"),
+        "m",
+        1800.0,
+        [0.13, 0.5, 0.0],
+        [1800.0 * 0.12, 1800.0 * 0.3, 1800.0 * 0.25],
+        mounts,
+        [f"T{t}" for t in range(types)],
+        {"at": [0.4, 1.0, 0.0], "direction": [0.0, 1.0, 0.2]},
+        speed,
+        {"objective": objective, "isolation_ratio": 2.0},
+    )
     return data, linear_types(types, loss=loss)
 
 
 def genset(mounts: int = 6, types: int = 10) -> tuple[dict, list[dict]]:
     """Problem data and catalogue of a 2-body genset: engine on a frame, frame on mounts."""
-    data = {
-        "name": f"genset 2 bodies, {mounts} x {types}",
-        "bodies": [
-            {
-                "name": "frame",
-                "mass": 600.0,
-                "cog": [0.05, 0.15, 0.0],
-                "inertia": [[40.0, 0, 0], [0, 160.0, 0], [0, 0, 130.0]],
-            },
-            {
-                "name": "engine",
-                "mass": 1400.0,
-                "cog": [0.2, 0.65, 0.03],
-                "inertia": [[110.0, 0, 0], [0, 260.0, 0], [0, 0, 220.0]],
-            },
-        ],
-        "joints": [
-            {
-                "name": f"J{i + 1}",
-                "bodies": ["engine", "frame"],
-                "at": [x, 0.35, z],
-                "stiffness": [2e8, 2e8, 2e8],
-                "rotational_stiffness": [1e6, 1e6, 1e6],
-            }
-            for i, (x, z) in enumerate([(-0.5, -0.3), (-0.5, 0.3), (0.6, -0.3), (0.6, 0.3)])
-        ],
-        "mounts": [
-            {
-                "name": f"M{i + 1}",
-                "body": "frame",
-                "at": [x, 0.0, z],
-                "types": [f"C{t}" for t in range(types)],
-            }
-            for i, (x, z) in enumerate(_points(mounts))
-        ],
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "unbalance",
-                "body": "engine",
-                "at": [0.2, 0.8, 0.0],
-                "direction": [0.0, 1.0, 0.3],
-                "amplitude": 250.0,
-            }
-        ],
-        "operation": {"speed_range": [25.0, 50.0]},
-        "design": {"objective": "transmissibility", "isolation_ratio": 1.5},
-    }
+    data = _base(
+        f"genset 2 bodies, {mounts} x {types}",
+        "frame",
+        600.0,
+        [0.05, 0.15, 0.0],
+        [40.0, 160.0, 130.0],
+        mounts,
+        [f"C{t}" for t in range(types)],
+        None,
+        [25.0, 50.0],
+        {"objective": "transmissibility", "isolation_ratio": 1.5},
+    )
+    data["bodies"].append(
+        {
+            "name": "engine",
+            "mass": 1400.0,
+            "cog": [0.2, 0.65, 0.03],
+            "inertia": [[110.0, 0, 0], [0, 260.0, 0], [0, 0, 220.0]],
+        }
+    )
+    data["joints"] = [
+        {
+            "name": f"J{i + 1}",
+            "bodies": ["engine", "frame"],
+            "at": [x, 0.35, z],
+            "stiffness": [2e8, 2e8, 2e8],
+            "rotational_stiffness": [1e6, 1e6, 1e6],
+        }
+        for i, (x, z) in enumerate([(-0.5, -0.3), (-0.5, 0.3), (0.6, -0.3), (0.6, 0.3)])
+    ]
+    data["excitations"] = [
+        {
+            "name": "unbalance",
+            "body": "engine",
+            "at": [0.2, 0.8, 0.0],
+            "direction": [0.0, 1.0, 0.3],
+            "amplitude": 250.0,
+        }
+    ]
     return data, curve_types(types)
 
 

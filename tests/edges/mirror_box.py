@@ -14,11 +14,10 @@ from __future__ import annotations
 import copy
 import itertools
 
-import numpy as np
-
 import mountopt
 from mountopt.model import Catalog
 from mountopt.model.loading import load_problem_dict
+from mountopt.model.machines import box_machine
 
 MASS = 600.0
 SIZE = (1.4, 0.7, 0.9)
@@ -42,37 +41,16 @@ def catalog() -> Catalog:
 
 
 def box_dict(types=tuple(TYPES)) -> dict:
-    ax, ay, az = SIZE
-    inertia = np.diag(
-        [MASS / 12 * (ay**2 + az**2), MASS / 12 * (ax**2 + az**2), MASS / 12 * (ax**2 + ay**2)]
+    return box_machine(
+        "mirror box",
+        MASS,
+        [0.12, 0.45, 0.0],
+        POSITIONS,
+        size=SIZE,
+        types=types,
+        force={"at": [0.3, 0.7, 0.0], "direction": [0.2, 1.0, 0.0]},
+        design={"isolation_ratio": 1.4142135623730951, "objective": "transmissibility"},
     )
-    return {
-        "name": "mirror box",
-        "bodies": [
-            {
-                "name": "box",
-                "mass": MASS,
-                "cog": [0.12, 0.45, 0.0],
-                "inertia": inertia.tolist(),
-            }
-        ],
-        "mounts": [
-            {"name": name, "body": "box", "at": list(at), "types": list(types)}
-            for name, at in POSITIONS.items()
-        ],
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "f",
-                "body": "box",
-                "at": [0.3, 0.7, 0.0],
-                "direction": [0.2, 1.0, 0.0],
-                "amplitude": 100.0,
-            }
-        ],
-        "operation": {"speed_range": [25.0, 60.0]},
-        "design": {"isolation_ratio": 1.4142135623730951, "objective": "transmissibility"},
-    }
 
 
 def problem(data: dict):

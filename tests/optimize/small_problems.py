@@ -1,9 +1,11 @@
-"""Small problems for the optimiser tests, written as dicts with an in-memory catalogue."""
+"""Small problems for the optimiser tests: box machines (:mod:`mountopt.model.machines`) with
+an in-memory catalogue."""
 
 from __future__ import annotations
 
 from mountopt.model import Catalog
 from mountopt.model.loading import load_problem_dict
+from mountopt.model.machines import box_inertia, box_machine, corner_points
 
 TYPES = {
     "soft": ([1.0e5, 2.0e5, 1.2e5], [150.0, 400.0, 150.0], [300.0, 2500.0], 10.0),
@@ -31,53 +33,22 @@ def box_problem(
     types=TYPES,
 ):
     """A 600 kg box on four mounts, centre of gravity off-centre by (x0, z0)."""
-    mass = 600.0
-    ax, ay, az = 1.4, 0.7, 0.9
-    inertia = [
-        [mass / 12 * (ay**2 + az**2), 0, 0],
-        [0, mass / 12 * (ax**2 + az**2), 0],
-        [0, 0, mass / 12 * (ax**2 + ay**2)],
-    ]
-    mounts = [
-        {
-            "name": f"M{i + 1}",
-            "body": "box",
-            "at": [sx * 0.6, 0.0, sz * 0.4],
-            "types": list(candidates),
-        }
-        for i, (sx, sz) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])
-    ]
-    data = {
-        "name": "box",
-        "bodies": [{"name": "box", "mass": mass, "cog": [x0, 0.45, z0], "inertia": inertia}],
-        "mounts": mounts,
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "f",
-                "body": "box",
-                "at": [0.3, 0.7, 0.1],
-                "direction": [0.2, 1.0, 0.1],
-                "amplitude": 100.0,
-            }
-        ],
-        "operation": {"speed_range": list(speed)},
-        "design": {
+    data = box_machine(
+        "box",
+        600.0,
+        [x0, 0.45, z0],
+        corner_points(0.6, 0.4),
+        size=(1.4, 0.7, 0.9),
+        types=candidates,
+        force={"at": [0.3, 0.7, 0.1], "direction": [0.2, 1.0, 0.1]},
+        speed_range=speed,
+        design={
             "isolation_ratio": ratio,
             "pairs": [list(p) for p in pairs],
             "objective": objective,
         },
-    }
+    )
     return load_problem_dict(data, catalog=catalog(types))
-
-
-def _box_inertia(mass, size):
-    ax, ay, az = size
-    return [
-        [mass / 12 * (ay**2 + az**2), 0, 0],
-        [0, mass / 12 * (ax**2 + az**2), 0],
-        [0, 0, mass / 12 * (ax**2 + ay**2)],
-    ]
 
 
 def symmetric_data(two_bodies: bool = False) -> dict:
@@ -86,25 +57,28 @@ def symmetric_data(two_bodies: bool = False) -> dict:
     With ``two_bodies`` a 200 kg head sits on the 600 kg base through two joints at x = ±0.5.
     Returned as a dict: tests break one symmetry at a time and load it with :func:`load`.
     """
-    bodies = [
-        {
-            "name": "base",
-            "mass": 600.0,
-            "cog": [0.0, 0.45, 0.0],
-            "inertia": _box_inertia(600.0, (1.4, 0.7, 0.9)),
-        }
-    ]
-    joints = []
+    data = box_machine(
+        "symmetric",
+        600.0,
+        [0.0, 0.45, 0.0],
+        corner_points(0.6, 0.4),
+        size=(1.4, 0.7, 0.9),
+        body="base",
+        types=("soft", "medium", "hard"),
+        force={"at": [0.0, 1.2, 0.0]},
+        design={"isolation_ratio": 1.4142135623730951, "objective": "transmissibility"},
+    )
+    data["joints"] = []
     if two_bodies:
-        bodies.append(
+        data["bodies"].append(
             {
                 "name": "head",
                 "mass": 200.0,
                 "cog": [0.0, 1.0, 0.0],
-                "inertia": _box_inertia(200.0, (1.0, 0.4, 0.6)),
+                "inertia": box_inertia(200.0, (1.0, 0.4, 0.6)),
             }
         )
-        joints = [
+        data["joints"] = [
             {
                 "name": f"J{i}",
                 "bodies": ["base", "head"],
@@ -115,34 +89,8 @@ def symmetric_data(two_bodies: bool = False) -> dict:
             }
             for i, x in enumerate((0.5, -0.5))
         ]
-    mounts = [
-        {
-            "name": f"M{i + 1}",
-            "body": "base",
-            "at": [sx * 0.6, 0.0, sz * 0.4],
-            "types": ["soft", "medium", "hard"],
-        }
-        for i, (sx, sz) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)])
-    ]
-    top = "head" if two_bodies else "base"
-    return {
-        "name": "symmetric",
-        "bodies": bodies,
-        "joints": joints,
-        "mounts": mounts,
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "f",
-                "body": top,
-                "at": [0.0, 1.2, 0.0],
-                "direction": [0.0, 1.0, 0.0],
-                "amplitude": 100.0,
-            }
-        ],
-        "operation": {"speed_range": [25.0, 60.0]},
-        "design": {"isolation_ratio": 1.4142135623730951, "objective": "transmissibility"},
-    }
+        data["excitations"][0]["body"] = "head"
+    return data
 
 
 def load(data: dict, types=TYPES):
@@ -151,34 +99,21 @@ def load(data: dict, types=TYPES):
 
 def row_data(n_mounts: int = 8, x0: float = 0.17, candidates=("soft", "medium", "hard")) -> dict:
     """A 1200 kg machine on two rows of mounts (n_mounts even), centre of gravity off by x0."""
-    mass = 1200.0
     xs = [-0.9 + 1.8 * i / (n_mounts // 2 - 1) for i in range(n_mounts // 2)]
-    mounts = [
-        {"name": f"M{2 * i + j + 1}", "body": "m", "at": [x, 0.0, z], "types": list(candidates)}
+    points = {
+        f"M{2 * i + j + 1}": [x, 0.0, z]
         for i, x in enumerate(xs)
         for j, z in enumerate((-0.45, 0.45))
-    ]
-    return {
-        "name": f"row of {n_mounts}",
-        "bodies": [
-            {
-                "name": "m",
-                "mass": mass,
-                "cog": [x0, 0.5, 0.02],
-                "inertia": _box_inertia(mass, (2.0, 0.8, 1.0)),
-            }
-        ],
-        "mounts": mounts,
-        "analysis": {"points": 11},
-        "excitations": [
-            {
-                "name": "f",
-                "body": "m",
-                "at": [0.4, 1.0, 0.1],
-                "direction": [0.1, 1.0, 0.0],
-                "amplitude": 100.0,
-            }
-        ],
-        "operation": {"speed_range": [22.0, 60.0]},
-        "design": {"isolation_ratio": 1.4142135623730951, "objective": "cost"},
     }
+    return box_machine(
+        f"row of {n_mounts}",
+        1200.0,
+        [x0, 0.5, 0.02],
+        points,
+        size=(2.0, 0.8, 1.0),
+        body="m",
+        types=candidates,
+        force={"at": [0.4, 1.0, 0.1], "direction": [0.1, 1.0, 0.0]},
+        speed_range=(22.0, 60.0),
+        design={"isolation_ratio": 1.4142135623730951, "objective": "cost"},
+    )
