@@ -24,18 +24,29 @@ from .properties import REPO, check_input_error
 
 ES = str(REPO / "catalogs" / "es.toml")
 
-BLOCK = """name = "block"
-[[bodies]]
-name = "b"
-mass = 1.0
-cog = [0.0, 0.0, 0.0]
-inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-[[mounts]]
-name = "M"
-body = "b"
-at = [0.0, 0.0, 0.0]
-stiffness = [1.0, 1.0, 1.0]
-"""
+
+def one_body(
+    name: str,
+    body: str,
+    mass: str,
+    cog: str,
+    inertia: str,
+    mounts: list[tuple[str, str, str]],
+    tail: str = "",
+) -> str:
+    """A problem file of one body on mounts, as text: every value as written in TOML
+    (strings quoted), each mount ``(name, at, stiffness)``; `tail` follows the mounts."""
+    lines = ["name = " + name, "[[bodies]]", "name = " + body, "mass = " + mass]
+    lines += ["cog = " + cog, "inertia = " + inertia]
+    for mount, at, stiffness in mounts:
+        lines += ["[[mounts]]", "name = " + mount, "body = " + body, "at = " + at]
+        lines.append("stiffness = " + stiffness)
+    return "\n".join(lines) + "\n" + tail
+
+
+UNIT = "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]"
+ORIGIN = "[0.0, 0.0, 0.0]"
+BLOCK = one_body('"block"', '"b"', "1.0", ORIGIN, UNIT, [('"M"', ORIGIN, "[1.0, 1.0, 1.0]")])
 """A valid one-body problem; tests append to it or replace parts of it."""
 
 CATALOG = """family = "F"
@@ -220,19 +231,23 @@ def _run_isolated(code: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
+LOAD_AND_PRINT = """
+from mountopt.model import InputError, load_problem
+try:
+    load_problem("p.toml")
+except InputError as err:
+    print(err)
+"""
+"""The child's program: load ``p.toml`` and print the one-line error."""
+
+
 @pytest.mark.parametrize("target", ["fifo", "/dev/zero"])
 def test_catalog_that_never_ends(tmp_path: Path, target: str) -> None:
     """Was: a FIFO blocked forever in ``open``; ``/dev/zero`` was read until memory ran out."""
     os.mkfifo(tmp_path / "fifo")
     (tmp_path / "p.toml").write_text(f'catalogs = ["{target}"]\n' + BLOCK, encoding="utf-8")
     done = _run_isolated(
-        """
-        from mountopt.model import InputError, load_problem
-        try:
-            load_problem("p.toml")
-        except InputError as err:
-            print(err)
-        """,
+        LOAD_AND_PRINT,
         tmp_path,
     )
     assert done.returncode == 0, done.stderr
@@ -245,13 +260,7 @@ def test_problem_file_that_is_a_fifo(tmp_path: Path) -> None:
     """The problem file itself: refused before it is opened."""
     os.mkfifo(tmp_path / "p.toml")
     done = _run_isolated(
-        """
-        from mountopt.model import InputError, load_problem
-        try:
-            load_problem("p.toml")
-        except InputError as err:
-            print(err)
-        """,
+        LOAD_AND_PRINT,
         tmp_path,
     )
     assert done.stdout.strip() == "p.toml: is not a regular file (a device, FIFO or socket)"
@@ -387,26 +396,15 @@ def test_cli_one_line_for_a_multiline_exception_message() -> None:
 
 # --- found and NOT fixed here (outside mountopt/model and mountopt/cli/) -----------------
 
-HANGING_MOUNT = """name = "a 1e308 N/m mount 0.4 m from the centre of mass"
-[[bodies]]
-name = "b"
-mass = 1000.0
-cog = [0.0, 0.0, 1.4]
-inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-[[mounts]]
-name = "M1"
-body = "b"
-at = [0.0, 0.0, 0.0]
-stiffness = [1e5, 1e5, 1e5]
-[[mounts]]
-name = "M2"
-body = "b"
-at = [0.0, 0.0, 1.0]
-stiffness = [1e308, 0.0, 0.0]
-[analysis]
-dofs = ["ry"]
-points = 2
-"""
+HANGING_MOUNT = one_body(
+    '"a 1e308 N/m mount 0.4 m from the centre of mass"',
+    '"b"',
+    "1000.0",
+    "[0.0, 0.0, 1.4]",
+    UNIT,
+    [('"M1"', ORIGIN, "[1e5, 1e5, 1e5]"), ('"M2"', "[0.0, 0.0, 1.0]", "[1e308, 0.0, 0.0]")],
+    '[analysis]\ndofs = ["ry"]\npoints = 2\n',
+)
 """Minimal form (by hand) of the hang ``problem_generated`` found in the 10k run."""
 
 
@@ -421,14 +419,7 @@ def test_analyze_of_an_overflowing_mount_stiffness_ends(tmp_path: Path) -> None:
     """
     path = tmp_path / "p.toml"
     path.write_text(HANGING_MOUNT, encoding="utf-8")
-    done = subprocess.run(
-        [sys.executable, "-m", "mountopt.cli", "analyze", str(path), "--json"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        cwd=REPO,
-        check=False,
-    )
+    done = _cli("analyze", str(path), "--json", timeout=60)
     assert done.returncode == 2, done.stderr
     assert "Traceback" not in done.stderr
 
@@ -531,33 +522,15 @@ def test_a_secret_line_of_an_arbitrary_file_is_not_quoted(tmp_path: Path) -> Non
 
 
 def _uff(path: Path, channels: int = 4) -> None:
-    import numpy as np
-    import pyuff
+    from ..report.uff_sets import dataset, write
 
-    freq = np.linspace(0.0, 20.0, 41)
-    sets = [
-        pyuff.prepare_58(
-            binary=0,
-            func_type=4,
-            rsp_ent_name=f"M{i}",
-            rsp_node=i,
-            rsp_dir=2,
-            ref_ent_name="hammer",
-            ref_node=9,
-            ref_dir=-2,
-            abscissa_spacing=1,
-            abscissa_spec_data_type=18,
-            abscissa_axis_units_lab="Hz",
-            ordinate_spec_data_type=8,
-            ordinate_axis_units_lab="m",
-            orddenom_spec_data_type=13,
-            orddenom_axis_units_lab="N",
-            data=(1.0 + 2.0j) * 1e-6 / (1.0 + freq),
-            x=freq,
-        )
-        for i in range(1, channels + 1)
-    ]
-    pyuff.UFF(str(path)).write_sets(sets, mode="overwrite")
+    write(
+        path,
+        [
+            dataset(rsp_ent_name=f"M{i}", rsp_node=i, ordinate_axis_units_lab="m")
+            for i in range(1, channels + 1)
+        ],
+    )
 
 
 def test_truncated_universal_files_are_refused(tmp_path: Path) -> None:
@@ -583,28 +556,18 @@ def test_truncated_universal_files_are_refused(tmp_path: Path) -> None:
         read_uff58(clipped)
 
 
-HOSTILE_NAMES = """name = "lathe <script>alert(1)</script>\\n| x | \\u001b]0;pwned\\u0007\\u001b[2J"
-[[bodies]]
-name = "box\\u001b[31m"
-mass = 400.0
-cog = [0.0, 0.3, 0.0]
-inertia = [[40.0, 0, 0], [0, 60.0, 0], [0, 0, 40.0]]
-[[mounts]]
-name = "M1 <b>|\\nrow"
-body = "box\\u001b[31m"
-at = [-0.4, 0.0, -0.3]
-stiffness = [2e5, 5e5, 2e5]
-[[mounts]]
-name = "M2"
-body = "box\\u001b[31m"
-at = [0.4, 0.0, -0.3]
-stiffness = [2e5, 5e5, 2e5]
-[[mounts]]
-name = "M3"
-body = "box\\u001b[31m"
-at = [0.0, 0.0, 0.4]
-stiffness = [2e5, 5e5, 2e5]
-[analysis]
+HOSTILE_NAMES = one_body(
+    '"lathe <script>alert(1)</script>\\n| x | \\u001b]0;pwned\\u0007\\u001b[2J"',
+    '"box\\u001b[31m"',
+    "400.0",
+    "[0.0, 0.3, 0.0]",
+    "[[40.0, 0, 0], [0, 60.0, 0], [0, 0, 40.0]]",
+    [
+        ('"M1 <b>|\\nrow"', "[-0.4, 0.0, -0.3]", "[2e5, 5e5, 2e5]"),
+        ('"M2"', "[0.4, 0.0, -0.3]", "[2e5, 5e5, 2e5]"),
+        ('"M3"', "[0.0, 0.0, 0.4]", "[2e5, 5e5, 2e5]"),
+    ],
+    """[analysis]
 band = [0.5, 20.0]
 points = 5
 [[excitations]]
@@ -613,7 +576,21 @@ body = "box\\u001b[31m"
 at = [0.1, 0.2, 0.05]
 direction = [0.0, 1.0, 0.0]
 amplitude = 50.0
-"""
+""",
+)
+
+
+def _cli(*args: str, timeout: float) -> subprocess.CompletedProcess[str]:
+    """``python -m mountopt.cli ARGS`` from the repository, output captured as text."""
+    return subprocess.run(
+        [sys.executable, "-m", "mountopt.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=REPO,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        check=False,
+    )
 
 
 def test_names_are_escaped_in_report_md_and_on_the_terminal(tmp_path: Path) -> None:
@@ -622,39 +599,12 @@ def test_names_are_escaped_in_report_md_and_on_the_terminal(tmp_path: Path) -> N
     title)."""
     path = tmp_path / "p.toml"
     path.write_text(HOSTILE_NAMES, encoding="utf-8")
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    done = subprocess.run(
-        [sys.executable, "-m", "mountopt.cli", "analyze", str(path)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=REPO,
-        env=env,
-        check=False,
-    )
+    done = _cli("analyze", str(path), timeout=120)
     assert done.returncode == 0, done.stderr
     for stream in (done.stdout, done.stderr):
         assert "\x1b" not in stream and "\x07" not in stream
     assert "\\x1b[2J" in done.stdout  # shown as written, not obeyed
-    done = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "mountopt.cli",
-            "report",
-            str(path),
-            "--out",
-            str(tmp_path / "r"),
-            "--formats",
-            "md",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=REPO,
-        env=env,
-        check=False,
-    )
+    done = _cli("report", str(path), "--out", str(tmp_path / "r"), "--formats", "md", timeout=300)
     assert done.returncode == 0, done.stderr
     text = (tmp_path / "r" / "report.md").read_text(encoding="utf-8")
     assert "<script>" not in text and "<b>" not in text and "\x1b" not in text

@@ -16,47 +16,14 @@ from mountopt.measured import (
 )
 
 from .conftest import LATHE_MEASURED
-
-
-def _pyuff_file(path, datasets):
-    import pyuff
-
-    pyuff.UFF(str(path)).write_sets(datasets, mode="overwrite")
-
-
-def _dataset(**fields):
-    import pyuff
-
-    freq = np.linspace(0.0, 20.0, 41)
-    values = fields.pop("data", (1.0 + 2.0j) * 1e-6 / (1.0 + freq))
-    base = dict(
-        binary=0,
-        func_type=4,
-        rsp_ent_name="M2",
-        rsp_node=2,
-        rsp_dir=2,
-        ref_ent_name="hammer",
-        ref_node=9,
-        ref_dir=-2,
-        abscissa_spacing=1,
-        abscissa_spec_data_type=18,
-        abscissa_axis_units_lab="Hz",
-        ordinate_spec_data_type=8,
-        ordinate_axis_units_lab="mm",
-        orddenom_spec_data_type=13,
-        orddenom_axis_units_lab="N",
-        data=values,
-        x=freq,
-    )
-    base.update(fields)
-    return pyuff.prepare_58(**base)
+from .uff_sets import dataset, write
 
 
 def test_uff58_written_by_pyuff_round_trips(tmp_path):
     path = tmp_path / "hammer.uff"
-    first = _dataset()
-    second = _dataset(rsp_ent_name="M3", rsp_node=3, rsp_dir=-3)  # a −Z sensor
-    _pyuff_file(path, [first, second])
+    first = dataset()
+    second = dataset(rsp_ent_name="M3", rsp_node=3, rsp_dir=-3)  # a −Z sensor
+    write(path, [first, second])
     data = read_uff58(path)
     assert data.format == "uff58"
     assert data.channels == (("M2", "y"), ("M3", "z"))
@@ -186,11 +153,11 @@ def test_bad_uff_files(tmp_path):
     with pytest.raises(MeasuredDataError, match="no dataset 58"):
         read_uff58(junk)
     rotation = tmp_path / "rot.uff"
-    _pyuff_file(rotation, [_dataset(rsp_dir=5)])
+    write(rotation, [dataset(rsp_dir=5)])
     with pytest.raises(MeasuredDataError, match=r"dataset 1 \(type 58\): response direction 5"):
         read_uff58(rotation)
     twice = tmp_path / "twice.uff"
-    _pyuff_file(twice, [_dataset(), _dataset()])
+    write(twice, [dataset(), dataset()])
     with pytest.raises(MeasuredDataError, match=r"channel M2\.y again"):
         read_uff58(twice)
     with pytest.raises(MeasuredDataError, match=r"unknown kind of measured data file '\.xlsx'"):
