@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from typer.core import TyperGroup
 
 try:  # typer ≥ 0.20 carries its own copy of click
@@ -15,8 +14,17 @@ try:  # typer ≥ 0.20 carries its own copy of click
 except ImportError:  # pragma: no cover - older typer on click
     from click import exceptions as _click_errors
 
-from ..report.terminal import SafeConsole
 from .catalog import catalog_app
+from .command import (
+    error_console,
+    fail,
+    layout_warnings,
+    load_problem_or_exit,
+    one_line,
+    output_console,
+    print_warnings,
+    run_or_exit,
+)
 from .faults import EXIT_BAD_INPUT, EXIT_FAILURE, failure
 from .report import calibrate as _calibrate_command
 from .report import compare as _compare_command
@@ -43,11 +51,11 @@ class _OneLineUsageErrors(TyperGroup):
             sys.exit(err.exit_code)
         except _click_errors.UsageError as err:
             where = err.ctx.command_path if err.ctx is not None else "mountopt"
-            message = _one_line(err.format_message())
+            message = one_line(err.format_message())
             typer.echo(f"error: {where}: {message} (see '{where} --help')", err=True)
             sys.exit(EXIT_BAD_INPUT)
         except _click_errors.ClickException as err:
-            typer.echo(f"error: {_one_line(err.format_message())}", err=True)
+            typer.echo(f"error: {one_line(err.format_message())}", err=True)
             sys.exit(err.exit_code)
         except typer.Abort:
             typer.echo("error: aborted", err=True)
@@ -66,40 +74,6 @@ app = typer.Typer(
 app.add_typer(catalog_app, name="catalog")
 
 
-def _fail(message: str, code: int) -> None:
-    SafeConsole(stderr=True, highlight=False, soft_wrap=True).print(
-        f"error: {_one_line(message)}", markup=False
-    )
-    raise typer.Exit(code)
-
-
-def layout_warnings(problem, file: object, action: str) -> list[str]:
-    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``); the
-    model's warnings (plausibility, free motions) as ``analyze`` words them, to print after
-    the result (warnings come after an error line or not at all)."""
-    from ..analysis.support import model_warnings
-
-    try:
-        lines = model_warnings(problem)
-    except Exception as err:  # reported without a traceback, one exit code per fault
-        _fail(*failure(err, file, action))
-    return [f"warning: {line}" for line in lines]
-
-
-def print_warnings(lines: list[str], console: Console) -> None:
-    """The warnings, each one printable line, on the given (stderr) console."""
-    for line in lines:
-        console.print(line, markup=False)
-
-
-def _one_line(message: object) -> str:
-    """A message as one printable line (an exception's text may hold newlines)."""
-    from ..model.errors import printable
-
-    lines = [line.strip() for line in str(message).splitlines() if line.strip()]
-    return printable(" ".join(lines)) or type(message).__name__
-
-
 @app.command()
 def analyze(
     file: Annotated[Path, typer.Argument(help="Problem file (TOML).")],
@@ -109,28 +83,19 @@ def analyze(
 ) -> None:
     """Modes, static state, responses and isolation verdict of the design as written."""
     from ..analysis import analyze as run_analysis
-    from ..model import InputError, load_problem
 
-    try:
-        problem = load_problem(file)
-    except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
-    try:
-        result = run_analysis(problem)
-    except Exception as err:
-        _fail(*failure(err, file, "analysis"))
+    problem = load_problem_or_exit(file)
+    result = run_or_exit(lambda: run_analysis(problem), file, "analysis")
     try:
         if json_output:
             document = result.to_json()
         else:
             from ..report.tables import render_analysis
 
-            render_analysis(
-                result, SafeConsole(highlight=False, width=max(130, SafeConsole().width))
-            )
+            render_analysis(result, output_console())
             return
     except Exception as err:  # reported without a traceback
-        _fail(f"{file}: cannot write the result: {_one_line(err)}", EXIT_FAILURE)
+        fail(f"{file}: cannot write the result: {one_line(err)}", EXIT_FAILURE)
     sys.stdout.write(document + "\n")
 
 
@@ -183,14 +148,10 @@ def solve(
     ] = False,
 ) -> None:
     """Choose each mount's catalogue type (and position in its region) by optimisation."""
-    from ..model import InputError, load_problem
     from ..optimize import solve as run_solve
 
-    err_console = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
-    try:
-        problem = load_problem(file)
-    except InputError as err:
-        _fail(str(err), EXIT_BAD_INPUT)
+    err_console = error_console()
+    problem = load_problem_or_exit(file)
     warnings = layout_warnings(problem, file, "solve")
     from contextlib import nullcontext
 
@@ -209,13 +170,13 @@ def solve(
                 workers=workers,
             )
     except Exception as err:  # reported without a traceback, one exit code per fault
-        _fail(*failure(err, file, "solve"))
+        fail(*failure(err, file, "solve"))
     if json_output:
         sys.stdout.write(result.to_json() + "\n")
     else:
         from ..report.tables import render_solve
 
-        render_solve(result, SafeConsole(highlight=False, width=max(130, SafeConsole().width)))
+        render_solve(result, output_console())
     print_warnings(warnings, err_console)
 
 

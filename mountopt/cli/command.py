@@ -21,7 +21,16 @@ if TYPE_CHECKING:
 
     from ..model import Problem
 
-__all__ = ["error_console", "fail", "load_problem_or_exit", "output_console", "run_or_exit"]
+__all__ = [
+    "error_console",
+    "fail",
+    "layout_warnings",
+    "load_problem_or_exit",
+    "one_line",
+    "output_console",
+    "print_warnings",
+    "run_or_exit",
+]
 
 T = TypeVar("T")
 
@@ -36,12 +45,38 @@ def output_console() -> Console:
     return SafeConsole(highlight=False, width=max(130, SafeConsole().width))
 
 
+def one_line(message: object) -> str:
+    """A message as one printable line (an exception's text may hold newlines); an empty
+    one is named by its type."""
+    from ..model.errors import printable
+
+    lines = [line.strip() for line in str(message).splitlines() if line.strip()]
+    return printable(" ".join(lines)) or type(message).__name__
+
+
 def fail(message: object, code: int) -> NoReturn:
-    """``error: message`` as one line on stderr (an exception's text may hold newlines), then
-    exit with ``code``."""
-    text = " ".join(line.strip() for line in str(message).splitlines() if line.strip())
-    error_console().print(f"error: {text}", markup=False)
+    """``error: message`` as one line on stderr (:func:`one_line`), then exit with ``code``."""
+    error_console().print(f"error: {one_line(message)}", markup=False)
     raise typer.Exit(code)
+
+
+def layout_warnings(problem: Problem, file: object, action: str) -> list[str]:
+    """Check the layout before any solve: a model fault exits 2 (as in ``analyze``); the
+    model's warnings (plausibility, free motions) as ``analyze`` words them, to print after
+    the result (warnings come after an error line or not at all)."""
+    from ..analysis.support import model_warnings
+
+    try:
+        lines = model_warnings(problem)
+    except Exception as err:  # reported without a traceback, one exit code per fault
+        fail(*failure(err, file, action))
+    return [f"warning: {line}" for line in lines]
+
+
+def print_warnings(lines: list[str], console: Console) -> None:
+    """The warnings, each one printable line, on the given (stderr) console."""
+    for line in lines:
+        console.print(line, markup=False)
 
 
 def load_problem_or_exit(file: Path) -> Problem:

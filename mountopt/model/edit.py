@@ -17,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -148,6 +148,29 @@ def _check_mapping(problem: Problem, changes: object, what: str) -> Mapping[Any,
     return changes
 
 
+def _edit_mounts(
+    problem: Problem,
+    changes: object,
+    what: str,
+    change: Callable[[dict[str, Any], Any], None],
+) -> Problem:
+    """The problem's data with ``change(mount data, value)`` applied to each named mount,
+    loaded again; `what` names the edit in errors."""
+    data = problem_to_dict(problem)
+    for name, value in _check_mapping(problem, changes, what).items():
+        change(data["mounts"][_mount_index(problem, name, what)], value)
+    return _edited(problem, data)
+
+
+def _setter(key: str) -> Callable[[dict[str, Any], Any], None]:
+    """A change that sets one field of a mount (numpy values as plain Python)."""
+
+    def set_value(mount: dict[str, Any], value: Any) -> None:
+        mount[key] = _plain(value)
+
+    return set_value
+
+
 def with_types(problem: Problem, types: Mapping[str, str]) -> Problem:
     """A copy of `problem` in which the named mounts have the given catalogue types.
 
@@ -165,7 +188,7 @@ def with_types(problem: Problem, types: Mapping[str, str]) -> Problem:
     Returns
     -------
     Problem
-        A new validated problem.
+        The edited copy, loaded through the same checks as a file.
 
     Raises
     ------
@@ -173,18 +196,16 @@ def with_types(problem: Problem, types: Mapping[str, str]) -> Problem:
         For an unknown mount (field ``mounts``) or a type the catalogue lacks (field
         ``mounts[i].type``, as the edited file would report it).
     """
-    data = problem_to_dict(problem)
-    for name, type_name in _check_mapping(problem, types, "with_types").items():
-        mount = data["mounts"][_mount_index(problem, name, "with_types")]
+
+    def retype(mount: dict[str, Any], type_name: Any) -> None:
         for key in ("stiffness", "damping", "rotational_stiffness", "rotational_damping"):
             mount.pop(key, None)
         mount["type"] = type_name
-    return _edited(problem, data)
+
+    return _edit_mounts(problem, types, "with_types", retype)
 
 
-def with_positions(
-    problem: Problem, positions: Mapping[str, Sequence[float]]
-) -> Problem:
+def with_positions(problem: Problem, positions: Mapping[str, Sequence[float]]) -> Problem:
     """A copy of `problem` in which the named mounts stand at new points.
 
     Parameters
@@ -205,11 +226,7 @@ def with_positions(
         For an unknown mount, or a point that is not three finite numbers (field
         ``mounts[i].at``).
     """
-    data = problem_to_dict(problem)
-    for name, at in _check_mapping(problem, positions, "with_positions").items():
-        mount = data["mounts"][_mount_index(problem, name, "with_positions")]
-        mount["at"] = _plain(at)
-    return _edited(problem, data)
+    return _edit_mounts(problem, positions, "with_positions", _setter("at"))
 
 
 def with_stiffness_scale(problem: Problem, factors: Mapping[str, float]) -> Problem:
@@ -230,7 +247,7 @@ def with_stiffness_scale(problem: Problem, factors: Mapping[str, float]) -> Prob
     Returns
     -------
     Problem
-        A new validated problem.
+        The copy with those factors, validated.
 
     Raises
     ------
@@ -238,11 +255,7 @@ def with_stiffness_scale(problem: Problem, factors: Mapping[str, float]) -> Prob
         For an unknown mount, or a factor that is not a finite number > 0 (field
         ``mounts[i].stiffness_scale``).
     """
-    data = problem_to_dict(problem)
-    for name, factor in _check_mapping(problem, factors, "with_stiffness_scale").items():
-        mount = data["mounts"][_mount_index(problem, name, "with_stiffness_scale")]
-        mount["stiffness_scale"] = _plain(factor)
-    return _edited(problem, data)
+    return _edit_mounts(problem, factors, "with_stiffness_scale", _setter("stiffness_scale"))
 
 
 def _plain(value: Any) -> Any:
@@ -302,4 +315,3 @@ def check_factor(value: float) -> float:
     if not (math.isfinite(value) and value > 0.0):
         raise ValueError(f"stiffness_scale must be a finite number > 0 (got {show(value)})")
     return value
-

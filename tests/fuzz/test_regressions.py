@@ -388,10 +388,10 @@ def test_catalog_outside_the_folder_or_through_a_link_loads(folder: Path, entry:
 
 def test_cli_one_line_for_a_multiline_exception_message() -> None:
     """An exception text with newlines (numpy's, scipy's) is written as one line."""
-    from mountopt.cli.app import _one_line
+    from mountopt.cli.command import one_line
 
-    assert _one_line(ValueError("first\n  second\n")) == "first second"
-    assert _one_line(ValueError("")) == "ValueError"
+    assert one_line(ValueError("first\n  second\n")) == "first second"
+    assert one_line(ValueError("")) == "ValueError"
 
 
 # --- found and NOT fixed here (outside mountopt/model and mountopt/cli/) -----------------
