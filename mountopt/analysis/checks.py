@@ -198,19 +198,29 @@ def _running_displacement(study, model, matrices, modal) -> float | None:
 
 def _floor_motion(study, model, matrices) -> float | None:
     """Largest |u(point)| under the floor excitations, each on its judging grid [m]."""
-    from .analyze import floor_coordinates
-
     if not study.floor_excitations:
         return None
-    jac = _point_jacobian(study, model)
-    band = (float(study.frequency_hz[0]), float(study.frequency_hz[-1]))
     worst = 0.0
     for case in study.floor_excitations:
-        freq = case.judging_grid(band, SPEED_POINTS, _objective_band(study))
-        delta = floor_coordinates(study, model, matrices, case, 2 * np.pi * freq)
-        u = np.linalg.norm(delta @ jac.T, axis=1) * np.nan_to_num(case.displacement(freq))
+        _, u = point_floor_motion(study, model, matrices, case)
         worst = max(worst, float(u.max(initial=0.0)))
     return worst
+
+
+def point_floor_motion(study, model, matrices, case) -> tuple[np.ndarray, np.ndarray]:
+    """One floor excitation's judging grid [Hz] and |u(design point)| on it [m].
+
+    The grid is the one ``max_floor_motion`` and the floor-motion objective judge on
+    (:meth:`FloorCase.judging_grid`, ``[design] objective_band`` if set); u is the point's
+    displacement per unit floor motion times the floor displacement (0 where undefined).
+    """
+    from .analyze import floor_coordinates
+
+    band = (float(study.frequency_hz[0]), float(study.frequency_hz[-1]))
+    freq = case.judging_grid(band, SPEED_POINTS, _objective_band(study))
+    delta = floor_coordinates(study, model, matrices, case, 2 * np.pi * freq)
+    jac = _point_jacobian(study, model)
+    return freq, np.linalg.norm(delta @ jac.T, axis=1) * np.nan_to_num(case.displacement(freq))
 
 
 def _objective_band(study) -> tuple[float, float] | None:
