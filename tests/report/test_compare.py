@@ -93,25 +93,89 @@ def test_cli_prints_table_1(run):
     assert "0.179" in done.stdout and "5.25" in done.stdout
 
 
-def test_cli_json_and_figure(run, tmp_path):
+@pytest.fixture()
+def drawn(monkeypatch):
+    """The comparison figures the CLI draws, captured as it makes them (the files are
+    rendered from these): the data tests below read their lines back."""
+    import mountopt.report.plots as plots
+
+    figures = []
+    original = plots.comparison_figure
+
+    def capture(*args, **kwargs):
+        figures.append(original(*args, **kwargs))
+        return figures[-1]
+
+    monkeypatch.setattr(plots, "comparison_figure", capture)
+    return figures
+
+
+def _panels(figure) -> dict:
+    return {ax.get_title(): ax for ax in figure.axes if ax.get_title().startswith("mount ")}
+
+
+def _lines(ax) -> dict:
+    return {line.get_label(): line for line in ax.get_lines()}
+
+
+def test_cli_json_md_and_figure_hold_the_librarys_comparison(run, tmp_path, drawn, lathe_result):
+    """``compare --json --out``: the JSON rows, the Markdown table and the figure's lines are
+    the library's ``compare`` of the same files (equal: the same floats, formatted the same
+    way; the figure's model curve is analyze's vertical displacement in mm to 1e-12)."""
     done = run("compare", LATHE_3DOF, "-m", LATHE_MEASURED, "--json", "--out", tmp_path)
     assert done.exit_code == 0, done.output
     document = json.loads(done.stdout)
+    # the CLI passes the hammer's force, the lathe's excitation amplitude (100 N)
+    table = compare(lathe_result, read_measured(LATHE_MEASURED), force_n=100.0)
+    assert document == json.loads(table.to_json())
     assert document["excitation"] == "impact hammer" and document["force_n"] == 100.0
-    assert len(document["rows"]) == 8
-    assert document["rows"][0]["measured"] == pytest.approx(0.179e-3)
-    assert (tmp_path / "comparison.png").stat().st_size > 5_000
+    columns, cells = table.layout(DisplayUnits("mm"))
+    rows = [
+        [cell.strip() for cell in line.strip().strip("|").split("|")]
+        for line in (tmp_path / "comparison.md").read_text().splitlines()
+        if line.startswith("|")
+    ]
+    assert rows[0] == columns and rows[2:] == cells  # header, rule, then the library's cells
+    (figure,) = drawn
+    panels = _panels(figure)
+    response = {m.name: m for m in lathe_result.responses[0].mounts}
+    amplitude = {r.mount: r.measured for r in table.block("amplitude")}
+    peak_hz = {r.mount: r.measured for r in table.block("frequency")}
+    assert sorted(panels) == [f"mount {n}, y" for n in sorted(amplitude)]
+    for name in amplitude:
+        lines = _lines(panels[f"mount {name}, y"])
+        np.testing.assert_allclose(
+            lines["model"].get_ydata(),
+            1e3 * np.asarray(response[name].displacement_m["y"]),
+            rtol=1e-12,
+        )
+        star = lines["measured peak"]
+        assert star.get_xdata()[0] == peak_hz[name]
+        assert star.get_ydata()[0] == pytest.approx(1e3 * amplitude[name], rel=1e-12)
     assert "<path" in (tmp_path / "comparison.svg").read_text()
-    assert "| measuring point |" in (tmp_path / "comparison.md").read_text()
+    assert (tmp_path / "comparison.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_cli_overlays_measured_frfs(run, tmp_path, perturbed_frfs):
+def test_cli_overlays_measured_frfs(run, tmp_path, perturbed_frfs, drawn, lathe_result):
+    """Receptances (m/N) in a UFF: each panel's measured curve is the channel times the
+    hammer's 100 N, in mm, on the channel's own frequencies. Frequencies to 1e-12; values to
+    1e-10: the file keeps the real and imaginary parts as ASCII numbers of about 12 digits,
+    and the magnitude read back differs by up to 5e-12 relative."""
     from mountopt.measured import write_uff58
 
     write_uff58(tmp_path / "m.uff", perturbed_frfs)
     done = run("compare", LATHE_3DOF, "-m", tmp_path / "m.uff", "--out", tmp_path / "out")
     assert done.exit_code == 0, done.output
-    assert (tmp_path / "out" / "comparison.svg").stat().st_size > 20_000
+    (figure,) = drawn
+    panels = _panels(figure)
+    assert len(panels) == len(perturbed_frfs)
+    for frf in perturbed_frfs:
+        lines = _lines(panels[f"mount {frf.channel}, y"])
+        np.testing.assert_allclose(lines["measured"].get_xdata(), frf.frequency_hz, rtol=1e-12)
+        np.testing.assert_allclose(
+            lines["measured"].get_ydata(), 1e3 * 100.0 * frf.magnitude, rtol=1e-10
+        )
+    assert "<path" in (tmp_path / "out" / "comparison.svg").read_text()
 
 
 @pytest.mark.parametrize(
