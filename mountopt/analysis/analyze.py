@@ -63,7 +63,7 @@ from .speed import (
     running_figures,
 )
 from .statics import StaticSummary, static_summary
-from .support import floor_band_warnings, free_motion_warnings
+from .support import floor_band_warnings, free_motion_warnings, held_reaction_warnings
 
 if TYPE_CHECKING:
     from ..model import Problem
@@ -451,6 +451,7 @@ def analyze_study(study: Study) -> AnalysisResult:
         *_table_warnings(study, model),
         *method_warnings,
         *free_motion_warnings(support),
+        *held_reaction_warnings(study, statics),
         *floor_band_warnings(study, model, matrices),
         *broken,
     ]
