@@ -14,6 +14,10 @@ out of the window: the factor comes from the exact modal sensitivities (:mod:`.s
 f ≈ f₀ c^g with g = ∂ln f/∂ln c), refined by re-analysis, and the result of the final
 re-analysis (modes, isolation, static deflection) is what is reported, never the prediction
 alone.
+
+Where a user would move mounts instead, :mod:`.moves` gives verified moves: the elastic
+centre put under the centre of gravity for a broken tilt or load rating, the mounts spread or
+drawn in for isolation broken by a rocking mode (``Advice.moves``).
 """
 
 from __future__ import annotations

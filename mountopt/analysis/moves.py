@@ -270,13 +270,7 @@ def position_remedies(
         for check in level:
             remedy = None if not found else _centre_remedy(result, check, *found)
             if remedy is None:
-                notes.append(
-                    f"{check.constraint}: the elastic centre of the mounts already stands under "
-                    "the centre of gravity: moving them together does not change it"
-                    if found == ()
-                    else f"{check.constraint}: moving the mounts so that their elastic centre "
-                    "stands under the centre of gravity does not meet it"
-                )
+                notes.append(f"{check.constraint}: {_why_not_centred(found)}")
             else:
                 remedies.append(remedy)
     iso = next((c for c in broken if c.constraint == "isolation"), None)
@@ -289,6 +283,22 @@ def position_remedies(
                 "distances from the centre of gravity isolates this machine"
             )
     return remedies, notes
+
+
+def _why_not_centred(found) -> str:
+    """Why no centring move meets a check: already centred, no secant stiffness, or the
+    centred design still breaks it."""
+    if found == ():
+        return (
+            "the elastic centre of the mounts already stands under the centre of gravity: "
+            "moving them together does not change it"
+        )
+    if found is None:
+        return "a mount carries no load (no secant stiffness): no centring move is proposed"
+    return (
+        "moving the mounts so that their elastic centre stands under the centre of gravity "
+        "does not meet it"
+    )
 
 
 def _rocking(result: AnalysisResult) -> bool:

@@ -192,3 +192,19 @@ def test_every_move_on_random_boxes_is_verified_through_the_problem():
         # a factor whose forces overflowed, before the bound was checked ahead of the step)
         assert all(1 / MAX_FACTOR <= r.factor <= MAX_FACTOR for r in advice.remedies)
     assert proposed >= 15  # the instances do exercise the moves
+
+
+def test_a_centred_machine_gets_no_centring_and_is_told_why():
+    """Centre of gravity over the mounts' centre: every hard mount carries 1471 N, under its
+    1500 N minimum. Moving them together cannot change that; the note says the elastic
+    centre already stands under the centre of gravity, and no move is proposed for it."""
+    result = mountopt.analyze(_box((20.0, 40.0), kind="hard"))
+    broken = [c.constraint for c in result.design_checks if c.ok is False]
+    assert {f"load_range:M{i}" for i in range(1, 5)} <= set(broken)
+    advice = advise(result)
+    assert not [m for m in advice.moves if m.action == "centre"]
+    for i in range(1, 5):
+        assert (
+            f"load_range:M{i}: the elastic centre of the mounts already stands under the centre "
+            "of gravity" in "\n".join(advice.notes)
+        )

@@ -20,7 +20,7 @@ import mountopt
 from mountopt.analysis import build_study
 from mountopt.analysis.statics import static_summary
 from mountopt.analysis.support import held_reaction, model_warnings
-from mountopt.dynamics import COORDINATES, Model, assemble
+from mountopt.dynamics import Model, assemble
 
 from .test_advice_moves import ROOT, _box
 
