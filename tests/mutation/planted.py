@@ -1,10 +1,13 @@
 """Plant the bugs of issue 19 one at a time and check that the suite catches each.
 
-    python tests/mutation/planted.py [--only NAME]   (or `make planted`; not in CI)
+    python tests/mutation/planted.py [--set issue|fresh|all] [--only NAME]
+                                     (or `make planted`: every set; not in CI)
     python tests/mutation/planted.py --mutant MUTMUT_NAME --tests PATH [PATH ...]
 
-The six one-line bugs that the suite once let through, and the lever-arm sign flip that only
-a degenerate-model test caught. Each is applied to a copy of the tree (the working tree is
+Set ``issue``: the six one-line bugs that the suite once let through, and the lever-arm sign
+flip that only a degenerate-model test caught. Set ``fresh`` (:data:`FRESH`): a second round
+of realistic one-line bugs across the kernel, the batched engine, the search's bounds and
+cuts, symmetry and Pareto. Each is applied to a copy of the tree (the working tree is
 never touched) and the tests named for it are run there; the bug counts as caught when they
 fail. The code is found by its text anywhere under mountopt/, so the check survives files
 being moved; a bug whose text no longer exists is reported as "code changed" (update the
@@ -82,9 +85,183 @@ BUGS = (
     ),
 )
 
+#: Where each fresh bug is tested: the module's own tests and the edge tests.
+KERNEL = ("tests/dynamics", "tests/edges")
+BATCH = ("tests/batch", "tests/edges/test_isolation_edges.py")
+SEARCH = (
+    "tests/optimize/test_solve.py",
+    "tests/optimize/test_symmetry.py",
+    "tests/edges/test_symmetry_units.py",
+)
+SYM = (
+    "tests/edges/test_symmetry_units.py",
+    "tests/edges/test_symmetry_guards.py",
+    "tests/optimize/test_symmetry.py",
+)
+PARETO = ("tests/edges/test_pareto_edges.py", "tests/sweep/test_pareto.py")
+
+#: The second round (issue 19, "Done when"): fresh realistic one-line bugs, not the six above,
+#: across the kernel, the batched engine, the search's bounds and cuts, symmetry and Pareto.
+FRESH = (
+    Planted(
+        "assembly: lever arm from the origin, not the body's centre of gravity",
+        "r = positions[rows] - cogs[body]",
+        "r = positions[rows]",
+        KERNEL,
+    ),
+    Planted(
+        "assembly: hysteretic matrix from the viscous damping, not the stiffness",
+        "loss = np.array([e.loss_factor6 for e in elements]).reshape(-1, 6) * stiffness",
+        "loss = np.array([e.loss_factor6 for e in elements]).reshape(-1, 6) * damping",
+        KERNEL,
+    ),
+    Planted(
+        "modes: modal constant a_r without the factor 2 of 2 lambda_r u^T M u",
+        "modal_constants = 2.0 * eigenvalues * np.einsum",
+        "modal_constants = eigenvalues * np.einsum",
+        KERNEL,
+    ),
+    Planted(
+        "modes: damping ratio sign flipped",
+        "np.divide(-self.eigenvalues.real, mag",
+        "np.divide(self.eigenvalues.real, mag",
+        KERNEL,
+    ),
+    Planted(
+        "response: viscous mount force in phase with the deformation (i dropped)",
+        "dynamic = local_stiffness + 1j * omega[..., None] * element.damping",
+        "dynamic = local_stiffness + omega[..., None] * element.damping",
+        KERNEL,
+    ),
+    Planted(
+        "response: modal sum with the conjugate pole weight",
+        "w_imag = -imag * scale",
+        "w_imag = imag * scale",
+        KERNEL,
+    ),
+    Planted(
+        "statics: compression sign flipped (extension counted as compression)",
+        "return -self.deformation[:, 1]",
+        "return self.deformation[:, 1]",
+        KERNEL,
+    ),
+    Planted(
+        "batch: load range met when any mount is within its rating",
+        "load_ok = np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1)",
+        "load_ok = np.any((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1)",
+        BATCH,
+    ),
+    Planted(
+        "batch: isolation ratio inverted (below / low)",
+        "low / np.where(below > 0, below, 1)",
+        "np.where(below > 0, below, 1) / low",
+        BATCH,
+    ),
+    Planted(
+        "batch: one frequency too many zeroed as a free motion (< -> <=)",
+        "freq[np.arange(freq.shape[1])[None, :] < state.free_count[:, None]] = 0.0",
+        "freq[np.arange(freq.shape[1])[None, :] <= state.free_count[:, None]] = 0.0",
+        BATCH,
+    ),
+    Planted(
+        "batch: frequency tables read at omega [rad/s] instead of f [Hz]",
+        "freq = (omega[rows, modes] / (2 * np.pi))[:, None]",
+        "freq = omega[rows, modes][:, None]",
+        BATCH,
+    ),
+    Planted(
+        "batch: static load from the nominal, not the secant, stiffness",
+        "load = k_static[..., 1] * compression",
+        "load = k_nominal[..., 1] * compression",
+        BATCH,
+    ),
+    Planted(
+        "search: frequency cut on overlap with the window, not containment",
+        "return np.any((lam_lo >= window[0]) & (lam_hi <= window[1]), axis=1)",
+        "return np.any((lam_hi >= window[0]) & (lam_lo <= window[1]), axis=1)",
+        SEARCH,
+    ),
+    Planted(
+        "search: window in rad/s compared with eigenvalues in (rad/s)^2",
+        "self.window = ((2 * np.pi * speed[0] / ratio) ** 2, (2 * np.pi * speed[1] * ratio) ** 2)",
+        "self.window = (2 * np.pi * speed[0] / ratio, 2 * np.pi * speed[1] * ratio)",
+        SEARCH,
+    ),
+    Planted(
+        "search: cost cut also cuts ties (> -> >=, margin dropped)",
+        "return bound > threshold * (1 + 2 * TIE)",
+        "return bound >= threshold",
+        SEARCH,
+    ),
+    Planted(
+        "search: children labelled in the wrong order (repeat for tile)",
+        "children = np.hstack([children, np.tile(np.arange(size), len(nodes))[:, None]])",
+        "children = np.hstack([children, np.repeat(np.arange(size), len(nodes))[:, None]])",
+        SEARCH,
+    ),
+    Planted(
+        "search: threshold is the best, not the keep-th best, objective",
+        "local = self.ranked[keep - 1][0] if len(self.ranked) >= keep else np.inf",
+        "local = self.ranked[0][0] if len(self.ranked) >= keep else np.inf",
+        SEARCH,
+    ),
+    Planted(
+        "search: leaf bound cuts ties (> -> >=, margin dropped)",
+        "cut |= force > threshold * (1 + 2 * TIE)",
+        "cut |= force >= threshold",
+        SEARCH,
+    ),
+    Planted(
+        "search: softest completion uses the stiffest candidate (min -> max)",
+        "self.k_lo[g][:, : self.sizes[i]].min(axis=1)",
+        "self.k_lo[g][:, : self.sizes[i]].max(axis=1)",
+        SEARCH,
+    ),
+    Planted(
+        "symmetry: self-mirrored designs not canonical (>= -> >)",
+        "keep &= value >= 0",
+        "keep &= value > 0",
+        SYM,
+    ),
+    Planted(
+        "symmetry: rotations mapped as vectors, not pseudo-vectors",
+        "signs = np.concatenate([np.diag(q), -np.diag(q)])",
+        "signs = np.concatenate([np.diag(q), np.diag(q)])",
+        SYM,
+    ),
+    Planted(
+        "symmetry: group not closed under composition (half turn missing)",
+        "frontier.append(tuple(np.array(p)[list(other)]))",
+        "pass",
+        SYM,
+    ),
+    Planted(
+        "symmetry: floor-wave travel-time check dropped",
+        "if not _close(delays, delays[mount_perm], np.abs(delays).max(initial=0.0) + 1e-12):",
+        "if False:",
+        SYM,
+    ),
+    Planted(
+        "pareto: domination needs better in every objective (any -> all)",
+        "out |= np.any(np.all(not_worse, axis=2) & np.any(better, axis=2), axis=1)",
+        "out |= np.any(np.all(not_worse, axis=2) & np.all(better, axis=2), axis=1)",
+        PARETO,
+    ),
+    Planted(
+        "pareto: streaming front keeps rows with one missing objective (all -> any)",
+        "rows = rows[np.all(np.isfinite(values), axis=1)]",
+        "rows = rows[np.any(np.isfinite(values), axis=1)]",
+        PARETO,
+    ),
+)
+
 #: Tests that fail on purpose until the bug they found is fixed (see tests/README.md).
 KNOWN_FAILING = (
-    "tests/edges/test_static_equilibrium.py::test_a_mechanism_under_gravity_gets_no_false_equilibrium",
+    # fail on main (2026-12-23): a rank-one matrix plus 1e-300 I that this numpy solves within
+    # the backward-error bound; two designs that tie where the test expects one of them
+    "tests/dynamics/test_repeated_poles.py::test_the_direct_fallback_is_verified_by_its_residual",
+    "tests/optimize/test_symmetry.py::test_asymmetric_data_disables_the_mirror_and_the_optimum_"
+    "equals_enumeration[floor wave along x]",
 )
 
 
@@ -131,11 +308,13 @@ def mutant_bug(name: str, tests: list[str]) -> Planted:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--set", choices=("issue", "fresh", "all"), default="all")
     parser.add_argument("--only", help="run the bugs whose name contains this text")
     parser.add_argument("--mutant", action="append", help="a mutmut mutant name (repeatable)")
     parser.add_argument("--tests", nargs="+", default=["tests/edges", "tests/dynamics"])
     args = parser.parse_args(argv)
-    bugs = [mutant_bug(m, args.tests) for m in args.mutant] if args.mutant else BUGS
+    sets = {"issue": BUGS, "fresh": FRESH, "all": BUGS + FRESH}
+    bugs = [mutant_bug(m, args.tests) for m in args.mutant] if args.mutant else sets[args.set]
     missed = 0
     for bug in bugs:
         if args.only and args.only not in bug.name:
