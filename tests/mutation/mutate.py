@@ -1,11 +1,16 @@
 """Mutation testing of the kernel and the optimiser with mutmut (`make mutate`; not in CI).
 
-    python tests/mutation/mutate.py [FILE ...] [--fresh] [--report-only]
+    python tests/mutation/mutate.py [FILE ...] [--fresh] [--report-only] [--sample N [--seed S]]
 
 FILE: source files to mutate (default: every module of ``MODULES`` below). The run is
 incremental: mutmut keeps its verdicts in ``mutants/`` and re-tests only the mutants of
 functions that changed; this driver also re-tests the survivors of the files asked for (a new
 test may kill them) unless ``--report-only``. ``--fresh`` forgets every verdict of those files.
+
+``--sample N`` runs, per file, N of its mutants drawn at random with a fixed seed (``--seed``,
+default 0) among those without a verdict: for a module too large to finish in the time at
+hand. The report then says "sampled" and counts the mutants not run; a sample's score is not
+the module's.
 
 Each mutant runs only the tests that call the mutated function (mutmut's stats run finds
 them), in a forked child, niced, one at a time (the machine's 2 cores are shared).
@@ -21,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import random
 import subprocess
 import sys
 import tomllib
@@ -43,6 +49,7 @@ MODULES = (
     "mountopt/dynamics/modes.py",
     "mountopt/dynamics/response.py",
     "mountopt/dynamics/base_excitation.py",
+    "mountopt/dynamics/condensation.py",
     "mountopt/dynamics/decoupling.py",
     "mountopt/dynamics/frequency_dependent.py",
     "mountopt/dynamics/nonlinear.py",
@@ -74,20 +81,21 @@ def load_meta(path: str) -> dict:
     return json.loads(meta.read_text()) if meta.exists() else {"exit_code_by_key": {}}
 
 
-def reset(path: str, fresh: bool) -> int:
-    """Forget the survivors (or, fresh, every verdict) of one file, so they run again."""
+def reset(path: str, fresh: bool) -> list[str]:
+    """Forget the survivors (or, fresh, every verdict) of one file, so they run again; their
+    names."""
     meta_path = MUTANTS / (path + ".meta")
     if not meta_path.exists():
-        return 0
+        return []
     meta = json.loads(meta_path.read_text())
     codes = meta["exit_code_by_key"]
-    count = 0
+    names = []
     for key, code in codes.items():
         if code is not None and (fresh or code not in KILLED):
             codes[key] = None
-            count += 1
+            names.append(key)
     meta_path.write_text(json.dumps(meta, indent=4))
-    return count
+    return names
 
 
 def diff_of(name: str) -> tuple[str, str]:
@@ -130,11 +138,39 @@ def report(paths: list[str]) -> tuple[str, list[str]]:
                 open_survivors.append(f"{name}\n    - {removed}\n    + {added}")
         judged = len(codes) - not_run - equivalent
         score = f"{100.0 * killed / judged:.1f} %" if judged else "–"
+        run = "full" if not not_run else f"sampled, {len(codes) - not_run} of {len(codes)}"
         rows.append(
             f"| `{path}` | {len(codes)} | {killed} | {len(survivors)} | {equivalent} | "
-            f"{not_run} | {score} |"
+            f"{not_run} | {score} ({run}) |"
         )
     return "\n".join(rows), open_survivors
+
+
+def generate(env: dict) -> None:
+    """Create the mutants and the stats (which test calls which function) if not yet there.
+
+    mutmut does both at the start of every run; a run asked for a mutant name that matches
+    nothing stops right after them (it then exits with an assertion: expected here).
+    """
+    if (
+        all((MUTANTS / (p + ".meta")).exists() for p in MODULES)
+        and (MUTANTS / "mutmut-stats.json").exists()
+    ):
+        return
+    command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", "no_such_mutant_*"]
+    subprocess.run(command, cwd=ROOT, env=env, check=False, capture_output=True)
+
+
+def sample(paths: list[str], size: int, seed: int, again: set[str]) -> list[str]:
+    """Per file, ``size`` of its mutants never run (not in ``again``), drawn with a fixed
+    seed."""
+    rng = random.Random(seed)
+    names = []
+    for path in paths:
+        codes = load_meta(path)["exit_code_by_key"]
+        open_names = sorted(k for k, c in codes.items() if c in NOT_RUN and k not in again)
+        names += rng.sample(open_names, min(size, len(open_names)))
+    return names
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -142,6 +178,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("files", nargs="*", help="source files (default: all covered)")
     parser.add_argument("--fresh", action="store_true", help="re-test every mutant")
     parser.add_argument("--report-only", action="store_true", help="print the scores only")
+    parser.add_argument("--sample", type=int, help="mutants drawn per file (seeded)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of --sample")
     args = parser.parse_args(argv)
     paths = [str(Path(f)) for f in args.files] or list(MODULES)
     unknown = [p for p in paths if p not in MODULES]
@@ -150,9 +188,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONDONTWRITEBYTECODE="1")
     if not args.report_only:
-        for path in paths:
-            reset(path, args.fresh)
+        if args.sample is not None:
+            generate(env)
+        again = [name for path in paths for name in reset(path, args.fresh)]
         names = [module_name(p) + ".*" for p in paths]
+        if args.sample is not None:  # the survivors and fresh ones asked for again, and a sample
+            names = again + sample(paths, args.sample, args.seed, set(again))
         command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", *names]
         subprocess.run(command, cwd=ROOT, env=env, check=False)
     table, survivors = report(paths)
