@@ -311,10 +311,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--set", choices=("issue", "fresh", "all"), default="all")
     parser.add_argument("--only", help="run the bugs whose name contains this text")
     parser.add_argument("--mutant", action="append", help="a mutmut mutant name (repeatable)")
-    parser.add_argument("--tests", nargs="+", default=["tests/edges", "tests/dynamics"])
+    parser.add_argument(
+        "--tests",
+        nargs="+",
+        help="tests to run instead (default: each bug's; mutants: edges, dynamics)",
+    )
     args = parser.parse_args(argv)
     sets = {"issue": BUGS, "fresh": FRESH, "all": BUGS + FRESH}
-    bugs = [mutant_bug(m, args.tests) for m in args.mutant] if args.mutant else sets[args.set]
+    tests = args.tests or ["tests/edges", "tests/dynamics"]
+    bugs = [mutant_bug(m, tests) for m in args.mutant] if args.mutant else sets[args.set]
+    if args.tests and not args.mutant:
+        bugs = [Planted(b.name, b.old, b.new, tuple(args.tests)) for b in bugs]
     missed = 0
     for bug in bugs:
         if args.only and args.only not in bug.name:
