@@ -24,31 +24,39 @@ from ..optimize.small_problems import box_problem
 KEEP = 7
 
 
-def _case(seed: int) -> BoxCase:
+def _case(seed: int) -> tuple[BoxCase, tuple[str, ...]]:
+    """A random box and its candidate list in a random order: the search visits the cheapest
+    child first, so with the types not listed by price its visiting order is not the
+    lexicographic order of the choices that breaks ties."""
     rng = np.random.default_rng(seed)
     low = float(rng.uniform(8.0, 40.0))
-    return BoxCase(
+    case = BoxCase(
         x0=float(rng.uniform(-0.3, 0.3)),
         z0=float(rng.uniform(-0.2, 0.2)),
         speed=(low, float(low * rng.uniform(1.3, 3.0))),
         ratio=float(rng.uniform(1.1, 1.8)),
     )
+    return case, tuple(str(t) for t in rng.permutation(["soft", "medium", "hard"]))
 
 
-def _plain_ranked(case: BoxCase, objective: str) -> list[tuple[float, tuple[int, ...]]]:
-    """The keep best feasible designs by (objective, choice), choices as indices 0..2."""
-    index = {"soft": 0, "medium": 1, "hard": 2}
+def _plain_ranked(case: BoxCase, candidates, objective: str) -> list[tuple[float, tuple]]:
+    """The keep best feasible designs by (objective, choice), choices as candidate indices."""
     rows = [
-        (getattr(d, objective), tuple(index[t] for t in d.types))
-        for d in every_design(case)
+        (getattr(d, objective), tuple(candidates.index(t) for t in d.types))
+        for d in every_design(case, candidates)
         if d.feasible
     ]
     return sorted(rows)[:KEEP]
 
 
-def _searched(case: BoxCase, objective: str, **options):
+def _searched(case: BoxCase, candidates, objective: str, **options):
     problem = box_problem(
-        x0=case.x0, z0=case.z0, speed=case.speed, ratio=case.ratio, objective=objective
+        x0=case.x0,
+        z0=case.z0,
+        speed=case.speed,
+        ratio=case.ratio,
+        objective=objective,
+        candidates=candidates,
     )
     evaluator = LayoutEvaluator(design_space(problem))
     result = search_types(evaluator, objective=objective, keep=KEEP, batch=5, **options)
@@ -68,9 +76,9 @@ def test_the_ranked_designs_of_the_bounded_search_are_the_brute_force_best(objec
     # batch=5 makes the search expand and cut level by level in many small batches.
     cut_some = 0
     for seed in SEEDS:
-        case = _case(seed)
-        expected = _plain_ranked(case, objective)
-        result, ranked = _searched(case, objective)
+        case, candidates = _case(seed)
+        expected = _plain_ranked(case, candidates, objective)
+        result, ranked = _searched(case, candidates, objective)
         assert len(ranked) == len(expected), seed
         for (value, choice), (want, want_choice) in zip(ranked, expected, strict=True):
             assert value == pytest.approx(want, rel=1e-9), seed
@@ -89,11 +97,43 @@ def test_the_bounded_search_finds_every_feasible_design_when_few_are_feasible():
     # incumbent's threshold stays infinite).
     checked = 0
     for seed in range(60):
-        case = _case(1000 + seed)
-        feasible = [d for d in every_design(case) if d.feasible]
+        case, candidates = _case(1000 + seed)
+        feasible = [d for d in every_design(case, candidates) if d.feasible]
         if not 0 < len(feasible) < KEEP:
             continue
-        _, ranked = _searched(case, "transmissibility")
+        _, ranked = _searched(case, candidates, "transmissibility")
         assert len(ranked) == len(feasible), seed
         checked += 1
     assert checked >= 3
+
+
+def test_the_leaf_bound_never_cuts_a_design_tying_the_threshold():
+    # The leaf bound (the objective over a subset of the speeds) cuts a design only when it
+    # is strictly above the keep-th best by more than the tie band (2·TIE relative): a
+    # design whose own objective equals the threshold, or lies within the band below it,
+    # must stay, or which of two tied designs is ranked depends on the search order. The
+    # subset holds both ends of the speed range, where the floor force of most of these
+    # designs peaks, so for them the bound equals the objective (checked below).
+    from mountopt.optimize.discrete import TIE, _speed_subset_cut, speed_subset_bound
+
+    for seed in range(6):
+        case, candidates = _case(seed)
+        problem = box_problem(
+            x0=case.x0, z0=case.z0, speed=case.speed, ratio=case.ratio, candidates=candidates
+        )
+        evaluator = LayoutEvaluator(design_space(problem))
+        choices = np.array(np.meshgrid(*[range(3)] * 4, indexing="ij")).reshape(4, -1).T
+        full = evaluator.transmissibility(choices)
+        bound, _ = speed_subset_bound(evaluator, choices)
+        assert np.all(bound <= full * (1 + 1e-12))  # a lower bound (max over a subset)
+        tight = np.abs(bound - full) <= 1e-12 * full
+        assert tight.sum() >= 10, seed  # the tie case is exercised on many designs
+        for threshold in (full, full * (1 - 0.5 * TIE)):
+            for i in np.flatnonzero(tight):
+                cut = _speed_subset_cut(
+                    evaluator, choices[i : i + 1], "transmissibility", float(threshold[i])
+                )
+                assert not cut[0], (seed, i)
+        # and it does cut a design clearly above the threshold
+        cut = _speed_subset_cut(evaluator, choices, "transmissibility", float(full.min()))
+        assert cut[full > full.min() * 1.01].all()
