@@ -1,0 +1,139 @@
+"""The search's bounds and cuts against a plain brute force, over the whole ranked list.
+
+`optimize/test_solve.py` compares the optimum of a few problems; a bound that cuts a design
+of the best few (a threshold taken from the best instead of the keep-th best, a cut that also
+removes ties, a window in the wrong units, children labelled in the wrong order) can leave
+the optimum alone. Here random box problems (off-centre centre of gravity, random running
+speeds and isolation ratios, so that the frequency cut bites at different depths) are
+searched with every bound on and compared, design by design, with the ``keep`` best feasible
+designs of `optimize/plain_reference.py` (numpy/scipy per design, no mountopt code).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mountopt.optimize import design_space
+from mountopt.optimize.discrete import search_types
+from mountopt.optimize.evaluate import LayoutEvaluator
+
+from ..optimize.plain_reference import BoxCase, every_design
+from ..optimize.small_problems import box_problem
+
+KEEP = 7
+
+
+def _case(seed: int) -> tuple[BoxCase, tuple[str, ...]]:
+    """A random box and its candidate list in a random order: the search visits the cheapest
+    child first, so with the types not listed by price its visiting order is not the
+    lexicographic order of the choices that breaks ties."""
+    rng = np.random.default_rng(seed)
+    low = float(rng.uniform(8.0, 40.0))
+    case = BoxCase(
+        x0=float(rng.uniform(-0.3, 0.3)),
+        z0=float(rng.uniform(-0.2, 0.2)),
+        speed=(low, float(low * rng.uniform(1.3, 3.0))),
+        ratio=float(rng.uniform(1.1, 1.8)),
+    )
+    return case, tuple(str(t) for t in rng.permutation(["soft", "medium", "hard"]))
+
+
+def _plain_ranked(case: BoxCase, candidates, objective: str) -> list[tuple[float, tuple]]:
+    """The keep best feasible designs by (objective, choice), choices as candidate indices."""
+    rows = [
+        (getattr(d, objective), tuple(candidates.index(t) for t in d.types))
+        for d in every_design(case, candidates)
+        if d.feasible
+    ]
+    return sorted(rows)[:KEEP]
+
+
+def _searched(case: BoxCase, candidates, objective: str, **options):
+    problem = box_problem(
+        x0=case.x0,
+        z0=case.z0,
+        speed=case.speed,
+        ratio=case.ratio,
+        objective=objective,
+        candidates=candidates,
+    )
+    evaluator = LayoutEvaluator(design_space(problem))
+    result = search_types(evaluator, objective=objective, keep=KEEP, batch=5, **options)
+    return result, [(v, tuple(int(x) for x in c)) for v, c in result.ranked]
+
+
+SEEDS = range(24)
+
+
+@pytest.mark.parametrize("objective", ["transmissibility", "cost"])
+def test_the_ranked_designs_of_the_bounded_search_are_the_brute_force_best(objective):
+    # Each instance: the ranked list (values and designs) equals the plain reference's keep
+    # best. Values to 1e-9 relative (the reference solves each design's 6×6 system on its
+    # own; the search batches them), designs exactly: costs are sums of integer prices, so
+    # their ties are exact and broken by the choice in both; the transmissibilities of
+    # different designs of these asymmetric boxes are far apart (checked below).
+    # batch=5 makes the search expand and cut level by level in many small batches.
+    cut_some = 0
+    for seed in SEEDS:
+        case, candidates = _case(seed)
+        expected = _plain_ranked(case, candidates, objective)
+        result, ranked = _searched(case, candidates, objective)
+        assert len(ranked) == len(expected), seed
+        for (value, choice), (want, want_choice) in zip(ranked, expected, strict=True):
+            assert value == pytest.approx(want, rel=1e-9), seed
+            assert choice == want_choice, seed
+        if objective == "transmissibility" and len(expected) > 1:
+            values = np.array([v for v, _ in expected])
+            assert np.all(np.diff(values) > 1e-7 * values[1:]), seed  # no near-ties
+        cut_some += result.pruned + result.response_cut > 0
+    # the bounds cut on most instances, so each cut is exercised against the reference
+    assert cut_some >= len(SEEDS) // 2
+
+
+def test_the_bounded_search_finds_every_feasible_design_when_few_are_feasible():
+    # With keep above the number of feasible designs, ranked must hold all of them: no
+    # bound may cut a feasible design (the frequency cut is the only cut then, as the
+    # incumbent's threshold stays infinite).
+    checked = 0
+    for seed in range(60):
+        case, candidates = _case(1000 + seed)
+        feasible = [d for d in every_design(case, candidates) if d.feasible]
+        if not 0 < len(feasible) < KEEP:
+            continue
+        _, ranked = _searched(case, candidates, "transmissibility")
+        assert len(ranked) == len(feasible), seed
+        checked += 1
+    assert checked >= 3
+
+
+def test_the_leaf_bound_never_cuts_a_design_tying_the_threshold():
+    # The leaf bound (the objective over a subset of the speeds) cuts a design only when it
+    # is strictly above the keep-th best by more than the tie band (2·TIE relative): a
+    # design whose own objective equals the threshold, or lies within the band below it,
+    # must stay, or which of two tied designs is ranked depends on the search order. The
+    # subset holds both ends of the speed range, where the floor force of most of these
+    # designs peaks, so for them the bound equals the objective (checked below).
+    from mountopt.optimize.discrete import TIE, _speed_subset_cut, speed_subset_bound
+
+    for seed in range(6):
+        case, candidates = _case(seed)
+        problem = box_problem(
+            x0=case.x0, z0=case.z0, speed=case.speed, ratio=case.ratio, candidates=candidates
+        )
+        evaluator = LayoutEvaluator(design_space(problem))
+        choices = np.array(np.meshgrid(*[range(3)] * 4, indexing="ij")).reshape(4, -1).T
+        full = evaluator.transmissibility(choices)
+        bound, _ = speed_subset_bound(evaluator, choices)
+        assert np.all(bound <= full * (1 + 1e-12))  # a lower bound (max over a subset)
+        tight = np.abs(bound - full) <= 1e-12 * full
+        assert tight.sum() >= 10, seed  # the tie case is exercised on many designs
+        for threshold in (full, full * (1 - 0.5 * TIE)):
+            for i in np.flatnonzero(tight):
+                cut = _speed_subset_cut(
+                    evaluator, choices[i : i + 1], "transmissibility", float(threshold[i])
+                )
+                assert not cut[0], (seed, i)
+        # and it does cut a design clearly above the threshold
+        cut = _speed_subset_cut(evaluator, choices, "transmissibility", float(full.min()))
+        assert cut[full > full.min() * 1.01].all()
