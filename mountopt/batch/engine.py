@@ -368,6 +368,7 @@ class BatchEvaluator:
         screen: Evaluation | None = None,
         method: str = "auto",
         speeds: np.ndarray | None = None,
+        profile: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Floor-force ratio T and displacement of the design point over the running speeds.
 
@@ -390,22 +391,30 @@ class BatchEvaluator:
         speeds : numpy.ndarray, optional
             Indices into the 101 speeds: the maximum over that subset only (a lower bound of
             the full objective, for a search).
+        profile : bool
+            Return the values at every speed (max over the excitations only), each (D, F);
+            only with constant forces (``constant_forces``).
 
         Returns
         -------
         tuple of numpy.ndarray
-            T [-] and displacement [m], each (D,).
+            T [-] and displacement [m], each (D,) (or (D, F) with ``profile``).
         """
+        if profile and not self.constant_forces:
+            raise ValueError("a speed profile needs constant forces over one speed range")
         if not self.constant_forces:
             running = self.running_responses(group_choice, chunk, screen=screen, speeds=speeds)
             return running.transmissibility, running.displacement
         choice, k, factor = self._state(group_choice, screen)
         count = len(choice)
-        force = np.full(count, np.nan)
-        disp = np.full(count, np.nan)
+        omega = np.zeros(0) if self.speed_omega is None else self.speed_omega
+        omega = omega if speeds is None else omega[np.asarray(speeds)]
+        shape = (count, len(omega)) if profile else (count,)
+        force = np.full(shape, np.nan)
+        disp = np.full(shape, np.nan)
         if self.speed_omega is None or len(self.layout.amplitudes) == 0 or count == 0:
             return force, disp
-        omega = self.speed_omega if speeds is None else self.speed_omega[np.asarray(speeds)]
+        axes = 2 if profile else (1, 2)
         chosen = self.kernel.method_for(method)
         b = per_mount(self.candidates.b, choice)
         eta = per_mount(self.candidates.eta, choice)
@@ -421,9 +430,9 @@ class BatchEvaluator:
                     f, u = self.kernel.tabled(z, omega)
                 else:
                     f, u = self.kernel.responses(k[sl], b[sl], eta[sl], omega, chosen)
-                force[sl] = f.max(axis=(1, 2))
+                force[sl] = f.max(axis=axes)
                 if u is not None:
-                    disp[sl] = u.max(axis=(1, 2))
+                    disp[sl] = u.max(axis=axes)
         return force, disp
 
     def floor_force(
@@ -502,8 +511,12 @@ class BatchEvaluator:
         chunk: int = 16,
         *,
         screen: Evaluation | None = None,
+        points: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Motion of the design point under the floor excitations (passive isolation).
+
+        ``points``: indices into each excitation's judging grid (:meth:`floor_grid`); the
+        maxima over that subset only (lower bounds of the full values, for a search).
 
         Returns
         -------
@@ -525,6 +538,8 @@ class BatchEvaluator:
         eta = per_mount(self.candidates.eta, choice)
         for case in cases:
             freq = self.floor_grid(case)
+            if points is not None:
+                freq = freq[np.asarray(points)]
             omega = 2 * np.pi * freq
             floor = case.displacement(freq)
             for start in range(0, len(choice), chunk):

@@ -20,10 +20,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .evaluate import Evaluation, LayoutEvaluator
+from .leafbound import BOUND_SPEEDS, TIE, LeafBound, speed_subset_bound
 from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
-__all__ = ["DiscreteResult", "SearchOptions", "TypeSearch", "search_types"]
+__all__ = [
+    "BOUND_SPEEDS",
+    "DiscreteResult",
+    "SearchOptions",
+    "TypeSearch",
+    "search_types",
+    "speed_subset_bound",
+]
 
 
 @dataclass
@@ -261,12 +269,14 @@ class TypeSearch:
         self.perms = group_symmetries(space, evaluator) if options.use_symmetry else []
         self._frequency_bound_data()
         self._cost_bound_data()
+        self.leaf = LeafBound(evaluator, options.objective)
         self._fresh()
 
     def copy(self, shared=None) -> TypeSearch:
         """A new search with this one's bound data (symmetries, stiffness ranges, prices)."""
         other = copy.copy(self)
         other.shared = shared
+        other.leaf = LeafBound(self.evaluator, self.options.objective)
         other._fresh()
         return other
 
@@ -466,15 +476,14 @@ class TypeSearch:
                 result.closest = (leaves[i].copy(), _row(screen, i))
 
     def _leaf_bound(self, leaves: np.ndarray, ok: np.ndarray, screen: Evaluation) -> np.ndarray:
-        """Sound leaf bound: the objective on a subset of the 101 speeds is at most its max
-        over all of them; designs it puts above the keep-th best (or beyond a response bound)
-        are not evaluated in full. Strictly above: ties stay, so ``ranked`` does not depend
-        on the order of the search."""
-        threshold = self.threshold()
-        if not np.isfinite(threshold):
+        """Sound leaf bound (:mod:`mountopt.optimize.leafbound`): the objective on subsets of
+        its grid is at most its max over all of it; designs it puts above the keep-th best
+        (or beyond a response bound) are not evaluated in full. Strictly above: ties stay, so
+        ``ranked`` does not depend on the order of the search."""
+        if not self.leaf.active:
             return ok
         rows = screen.take(np.flatnonzero(ok))  # its static state is reused
-        cut = _speed_subset_cut(self.evaluator, leaves[ok], self.options.objective, threshold, rows)
+        cut = self.leaf.cut(leaves[ok], rows, self.threshold(), self.ranked)
         if not cut.any():
             return ok
         self.result.response_cut += int(cut.sum())
@@ -495,6 +504,8 @@ class TypeSearch:
             )
         self.ranked.extend((float(v), c.copy()) for v, c in zip(values, feasible, strict=True))
         self.ranked = _within_tie(self.ranked, keep)
+        if self.options.use_bounds and len(values):
+            self.leaf.learn(np.array([c for _, c in self.ranked[:keep]]))
         self.result.feasible += len(values)
         self._share()
 
@@ -513,9 +524,6 @@ class TypeSearch:
         return settle(self.evaluator, self.options, self.result, self.ranked, start)
 
 
-#: Relative band of objective values treated as ties [-]: the same design's objective differs
-#: by a few ulp (≈1e-16) between batches of other shapes, far below this.
-TIE = 1e-12
 #: Designs kept beyond ``keep`` for ties at the keep-th value (more: plain truncation, and
 #: which of the tied designs are listed may then depend on the search order).
 TIE_CAP = 1000
@@ -549,45 +557,6 @@ def settle(evaluator, options: SearchOptions, result: DiscreteResult, ranked, st
     result.ranked = ranked
     result.seconds = time.perf_counter() - start
     return result
-
-
-#: Indices into the 101 running speeds of the leaf bound: dense at the low end of the band,
-#: where an isolated machine's floor force peaks (above its suspension modes), and the ends.
-BOUND_SPEEDS = np.array([0, 1, 2, 3, 4, 6, 8, 11, 15, 20, 27, 36, 48, 64, 82, 100])
-
-
-def speed_subset_bound(
-    evaluator: LayoutEvaluator, leaves: np.ndarray, screen: Evaluation | None = None
-) -> tuple:
-    """(T, displacement) over :data:`BOUND_SPEEDS` only: lower bounds of the objective's max
-    over all 101 speeds (a max over a subset of a set is at most the max over the set).
-    ``screen``: a nominal screen of ``leaves`` whose static state is reused."""
-    return evaluator.responses(leaves, screen=screen, speeds=BOUND_SPEEDS)
-
-
-def _speed_subset_cut(evaluator, leaves, objective, threshold, screen=None) -> np.ndarray:
-    """Designs the speed-subset bound proves unable to enter the best few (or infeasible).
-
-    Strictly above the threshold with a relative margin of 2·:data:`TIE` (the subset's values
-    are computed in another batch shape and can differ in the last bits): a design tying the
-    keep-th best is never cut, and ``ranked`` does not depend on the search order.
-    """
-    design = evaluator.space.problem.design
-    uses_force = objective in ("transmissibility", "displacement")
-    bounded = design.max_transmissibility is not None or design.max_displacement is not None
-    if not (uses_force or bounded) or evaluator.study.speed_range_hz is None:
-        return np.zeros(len(leaves), dtype=bool)
-    force, disp = speed_subset_bound(evaluator, leaves, screen)
-    cut = np.zeros(len(leaves), dtype=bool)
-    if objective == "transmissibility":
-        cut |= force > threshold * (1 + 2 * TIE)
-    elif objective == "displacement":
-        cut |= disp > threshold * (1 + 2 * TIE)
-    if design.max_transmissibility is not None:
-        cut |= force > design.max_transmissibility
-    if design.max_displacement is not None:
-        cut |= disp > design.max_displacement
-    return cut
 
 
 def _robust_entrants(result, evaluator, leaves, values, ranked, keep, robust, chunk=64):
