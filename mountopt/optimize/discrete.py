@@ -4,8 +4,9 @@ Depth-first branch and bound over the mount groups, in batches. The bound is che
 stiffer mounts raise every natural frequency (Loewner order: C ⪯ C' ⇒ λ_i(C) ≤ λ_i(C') for
 every i, M fixed), so for a partial assignment every completion has its i-th frequency between
 that of the softest and that of the stiffest completion. A node is cut when some frequency's
-whole interval lies inside the isolation window. Nonlinear mounts enter with the range of
-their operating stiffness over their load rating, which every feasible design respects.
+whole interval lies inside an isolation window (one per forcing range). Nonlinear mounts
+enter with the range of their operating stiffness over their load rating, which every
+feasible design respects.
 Leaves are screened in batches (frequencies, static loads), then the objective is computed for
 the feasible ones; with mirror symmetry only one design per orbit is evaluated. Every leaf that
 is not cut is evaluated, so the best one found is the optimum over the whole space.
@@ -311,11 +312,7 @@ class TypeSearch:
         self.group_hi = [
             self.k_hi[g][:, : self.sizes[i]].max(axis=1) for i, g in enumerate(self.members)
         ]
-        speed = evaluator.study.speed_range_hz
-        self.window = None
-        if speed is not None:
-            ratio = evaluator.study.isolation_ratio
-            self.window = ((2 * np.pi * speed[0] / ratio) ** 2, (2 * np.pi * speed[1] * ratio) ** 2)
+        self.windows = isolation_windows(evaluator)
 
     def _cost_bound_data(self) -> None:
         """Per group and candidate the price of all its mounts; cheapest completions."""
@@ -373,7 +370,7 @@ class TypeSearch:
         below = int(np.prod(self.sizes[depth + 1 :]))
         if self.prices is not None:
             children = self._cut(children, self._cost_cut(children), below)
-        if self.options.use_bounds and self.window is not None and depth + 1 < self.n_groups:
+        if self.options.use_bounds and len(self.windows) and depth + 1 < self.n_groups:
             children = self._cut(children, self._frequency_cut(children), below)
         if self.prices is not None and len(children):
             # Cheapest first (the next batch is taken from the front): an early incumbent cuts
@@ -432,8 +429,7 @@ class TypeSearch:
                 hi[:, members] = self.group_hi[g]
         lam_lo = np.linalg.eigvalsh(evaluator._stiffness(lo, whitened=True))
         lam_hi = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))
-        window = self.window
-        return np.any((lam_lo >= window[0]) & (lam_hi <= window[1]), axis=1)
+        return inside_a_window(lam_lo, lam_hi, self.windows)
 
     # -- leaves ----------------------------------------------------------------------------------
     def _evaluate(self, nodes: np.ndarray) -> None:
@@ -557,6 +553,30 @@ def settle(evaluator, options: SearchOptions, result: DiscreteResult, ranked, st
     result.ranked = ranked
     result.seconds = time.perf_counter() - start
     return result
+
+
+def isolation_windows(evaluator: LayoutEvaluator) -> np.ndarray:
+    """The forbidden windows of the natural frequencies in ω², one row per forcing range,
+    (W, 2) [rad²/s²]: [(2π f_lo / r)², (2π f_hi · r)²] of each range's excitation frequencies
+    (its speeds times its orders), the windows the screen's isolation test uses
+    (:attr:`~mountopt.batch.BatchEvaluator.isolation_windows`); empty without forcing ranges."""
+    windows = evaluator.isolation_windows
+    if not windows:
+        return np.zeros((0, 2))
+    return (2 * np.pi * np.asarray(windows, dtype=float)) ** 2
+
+
+def inside_a_window(lam_lo: np.ndarray, lam_hi: np.ndarray, windows: np.ndarray) -> np.ndarray:
+    """Whether some mode's whole interval [λ_lo, λ_hi] lies inside some window, (N,).
+
+    Every completion of a node then has that mode inside that window (Loewner order: its
+    λ_i lies in [λ_i(softest), λ_i(stiffest)]), so it fails isolation; ``lam_lo``, ``lam_hi``
+    are (N, n) [rad²/s²], ``windows`` from :func:`isolation_windows`.
+    """
+    cut = np.zeros(len(lam_lo), dtype=bool)
+    for w0, w1 in windows:
+        cut |= np.any((lam_lo >= w0) & (lam_hi <= w1), axis=1)
+    return cut
 
 
 def _robust_entrants(result, evaluator, leaves, values, ranked, keep, robust, chunk=64):

@@ -9,9 +9,9 @@ The steps, each sound on its own:
    ε = Σ_s (2‖H_s‖ e_s + e_s²), e_s = √(max k_s)·|Δ_s|max·‖S_rot L⁻ᵀ‖ (K_s the stiffest
    candidate of the mount). By Weyl's inequality every eigenvalue moves by at most ε, and by
    Loewner order it lies between its values at the softest and stiffest completion, so an
-   assignment whose interval [λ_i(soft) − ε, λ_i(stiff) + ε] lies in the window for some i
-   fails isolation at every position of the regions. Only such assignments are excluded;
-   when all are, ``infeasible`` is proven over the regions.
+   assignment whose interval [λ_i(soft) − ε, λ_i(stiff) + ε] lies in a window (one per
+   forcing range) for some i fails isolation at every position of the regions. Only such
+   assignments are excluded; when all are, ``infeasible`` is proven over the regions.
 2. **Sampled positions.** Every remaining assignment is screened (batched) at the written
    positions, the region centres and seeded random positions in the regions; a design
    feasible at one of them is a verified design.
@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .discrete import _objective, _stiffness_ranges
+from .discrete import _objective, _stiffness_ranges, inside_a_window, isolation_windows
 from .evaluate import LayoutEvaluator
 from .space import DesignSpace
 
@@ -77,17 +77,15 @@ def region_slack(evaluator: LayoutEvaluator, space: DesignSpace) -> float:
 
 def _excluded(evaluator: LayoutEvaluator, choices: np.ndarray, eps: float) -> np.ndarray:
     """Assignments with a mode in the window at every position of the regions."""
-    speed = evaluator.study.speed_range_hz
-    if speed is None:
+    windows = isolation_windows(evaluator)
+    if not len(windows):
         return np.zeros(len(choices), dtype=bool)
-    w0 = (2 * np.pi * speed[0] / evaluator.study.isolation_ratio) ** 2
-    w1 = (2 * np.pi * speed[1] * evaluator.study.isolation_ratio) ** 2
     k_lo, k_hi = _stiffness_ranges(evaluator)
     per_mount = evaluator.space.mount_indices(choices)
     rows = np.arange(per_mount.shape[1])
     lam_lo = np.linalg.eigvalsh(evaluator._stiffness(k_lo[rows, per_mount], whitened=True))
     lam_hi = np.linalg.eigvalsh(evaluator._stiffness(k_hi[rows, per_mount], whitened=True))
-    return np.any((lam_lo - eps >= w0) & (lam_hi + eps <= w1), axis=1)
+    return inside_a_window(lam_lo - eps, lam_hi + eps, windows)
 
 
 @dataclass
