@@ -178,6 +178,14 @@ def solve(
             "optimum equals that of 1).",
         ),
     ] = 1,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="Run the type search on a Dask cluster: tcp://host:port, or 'local' to "
+            "start a LocalCluster of --workers processes (the optimum equals that of 1).",
+        ),
+    ] = None,
     quiet: Annotated[
         bool, typer.Option("--quiet", "-q", help="No progress display or messages on stderr.")
     ] = False,
@@ -189,6 +197,10 @@ def solve(
     err_console = SafeConsole(stderr=True, highlight=False, soft_wrap=True)
     try:
         problem = load_problem(file)
+        if scheduler is not None and not (scheduler == "local" or "://" in scheduler):
+            raise InputError(
+                str(file), "--scheduler", f"expected tcp://host:port or 'local' (got {scheduler!r})"
+            )
     except InputError as err:
         _fail(str(err), EXIT_BAD_INPUT)
     warnings = layout_warnings(problem, file, "solve")
@@ -207,6 +219,7 @@ def solve(
                 time_limit=time_limit,
                 report=bar,
                 workers=workers,
+                scheduler=scheduler,
             )
     except Exception as err:  # reported without a traceback, one exit code per fault
         _fail(*failure(err, file, "solve"))

@@ -181,6 +181,7 @@ def search_types(
     diagnose: bool = False,
     report=None,
     workers: int = 1,
+    scheduler=None,
 ) -> DiscreteResult:
     """Find the best type assignment at the evaluator's positions, exactly.
 
@@ -219,6 +220,10 @@ def search_types(
         Processes searching subtrees in parallel and sharing the incumbent
         (:mod:`mountopt.optimize.parallel`); 1 searches in this process. ``ranked`` is the
         same for every count: the ``keep`` smallest (objective, choice) pairs.
+    scheduler : str or distributed.Client, optional
+        Search the subtrees as tasks of a Dask cluster instead (``tcp://host:port``, or
+        ``local`` for a LocalCluster of ``workers`` processes; :mod:`mountopt.optimize.cluster`);
+        ``ranked`` is again the same.
 
     Returns
     -------
@@ -226,6 +231,10 @@ def search_types(
         The optimum (None if no design is feasible) and search statistics.
     """
     options = SearchOptions(objective, batch, keep, use_bounds, use_symmetry, robust, diagnose)
+    if scheduler is not None and not diagnose:
+        from .cluster import search_on_dask
+
+        return search_on_dask(evaluator, options, scheduler, workers, time_limit, progress, report)
     if workers > 1 and not diagnose:
         from .parallel import search_in_parallel
 

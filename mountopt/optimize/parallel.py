@@ -27,7 +27,7 @@ import numpy as np
 from .discrete import DiscreteResult, SearchOptions, TypeSearch, settle
 from .evaluate import LayoutEvaluator
 
-__all__ = ["search_in_parallel"]
+__all__ = ["TASKS_PER_WORKER", "merge", "run_subtree", "search_in_parallel", "split"]
 
 #: Tasks per worker: several subtrees each, so one slow subtree does not idle the others.
 TASKS_PER_WORKER = 8
@@ -60,7 +60,7 @@ def search_in_parallel(
     """
     start = time.perf_counter()
     top = TypeSearch(evaluator, options)
-    roots = _split(top, workers * TASKS_PER_WORKER)
+    roots = split(top, workers * TASKS_PER_WORKER)
     if roots.shape[1] == top.n_groups or len(roots) < 2:
         return top.run(roots, start, time_limit, progress, report)  # too small to share out
     n_tasks = min(len(roots), workers * TASKS_PER_WORKER)
@@ -87,10 +87,10 @@ def search_in_parallel(
             if report is not None:
                 report(state)
         parts = [f.result() for f in futures]
-    return _merge(top, parts, start)
+    return merge(top, parts, start)
 
 
-def _split(top: TypeSearch, wanted: int) -> np.ndarray:
+def split(top: TypeSearch, wanted: int) -> np.ndarray:
     """Prefixes left by the bounds at the first depth with at least ``wanted`` of them."""
     nodes = top.roots()
     while len(nodes) < wanted and nodes.shape[1] < top.n_groups - 1:
@@ -121,9 +121,17 @@ def _task(index: int, roots: np.ndarray, start: float, time_limit: float | None)
         with counts.get_lock():
             counts[3 * index : 3 * index + 3] = [state["done"], state["evaluated"], state["cut"]]
 
+    return run_subtree(top, roots, start, time_limit, shared, report)
+
+
+def run_subtree(top: TypeSearch, roots, start, time_limit, shared, report=None):
+    """One task: search every completion of ``roots`` with ``top``'s bound data, cutting
+    against ``shared`` (see :class:`TypeSearch`); (result, distance of its closest design).
+    ``report`` receives the task's final state too."""
     search = top.copy(shared)
     result = search.run(roots, start, time_limit, None, report)
-    report(search._state(0, start))
+    if report is not None:
+        report(search._state(0, start))
     result.candidates = search.ranked  # with the designs tying the keep-th (settled by the parent)
     return result, search.best_score
 
@@ -144,7 +152,7 @@ def _state(top: TypeSearch, values, counts, total: int, start: float) -> dict:
     }
 
 
-def _merge(top: TypeSearch, parts: list, start: float) -> DiscreteResult:
+def merge(top: TypeSearch, parts: list, start: float) -> DiscreteResult:
     """One result from the tasks' results and the parent's cuts at the top of the tree."""
     out = top.result
     best_score = np.inf

@@ -309,10 +309,18 @@ def _diagnosis(space, evaluator, search, objective, robust) -> Infeasibility:
     return explain(space, evaluator, diagnosis)
 
 
-def _search_fixed(space, evaluator, objective, robust, time_limit, say, report=None, workers=1):
+def _search_fixed(
+    space, evaluator, objective, robust, time_limit, say, report=None, workers=1, scheduler=None
+):
     """The exact type search at fixed positions, guarded by the mirror check."""
     search = search_types(
-        evaluator, objective, robust=robust, time_limit=time_limit, report=report, workers=workers
+        evaluator,
+        objective,
+        robust=robust,
+        time_limit=time_limit,
+        report=report,
+        workers=workers,
+        scheduler=scheduler,
     )
     if search.timed_out:
         say(
@@ -374,6 +382,7 @@ def solve(
     time_limit: float | None = None,
     report: Callable[[dict], None] | None = None,
     workers: int = 1,
+    scheduler=None,
 ) -> SolveResult:
     """Optimise the design freedom declared in a problem (DESIGN §3, §5, §8).
 
@@ -402,6 +411,10 @@ def solve(
     workers : int
         Processes of the type search at fixed positions (subtrees sharing the incumbent,
         :mod:`mountopt.optimize.parallel`); the optimum and status equal those of 1 worker.
+    scheduler : str or distributed.Client, optional
+        Run that search on a Dask cluster (``tcp://host:port``, or ``local`` for a
+        LocalCluster of ``workers`` processes; :mod:`mountopt.optimize.cluster`); the optimum
+        and status again equal those of 1 worker.
 
     Returns
     -------
@@ -448,7 +461,9 @@ def solve(
         stats["positions"] = "fixed at the written positions (clipped into the regions)"
     else:
         stats["positions"] = "fixed"
-    search = _search_fixed(space, evaluator, objective, robust, time_limit, say, report, workers)
+    search = _search_fixed(
+        space, evaluator, objective, robust, time_limit, say, report, workers, scheduler
+    )
     return _from_search(run, evaluator, search, positions, robust, notes)
 
 
