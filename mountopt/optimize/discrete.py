@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .evaluate import Evaluation, LayoutEvaluator
-from .leafbound import BOUND_SPEEDS, TIE, LeafBound, speed_subset_bound
+from .leafbound import BOUND_SPEEDS, TIE, LeafBound, speed_subset_bound, subset_values
 from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
@@ -386,7 +386,29 @@ class TypeSearch:
             # more.
             order = np.argsort(self._partial_cost(children), kind="stable")
             children = children[order]
+        elif len(children) > 1 and depth + 1 <= self.n_groups - ORDER_ABOVE:
+            children = self._best_first(children)
         return children
+
+    def _best_first(self, children: np.ndarray) -> np.ndarray:
+        """Children ordered by the response objective of a representative completion at the
+        first stage's grid points (:meth:`LeafBound.first_points`): the rest of the groups
+        as in the best design known, or their middle type before one is known. An order only:
+        every child is still searched, so it needs no proof; a good incumbent found early lets
+        the leaf cascade cut more."""
+        objective = self.options.objective
+        if not self.options.use_bounds or objective not in self.leaf.quantities:
+            return children
+        depth = children.shape[1]
+        if self.ranked:
+            rest = np.asarray(self.ranked[0][1])[depth:]
+        else:
+            rest = self.sizes[depth:] // 2
+        reps = np.hstack([children, np.broadcast_to(rest, (len(children), len(rest)))])
+        points = self.leaf.first_points(self.ranked)
+        value = subset_values(self.evaluator, reps, {objective}, points)[objective]
+        order = np.argsort(np.where(np.isfinite(value), value, np.inf), kind="stable")
+        return children[order]
 
     def _cut(self, children: np.ndarray, cut: np.ndarray, below: int) -> np.ndarray:
         """Drop the cut children, counting the designs under them."""
@@ -529,6 +551,10 @@ class TypeSearch:
         return settle(self.evaluator, self.options, self.result, self.ranked, start)
 
 
+#: Children are ordered best-first (:meth:`TypeSearch._best_first`) down to this many groups
+#: above the leaves: one representative per child, so ordering nearer the leaves would cost a
+#: share of the leaves' own evaluation (1/size of it per level).
+ORDER_ABOVE = 3
 #: Designs kept beyond ``keep`` for ties at the keep-th value (more: plain truncation, and
 #: which of the tied designs are listed may then depend on the search order).
 TIE_CAP = 1000

@@ -65,9 +65,7 @@ def test_dask_search_gives_the_ranked_designs_of_one_process(cluster, seed):
     one = search_types(evaluator, objective, keep=keep)
     with distributed.Client(cluster) as client:
         by_client = search_types(evaluator, objective, keep=keep, batch=5, scheduler=client)
-    by_address = search_types(
-        evaluator, objective, keep=keep, scheduler=cluster.scheduler_address
-    )
+    by_address = search_types(evaluator, objective, keep=keep, scheduler=cluster.scheduler_address)
     assert _ranked(by_client) == _ranked(one)
     assert _ranked(by_address) == _ranked(one)
     for result in (by_client, by_address):
