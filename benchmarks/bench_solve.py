@@ -11,7 +11,8 @@ tree. Run: ``.venv/bin/python benchmarks/bench_solve.py``.
 ``--cli [instances]``: issue 13's targets, the command line timed in fresh processes in one
 run: ``mountopt solve --workers 1``, ``--workers 2`` and ``mountopt sweep --responses
 feasible`` on the same space (instances of ``benchmarks/instances.py``: ``free`` = 6 × 10
-where isolation never binds, ``big`` = 8 × 10 = 10⁸, ``genset`` = the 2-body kind 6 × 10).
+where isolation never binds, ``big`` = 8 × 10 = 10⁸, ``heavy`` = the same at 3000 kg (a
+non-trivial optimum, fewer cuts), ``genset`` = the 2-body kind 6 × 10).
 A sweep of more than ``--sweep-limit`` designs is timed on its first designs (``--limit``)
 and extrapolated linearly (its cost per design does not depend on the design); a solve
 longer than ``--solve-limit`` seconds is stopped by ``--time-limit`` and reported as such.
@@ -144,6 +145,20 @@ def _timed(args: list[str]) -> tuple[float, dict | None]:
         return seconds, None
 
 
+def heavy() -> tuple[dict, list[dict]]:
+    """The 8 × 10 = 10⁸ single body at 3000 kg: its optimum is not the cheapest corner of the
+    space, and far fewer nodes are cut than at 1800 kg (issue 13's stop-21 note)."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    import instances
+
+    data, types = instances.single_body(8, 10)
+    mass = 3000.0
+    data["name"] += " (3000 kg)"
+    data["bodies"][0]["mass"] = mass
+    data["bodies"][0]["inertia"] = [[mass * 0.12, 0, 0], [0, mass * 0.3, 0], [0, 0, mass * 0.25]]
+    return data, types
+
+
 def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
     """Time solve (1 and 2 workers) against the screened sweep on each instance."""
     sys.path.insert(0, str(Path(__file__).parent))
@@ -152,6 +167,7 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
     builders = {
         "free": lambda: instances.single_body(6, 10, isolation_binds=False),
         "big": lambda: instances.single_body(8, 10),
+        "heavy": heavy,
         "genset": lambda: instances.genset(6, 10),
     }
     folder = Path(tempfile.mkdtemp())
@@ -197,7 +213,7 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cli", nargs="*", help="instances: free, big, genset")
+    parser.add_argument("--cli", nargs="*", help="instances: free, big, heavy, genset")
     parser.add_argument("--sweep-limit", type=int, default=10**6)
     parser.add_argument("--solve-limit", type=float, default=1800.0)
     options = parser.parse_args()

@@ -22,6 +22,7 @@ import numpy as np
 
 from .evaluate import Evaluation, LayoutEvaluator
 from .leafbound import BOUND_SPEEDS, TIE, LeafBound, speed_subset_bound, subset_values
+from .nodebound import ForceBound
 from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
@@ -280,6 +281,8 @@ class TypeSearch:
         self._frequency_bound_data()
         self._cost_bound_data()
         self.leaf = LeafBound(evaluator, options.objective)
+        self.force = ForceBound(evaluator)
+        self.b = evaluator.candidates.b
         self._fresh()
 
     def copy(self, shared=None) -> TypeSearch:
@@ -381,6 +384,8 @@ class TypeSearch:
             children = self._cut(children, self._cost_cut(children), below)
         if self.options.use_bounds and len(self.windows) and depth + 1 < self.n_groups:
             children = self._cut(children, self._frequency_cut(children), below)
+        if self.options.use_bounds and self.force.active and depth + 1 < self.n_groups:
+            children = self._cut(children, self._force_cut(children), below)
         if self.prices is not None and len(children):
             # Cheapest first (the next batch is taken from the front): an early incumbent cuts
             # more.
@@ -443,21 +448,42 @@ class TypeSearch:
         bound = self._partial_cost(children) + self.completion_cost[children.shape[1]]
         return bound > threshold * (1 + 2 * TIE)
 
+    def _ranges(self, prefixes: np.ndarray, low: np.ndarray, high: np.ndarray) -> tuple:
+        """Per prefix and mount, the least and the largest of a per-candidate value (m, T, 6)
+        over every completion: the chosen candidate's, or the extremes of its group."""
+        depth = prefixes.shape[1]
+        lo = np.zeros((len(prefixes), low.shape[0], 6))
+        hi = np.zeros_like(lo)
+        for g, members in enumerate(self.members):
+            if g < depth:
+                lo[:, members] = low[members[None, :], prefixes[:, g][:, None]]
+                hi[:, members] = high[members[None, :], prefixes[:, g][:, None]]
+            else:
+                lo[:, members] = low[members][:, : self.sizes[g]].min(axis=1)
+                hi[:, members] = high[members][:, : self.sizes[g]].max(axis=1)
+        return lo, hi
+
+    def _force_cut(self, prefixes: np.ndarray) -> np.ndarray:
+        """Prefixes whose every completion has T above the keep-th best or above
+        ``max_transmissibility`` (:mod:`mountopt.optimize.nodebound`; strict, with margin)."""
+        limit = np.inf
+        if self.options.objective == "transmissibility":
+            limit = self.threshold() * (1 + 2 * TIE)
+        bound = self.evaluator.space.problem.design.max_transmissibility
+        if bound is not None:
+            limit = min(limit, bound * (1 + 2 * TIE))
+        if not np.isfinite(limit) or not len(prefixes):
+            return np.zeros(len(prefixes), dtype=bool)
+        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
+        b_lo, b_hi = self._ranges(prefixes, self.b, self.b)
+        lam_top = np.linalg.eigvalsh(self.evaluator._stiffness(hi, whitened=True))[:, -1]
+        return self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
+
     def _frequency_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes every completion of which has a natural frequency in the window (Loewner
         order between the softest and the stiffest completion)."""
         evaluator = self.evaluator
-        depth = prefixes.shape[1]
-        m = evaluator._k.shape[0]
-        lo = np.zeros((len(prefixes), m, 6))
-        hi = np.zeros_like(lo)
-        for g, members in enumerate(self.members):
-            if g < depth:
-                lo[:, members] = self.k_lo[members[None, :], prefixes[:, g][:, None]]
-                hi[:, members] = self.k_hi[members[None, :], prefixes[:, g][:, None]]
-            else:
-                lo[:, members] = self.group_lo[g]
-                hi[:, members] = self.group_hi[g]
+        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
         lam_lo = np.linalg.eigvalsh(evaluator._stiffness(lo, whitened=True))
         lam_hi = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))
         return inside_a_window(lam_lo, lam_hi, self.windows)
