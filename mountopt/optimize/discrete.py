@@ -6,7 +6,9 @@ every i, M fixed), so for a partial assignment every completion has its i-th fre
 that of the softest and that of the stiffest completion. A node is cut when some frequency's
 whole interval lies inside an isolation window (one per forcing range). Nonlinear mounts
 enter with the range of their operating stiffness over their load rating, which every
-feasible design respects.
+feasible design respects. For the transmissibility, a node is also cut when a proven lower
+bound of T over its completions above the suspension modes (:mod:`.nodebound`) exceeds the
+incumbent; the children of a node are searched best first for response objectives.
 Leaves are screened in batches (frequencies, static loads), then the objective is computed for
 the feasible ones; with mirror symmetry only one design per orbit is evaluated. Every leaf that
 is not cut is evaluated, so the best one found is the optimum over the whole space.
@@ -384,7 +386,12 @@ class TypeSearch:
             children = self._cut(children, self._cost_cut(children), below)
         if self.options.use_bounds and len(self.windows) and depth + 1 < self.n_groups:
             children = self._cut(children, self._frequency_cut(children), below)
-        if self.options.use_bounds and self.force.active and depth + 1 < self.n_groups:
+        if (
+            self.options.use_bounds
+            and not self.options.diagnose  # the diagnosis reads every design's T
+            and self.force.active
+            and depth + 1 < self.n_groups
+        ):
             children = self._cut(children, self._force_cut(children), below)
         if self.prices is not None and len(children):
             # Cheapest first (the next batch is taken from the front): an early incumbent cuts
