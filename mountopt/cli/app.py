@@ -143,6 +143,14 @@ def solve(
             "optimum equals that of 1).",
         ),
     ] = 1,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="Run the type search on a Dask cluster: tcp://host:port, or 'local' to "
+            "start a LocalCluster of --workers processes (the optimum equals that of 1).",
+        ),
+    ] = None,
     quiet: Annotated[
         bool, typer.Option("--quiet", "-q", help="No progress display or messages on stderr.")
     ] = False,
@@ -152,6 +160,11 @@ def solve(
 
     err_console = error_console()
     problem = load_problem_or_exit(file)
+    if scheduler is not None and not (scheduler == "local" or "://" in scheduler):
+        fail(
+            f"{file}: --scheduler: expected tcp://host:port or 'local' (got {scheduler!r})",
+            EXIT_BAD_INPUT,
+        )
     warnings = layout_warnings(problem, file, "solve")
     from contextlib import nullcontext
 
@@ -168,6 +181,7 @@ def solve(
                 time_limit=time_limit,
                 report=bar,
                 workers=workers,
+                scheduler=scheduler,
             )
     except Exception as err:  # reported without a traceback, one exit code per fault
         fail(*failure(err, file, "solve"))

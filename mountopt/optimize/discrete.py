@@ -4,8 +4,11 @@ Depth-first branch and bound over the mount groups, in batches. The bound is che
 stiffer mounts raise every natural frequency (Loewner order: C ⪯ C' ⇒ λ_i(C) ≤ λ_i(C') for
 every i, M fixed), so for a partial assignment every completion has its i-th frequency between
 that of the softest and that of the stiffest completion. A node is cut when some frequency's
-whole interval lies inside the isolation window. Nonlinear mounts enter with the range of
-their operating stiffness over their load rating, which every feasible design respects.
+whole interval lies inside an isolation window (one per forcing range). Nonlinear mounts
+enter with the range of their operating stiffness over their load rating, which every
+feasible design respects. For the transmissibility, a node is also cut when a proven lower
+bound of T over its completions above the suspension modes (:mod:`.nodebound`) exceeds the
+incumbent; the children of a node are searched best first for response objectives.
 Leaves are screened in batches (frequencies, static loads), then the objective is computed for
 the feasible ones; with mirror symmetry only one design per orbit is evaluated. Every leaf that
 is not cut is evaluated, so the best one found is the optimum over the whole space.
@@ -20,10 +23,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .evaluate import Evaluation, LayoutEvaluator
+from .leafbound import BOUND_SPEEDS, TIE, LeafBound, speed_subset_bound, subset_values
+from .nodebound import ForceBound
 from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
-__all__ = ["DiscreteResult", "SearchOptions", "TypeSearch", "search_types"]
+__all__ = [
+    "BOUND_SPEEDS",
+    "DiscreteResult",
+    "SearchOptions",
+    "TypeSearch",
+    "search_types",
+    "speed_subset_bound",
+]
 
 
 @dataclass
@@ -172,6 +184,7 @@ def search_types(
     diagnose: bool = False,
     report=None,
     workers: int = 1,
+    scheduler=None,
 ) -> DiscreteResult:
     """Find the best type assignment at the evaluator's positions, exactly.
 
@@ -210,6 +223,10 @@ def search_types(
         Processes searching subtrees in parallel and sharing the incumbent
         (:mod:`mountopt.optimize.parallel`); 1 searches in this process. ``ranked`` is the
         same for every count: the ``keep`` smallest (objective, choice) pairs.
+    scheduler : str or distributed.Client, optional
+        Search the subtrees as tasks of a Dask cluster instead (``tcp://host:port``, or
+        ``local`` for a LocalCluster of ``workers`` processes; :mod:`mountopt.optimize.cluster`);
+        ``ranked`` is again the same.
 
     Returns
     -------
@@ -217,6 +234,10 @@ def search_types(
         The optimum (None if no design is feasible) and search statistics.
     """
     options = SearchOptions(objective, batch, keep, use_bounds, use_symmetry, robust, diagnose)
+    if scheduler is not None and not diagnose:
+        from .cluster import search_on_dask
+
+        return search_on_dask(evaluator, options, scheduler, workers, time_limit, progress, report)
     if workers > 1 and not diagnose:
         from .parallel import search_in_parallel
 
@@ -261,12 +282,16 @@ class TypeSearch:
         self.perms = group_symmetries(space, evaluator) if options.use_symmetry else []
         self._frequency_bound_data()
         self._cost_bound_data()
+        self.leaf = LeafBound(evaluator, options.objective)
+        self.force = ForceBound(evaluator)
+        self.b = evaluator.candidates.b
         self._fresh()
 
     def copy(self, shared=None) -> TypeSearch:
         """A new search with this one's bound data (symmetries, stiffness ranges, prices)."""
         other = copy.copy(self)
         other.shared = shared
+        other.leaf = LeafBound(self.evaluator, self.options.objective)
         other._fresh()
         return other
 
@@ -301,11 +326,7 @@ class TypeSearch:
         self.group_hi = [
             self.k_hi[g][:, : self.sizes[i]].max(axis=1) for i, g in enumerate(self.members)
         ]
-        speed = evaluator.study.speed_range_hz
-        self.window = None
-        if speed is not None:
-            ratio = evaluator.study.isolation_ratio
-            self.window = ((2 * np.pi * speed[0] / ratio) ** 2, (2 * np.pi * speed[1] * ratio) ** 2)
+        self.windows = isolation_windows(evaluator)
 
     def _cost_bound_data(self) -> None:
         """Per group and candidate the price of all its mounts; cheapest completions."""
@@ -363,14 +384,43 @@ class TypeSearch:
         below = int(np.prod(self.sizes[depth + 1 :]))
         if self.prices is not None:
             children = self._cut(children, self._cost_cut(children), below)
-        if self.options.use_bounds and self.window is not None and depth + 1 < self.n_groups:
+        if self.options.use_bounds and len(self.windows) and depth + 1 < self.n_groups:
             children = self._cut(children, self._frequency_cut(children), below)
+        if (
+            self.options.use_bounds
+            and not self.options.diagnose  # the diagnosis reads every design's T
+            and self.force.active
+            and depth + 1 < self.n_groups
+        ):
+            children = self._cut(children, self._force_cut(children), below)
         if self.prices is not None and len(children):
             # Cheapest first (the next batch is taken from the front): an early incumbent cuts
             # more.
             order = np.argsort(self._partial_cost(children), kind="stable")
             children = children[order]
+        elif len(children) > 1 and depth + 1 <= self.n_groups - ORDER_ABOVE:
+            children = self._best_first(children)
         return children
+
+    def _best_first(self, children: np.ndarray) -> np.ndarray:
+        """Children ordered by the response objective of a representative completion at the
+        first stage's grid points (:meth:`LeafBound.first_points`): the rest of the groups
+        as in the best design known, or their middle type before one is known. An order only:
+        every child is still searched, so it needs no proof; a good incumbent found early lets
+        the leaf cascade cut more."""
+        objective = self.options.objective
+        if not self.options.use_bounds or objective not in self.leaf.quantities:
+            return children
+        depth = children.shape[1]
+        if self.ranked:
+            rest = np.asarray(self.ranked[0][1])[depth:]
+        else:
+            rest = self.sizes[depth:] // 2
+        reps = np.hstack([children, np.broadcast_to(rest, (len(children), len(rest)))])
+        points = self.leaf.first_points(self.ranked)
+        value = subset_values(self.evaluator, reps, {objective}, points)[objective]
+        order = np.argsort(np.where(np.isfinite(value), value, np.inf), kind="stable")
+        return children[order]
 
     def _cut(self, children: np.ndarray, cut: np.ndarray, below: int) -> np.ndarray:
         """Drop the cut children, counting the designs under them."""
@@ -405,25 +455,45 @@ class TypeSearch:
         bound = self._partial_cost(children) + self.completion_cost[children.shape[1]]
         return bound > threshold * (1 + 2 * TIE)
 
+    def _ranges(self, prefixes: np.ndarray, low: np.ndarray, high: np.ndarray) -> tuple:
+        """Per prefix and mount, the least and the largest of a per-candidate value (m, T, 6)
+        over every completion: the chosen candidate's, or the extremes of its group."""
+        depth = prefixes.shape[1]
+        lo = np.zeros((len(prefixes), low.shape[0], 6))
+        hi = np.zeros_like(lo)
+        for g, members in enumerate(self.members):
+            if g < depth:
+                lo[:, members] = low[members[None, :], prefixes[:, g][:, None]]
+                hi[:, members] = high[members[None, :], prefixes[:, g][:, None]]
+            else:
+                lo[:, members] = low[members][:, : self.sizes[g]].min(axis=1)
+                hi[:, members] = high[members][:, : self.sizes[g]].max(axis=1)
+        return lo, hi
+
+    def _force_cut(self, prefixes: np.ndarray) -> np.ndarray:
+        """Prefixes whose every completion has T above the keep-th best or above
+        ``max_transmissibility`` (:mod:`mountopt.optimize.nodebound`; strict, with margin)."""
+        limit = np.inf
+        if self.options.objective == "transmissibility":
+            limit = self.threshold() * (1 + 2 * TIE)
+        bound = self.evaluator.space.problem.design.max_transmissibility
+        if bound is not None:
+            limit = min(limit, bound * (1 + 2 * TIE))
+        if not np.isfinite(limit) or not len(prefixes):
+            return np.zeros(len(prefixes), dtype=bool)
+        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
+        b_lo, b_hi = self._ranges(prefixes, self.b, self.b)
+        lam_top = np.linalg.eigvalsh(self.evaluator._stiffness(hi, whitened=True))[:, -1]
+        return self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
+
     def _frequency_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes every completion of which has a natural frequency in the window (Loewner
         order between the softest and the stiffest completion)."""
         evaluator = self.evaluator
-        depth = prefixes.shape[1]
-        m = evaluator._k.shape[0]
-        lo = np.zeros((len(prefixes), m, 6))
-        hi = np.zeros_like(lo)
-        for g, members in enumerate(self.members):
-            if g < depth:
-                lo[:, members] = self.k_lo[members[None, :], prefixes[:, g][:, None]]
-                hi[:, members] = self.k_hi[members[None, :], prefixes[:, g][:, None]]
-            else:
-                lo[:, members] = self.group_lo[g]
-                hi[:, members] = self.group_hi[g]
+        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
         lam_lo = np.linalg.eigvalsh(evaluator._stiffness(lo, whitened=True))
         lam_hi = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))
-        window = self.window
-        return np.any((lam_lo >= window[0]) & (lam_hi <= window[1]), axis=1)
+        return inside_a_window(lam_lo, lam_hi, self.windows)
 
     # -- leaves ----------------------------------------------------------------------------------
     def _evaluate(self, nodes: np.ndarray) -> None:
@@ -466,15 +536,14 @@ class TypeSearch:
                 result.closest = (leaves[i].copy(), _row(screen, i))
 
     def _leaf_bound(self, leaves: np.ndarray, ok: np.ndarray, screen: Evaluation) -> np.ndarray:
-        """Sound leaf bound: the objective on a subset of the 101 speeds is at most its max
-        over all of them; designs it puts above the keep-th best (or beyond a response bound)
-        are not evaluated in full. Strictly above: ties stay, so ``ranked`` does not depend
-        on the order of the search."""
-        threshold = self.threshold()
-        if not np.isfinite(threshold):
+        """Sound leaf bound (:mod:`mountopt.optimize.leafbound`): the objective on subsets of
+        its grid is at most its max over all of it; designs it puts above the keep-th best
+        (or beyond a response bound) are not evaluated in full. Strictly above: ties stay, so
+        ``ranked`` does not depend on the order of the search."""
+        if not self.leaf.active:
             return ok
         rows = screen.take(np.flatnonzero(ok))  # its static state is reused
-        cut = _speed_subset_cut(self.evaluator, leaves[ok], self.options.objective, threshold, rows)
+        cut = self.leaf.cut(leaves[ok], rows, self.threshold(), self.ranked)
         if not cut.any():
             return ok
         self.result.response_cut += int(cut.sum())
@@ -495,6 +564,8 @@ class TypeSearch:
             )
         self.ranked.extend((float(v), c.copy()) for v, c in zip(values, feasible, strict=True))
         self.ranked = _within_tie(self.ranked, keep)
+        if self.options.use_bounds and len(values):
+            self.leaf.learn(np.array([c for _, c in self.ranked[:keep]]))
         self.result.feasible += len(values)
         self._share()
 
@@ -513,9 +584,10 @@ class TypeSearch:
         return settle(self.evaluator, self.options, self.result, self.ranked, start)
 
 
-#: Relative band of objective values treated as ties [-]: the same design's objective differs
-#: by a few ulp (≈1e-16) between batches of other shapes, far below this.
-TIE = 1e-12
+#: Children are ordered best-first (:meth:`TypeSearch._best_first`) down to this many groups
+#: above the leaves: one representative per child, so ordering nearer the leaves would cost a
+#: share of the leaves' own evaluation (1/size of it per level).
+ORDER_ABOVE = 3
 #: Designs kept beyond ``keep`` for ties at the keep-th value (more: plain truncation, and
 #: which of the tied designs are listed may then depend on the search order).
 TIE_CAP = 1000
@@ -551,42 +623,27 @@ def settle(evaluator, options: SearchOptions, result: DiscreteResult, ranked, st
     return result
 
 
-#: Indices into the 101 running speeds of the leaf bound: dense at the low end of the band,
-#: where an isolated machine's floor force peaks (above its suspension modes), and the ends.
-BOUND_SPEEDS = np.array([0, 1, 2, 3, 4, 6, 8, 11, 15, 20, 27, 36, 48, 64, 82, 100])
+def isolation_windows(evaluator: LayoutEvaluator) -> np.ndarray:
+    """The forbidden windows of the natural frequencies in ω², one row per forcing range,
+    (W, 2) [rad²/s²]: [(2π f_lo / r)², (2π f_hi · r)²] of each range's excitation frequencies
+    (its speeds times its orders), the windows the screen's isolation test uses
+    (:attr:`~mountopt.batch.BatchEvaluator.isolation_windows`); empty without forcing ranges."""
+    windows = evaluator.isolation_windows
+    if not windows:
+        return np.zeros((0, 2))
+    return (2 * np.pi * np.asarray(windows, dtype=float)) ** 2
 
 
-def speed_subset_bound(
-    evaluator: LayoutEvaluator, leaves: np.ndarray, screen: Evaluation | None = None
-) -> tuple:
-    """(T, displacement) over :data:`BOUND_SPEEDS` only: lower bounds of the objective's max
-    over all 101 speeds (a max over a subset of a set is at most the max over the set).
-    ``screen``: a nominal screen of ``leaves`` whose static state is reused."""
-    return evaluator.responses(leaves, screen=screen, speeds=BOUND_SPEEDS)
+def inside_a_window(lam_lo: np.ndarray, lam_hi: np.ndarray, windows: np.ndarray) -> np.ndarray:
+    """Whether some mode's whole interval [λ_lo, λ_hi] lies inside some window, (N,).
 
-
-def _speed_subset_cut(evaluator, leaves, objective, threshold, screen=None) -> np.ndarray:
-    """Designs the speed-subset bound proves unable to enter the best few (or infeasible).
-
-    Strictly above the threshold with a relative margin of 2·:data:`TIE` (the subset's values
-    are computed in another batch shape and can differ in the last bits): a design tying the
-    keep-th best is never cut, and ``ranked`` does not depend on the search order.
+    Every completion of a node then has that mode inside that window (Loewner order: its
+    λ_i lies in [λ_i(softest), λ_i(stiffest)]), so it fails isolation; ``lam_lo``, ``lam_hi``
+    are (N, n) [rad²/s²], ``windows`` from :func:`isolation_windows`.
     """
-    design = evaluator.space.problem.design
-    uses_force = objective in ("transmissibility", "displacement")
-    bounded = design.max_transmissibility is not None or design.max_displacement is not None
-    if not (uses_force or bounded) or evaluator.study.speed_range_hz is None:
-        return np.zeros(len(leaves), dtype=bool)
-    force, disp = speed_subset_bound(evaluator, leaves, screen)
-    cut = np.zeros(len(leaves), dtype=bool)
-    if objective == "transmissibility":
-        cut |= force > threshold * (1 + 2 * TIE)
-    elif objective == "displacement":
-        cut |= disp > threshold * (1 + 2 * TIE)
-    if design.max_transmissibility is not None:
-        cut |= force > design.max_transmissibility
-    if design.max_displacement is not None:
-        cut |= disp > design.max_displacement
+    cut = np.zeros(len(lam_lo), dtype=bool)
+    for w0, w1 in windows:
+        cut |= np.any((lam_lo >= w0) & (lam_hi <= w1), axis=1)
     return cut
 
 
