@@ -17,16 +17,18 @@ the CPU-time ratios are the ones to compare across runs.
    the table and the atomic file writes): **cold** with an empty numba cache directory of its
    own (``NUMBA_CACHE_DIR``: the kernel is compiled), then **warm** (the cache is loaded); and
    ``mountopt --help`` alone (start-up); then ``run_sweep`` in-process;
-3. **screen**: the eigen + static screen alone (``BatchEvaluator.screen``) against the
-   competent per-design screen (build, assemble, ``eigh``, static solve), and a
+3. **screen**: the eigen + static screen alone (``BatchEvaluator.screen``, every frequency by
+   ``eigvalsh``) and the verdict screen (``screen(frequencies=False)``: isolation by Sylvester's
+   inertia, :mod:`mountopt.batch.inertia`) against the competent per-design screen (build,
+   assemble, ``eigh``, static solve), and a
    ``--responses none`` sweep of the cost variant (screen + table + files);
 4. **memory**: peak RSS of screen-only CLI sweeps of 10⁵, 10⁶ and 10⁷ designs
    (7 mounts × 10 types, ``--limit``), each in a fresh process;
 5. **both cores**: ``--workers 1`` against ``--workers 2`` (and Dask ``--scheduler local``);
 6. **response method**: modal sum against batched direct solve at 6, 18 and 30 coordinates.
 
-Run: ``.venv/bin/python benchmarks/bench_sweep.py [--core] [--quick]`` (``--core``: items
-1–3 only; ``--quick`` skips the 10⁷ run).
+Run: ``.venv/bin/python benchmarks/bench_sweep.py [--core] [--quick] [--screen]`` (``--core``:
+items 1–3 only; ``--quick`` skips the 10⁷ run; ``--screen``: item 3's screens only).
 """
 
 from __future__ import annotations
@@ -182,6 +184,50 @@ def cli(args: list[str], env: dict | None = None) -> tuple[float, float, float]:
     return wall, cpu, float(rss_kb) / 1024
 
 
+def screen_rate(evaluator, space, frequencies: bool, repeats: int = 3) -> tuple[float, float]:
+    """Designs/s (wall, CPU; best of ``repeats``) of ``screen`` over the whole space."""
+    total = space.size
+    best, best_cpu = np.inf, np.inf
+    for _ in range(repeats):
+        start, cpu = time.perf_counter(), time.process_time()
+        for first in range(0, total, 10_000):
+            ids = np.arange(first, min(first + 10_000, total))
+            groups = np.stack(np.unravel_index(ids, space.group_sizes), axis=1)
+            evaluator.screen(groups, frequencies=frequencies)
+        best = min(best, time.perf_counter() - start)
+        best_cpu = min(best_cpu, time.process_time() - cpu)
+    return total / best, total / best_cpu
+
+
+def screens(prob, space, sample: np.ndarray) -> None:
+    """The eigen + static screen and the verdict screen against the competent screen."""
+    from threadpoolctl import threadpool_limits
+
+    # eigen + static screen alone, against the competent per-design screen
+    screen_sample = sample[:200]
+    screen_wall, screen_cpu, _ = competent(prob, screen_sample, responses=False)
+    evaluator = LayoutEvaluator(space)
+
+    with threadpool_limits(1, user_api="blas"):
+        rates = {flag: screen_rate(evaluator, space, flag) for flag in (True, False)}
+    (wall_f, cpu_f), (wall_v, cpu_v) = rates[True], rates[False]
+    print(
+        f"competent per-design screen (build, assemble, eigh, static solve): "
+        f"{1 / screen_wall:,.0f} designs/s wall, {1 / screen_cpu:,.0f} designs/s CPU"
+    )
+    print(
+        f"eigen + static screen (BatchEvaluator.screen, every frequency by eigvalsh, chunks "
+        f"of 10 000, one BLAS thread): {wall_f:,.0f} designs/s wall, {cpu_f:,.0f} designs/s "
+        f"CPU → {screen_wall * wall_f:.0f}× by wall, {screen_cpu * cpu_f:.0f}× by CPU"
+    )
+    print(
+        f"verdict screen (screen(frequencies=False): isolation by inertia, eigvalsh only "
+        f"where unproven): {wall_v:,.0f} designs/s wall, {cpu_v:,.0f} designs/s CPU → "
+        f"{screen_wall * wall_v:.0f}× the competent screen by wall, "
+        f"{screen_cpu * cpu_v:.0f}× by CPU; {cpu_v / cpu_f:.2f}× the eigvalsh screen by CPU"
+    )
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     core = "--core" in sys.argv  # only the baselines, the sweeps and the screen rate
@@ -189,6 +235,9 @@ def main() -> None:
     space = design_space(prob)
     total = space.size
     print(f"problem: 1 body, 7 free mounts x 5 types = {total:,} designs, 6 coordinates\n")
+    if "--screen" in sys.argv:  # the screen block alone
+        screens(prob, space, np.linspace(0, total - 1, 500).astype(np.int64))
+        return
 
     sample = np.linspace(0, total - 1, 500).astype(np.int64)
     per_competent, cpu_competent, t_competent = competent(prob, sample)
@@ -265,29 +314,7 @@ def main() -> None:
                 f"{t_cli1 / t_dask:.2f}× --workers 1"
             )
 
-        # eigen + static screen alone, against the competent per-design screen
-        screen_sample = sample[:200]
-        screen_wall, screen_cpu, _ = competent(prob, screen_sample, responses=False)
-        evaluator = LayoutEvaluator(space)
-        from threadpoolctl import threadpool_limits
-
-        with threadpool_limits(1, user_api="blas"):
-            best, best_cpu = np.inf, np.inf
-            for _ in range(3):
-                start, cpu = time.perf_counter(), time.process_time()
-                for first in range(0, total, 10_000):
-                    ids = np.arange(first, min(first + 10_000, total))
-                    evaluator.screen(np.stack(np.unravel_index(ids, space.group_sizes), axis=1))
-                best = min(best, time.perf_counter() - start)
-                best_cpu = min(best_cpu, time.process_time() - cpu)
-        print(
-            f"eigen + static screen alone (BatchEvaluator.screen, chunks of 10 000, one BLAS "
-            f"thread): {total / best:,.0f} designs/s wall, {total / best_cpu:,.0f} designs/s "
-            f"CPU; competent per-design screen (build, assemble, eigh, static solve): "
-            f"{1 / screen_wall:,.0f} designs/s wall, {1 / screen_cpu:,.0f} designs/s CPU → "
-            f"{screen_wall * total / best:.0f}× by wall, {screen_cpu * total / best_cpu:.0f}× "
-            "by CPU"
-        )
+        screens(prob, space, sample)
         cost = problem(objective="cost")
         start = time.perf_counter()
         run_sweep(cost, tmp / "screen.parquet", responses="none", load=False)

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..analysis.build import build_study
 from ..analysis.speed import RunningCase, case_figures, running_cases
+from . import inertia
 from .candidates import CandidateTables, per_mount
 from .layout import WhitenedLayout
 from .modes import natural_modes, worst_decoupling
@@ -42,9 +43,9 @@ class Evaluation:
 
     Attributes
     ----------
-    frequency_hz : numpy.ndarray
+    frequency_hz : numpy.ndarray or None
         Natural frequencies, ascending, (D, n) [Hz] (each at its own frequency where a mount
-        is frequency-dependent).
+        is frequency-dependent); None from ``screen(..., frequencies=False)``.
     load : numpy.ndarray
         Static load along each mount's load axis, compression positive, (D, m) [N].
     compression : numpy.ndarray
@@ -55,8 +56,9 @@ class Evaluation:
         No natural frequency inside the forbidden window, (D,).
     load_ok, deflection_ok, tilt_ok : numpy.ndarray
         The static constraints, (D,).
-    isolation_ratio : numpy.ndarray
-        speed_range[0] / highest natural frequency below it (nan if none), (D,) [-].
+    isolation_ratio : numpy.ndarray or None
+        speed_range[0] / highest natural frequency below it (nan if none), (D,) [-]; None
+        with ``frequency_hz``.
     decoupling : numpy.ndarray
         Smallest dominant kinetic-energy share of the suspension modes (nan unless asked for
         by ``min_decoupling`` or the ``decoupling`` objective), (D,) [-].
@@ -70,7 +72,7 @@ class Evaluation:
         Stiffness factor per design and mount the screen used, (D, m) [-].
     """
 
-    frequency_hz: np.ndarray
+    frequency_hz: np.ndarray | None
     load: np.ndarray
     compression: np.ndarray
     tilt_rad: np.ndarray
@@ -78,7 +80,7 @@ class Evaluation:
     load_ok: np.ndarray
     deflection_ok: np.ndarray
     tilt_ok: np.ndarray
-    isolation_ratio: np.ndarray
+    isolation_ratio: np.ndarray | None
     decoupling: np.ndarray | None = None
     decoupling_ok: np.ndarray | None = None
     choice: np.ndarray | None = None
@@ -273,7 +275,13 @@ class BatchEvaluator:
         return state.stiffness, state.load, state.compression
 
     # -- screen ----------------------------------------------------------------------------------
-    def screen(self, group_choice: np.ndarray, scale: np.ndarray | None = None) -> Evaluation:
+    def screen(
+        self,
+        group_choice: np.ndarray,
+        scale: np.ndarray | None = None,
+        *,
+        frequencies: bool = True,
+    ) -> Evaluation:
         """Frequencies, static state and constraint flags of a batch of assignments.
 
         Parameters
@@ -282,6 +290,12 @@ class BatchEvaluator:
             Per-group candidate indices, (D, n_groups).
         scale : numpy.ndarray, optional
             Stiffness factor per design and mount (rubber tolerance), (D, m) or (m,).
+        frequencies : bool
+            Compute every design's natural frequencies and isolation ratio. With False the
+            isolation verdict comes from Sylvester's law of inertia where it is proven
+            (:mod:`mountopt.batch.inertia`; the same verdict as from the eigenvalues), the
+            eigenvalues only for the rest, and ``frequency_hz`` and ``isolation_ratio`` are
+            None (decoupling and frequency tables still take the eigen-solve).
         """
         design = self.space.problem.design
         choice = self.space.mount_indices(np.atleast_2d(group_choice))
@@ -293,15 +307,13 @@ class BatchEvaluator:
         state = static_state(self.layout, self.candidates, choice, factor)
         self.last_static = state.coordinates
         wants_shapes = design.min_decoupling is not None or design.objective == "decoupling"
-        omega2, shapes = natural_modes(
-            self.layout, self.candidates, choice, state.stiffness, factor, wants_shapes
-        )
-        decoupling = (
-            worst_decoupling(self.layout, shapes) if wants_shapes else np.full(len(choice), np.nan)
-        )
-        freq = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
-        # Free motions (found from the structure) are exactly 0 Hz: the lowest k of each design.
-        freq[np.arange(freq.shape[1])[None, :] < state.free_count[:, None]] = 0.0
+        if frequencies or wants_shapes or not inertia.available:
+            freq, decoupling = self._frequencies(choice, state, factor, wants_shapes)
+            iso_ok, ratio = self._isolation(freq)
+        else:
+            iso_ok = self._isolation_verdict(choice, state, factor)
+            freq = ratio = None
+            decoupling = np.full(len(choice), np.nan)
         limits = per_mount(self.candidates.load_range, choice)  # (D, m, 2)
         load_ok = np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1)
         ones = np.ones(len(choice), dtype=bool)
@@ -313,7 +325,6 @@ class BatchEvaluator:
             if rows:
                 tilt = np.maximum(tilt, np.linalg.norm(state.coordinates[:, rows], axis=1))
         tilt_ok = ones if design.max_tilt is None else tilt <= design.max_tilt
-        iso_ok, ratio = self._isolation(freq)
         decoupling_ok = ones
         if design.min_decoupling is not None:
             decoupling_ok = decoupling >= design.min_decoupling
@@ -333,6 +344,45 @@ class BatchEvaluator:
             state.stiffness,
             factor,
         )
+
+    def _frequencies(
+        self, choice: np.ndarray, state: StaticState, factor: np.ndarray, wants_shapes: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Natural frequencies (D, n) [Hz] and worst decoupling (D,) (nan unless asked for)."""
+        omega2, shapes = natural_modes(
+            self.layout, self.candidates, choice, state.stiffness, factor, wants_shapes
+        )
+        decoupling = (
+            worst_decoupling(self.layout, shapes) if wants_shapes else np.full(len(choice), np.nan)
+        )
+        freq = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
+        # Free motions (found from the structure) are exactly 0 Hz: the lowest k of each design.
+        freq[np.arange(freq.shape[1])[None, :] < state.free_count[:, None]] = 0.0
+        return freq, decoupling
+
+    def _isolation_verdict(
+        self, choice: np.ndarray, state: StaticState, factor: np.ndarray
+    ) -> np.ndarray:
+        """The isolation flag of each design, by inertia where proven, else by eigenvalues.
+
+        Designs with a frequency-dependent mount (frequencies at their own frequency) and
+        those whose count :func:`mountopt.batch.inertia.isolation_by_inertia` cannot prove
+        take :meth:`_frequencies`, so every flag is the one the eigenvalues give.
+        """
+        iso_ok = np.ones(len(choice), dtype=bool)
+        plain = ~self.candidates.has_table(choice).any(axis=1)
+        rows = np.flatnonzero(plain)
+        ok, proven = inertia.isolation_by_inertia(
+            self.layout.stiffness(state.stiffness[rows]), self.isolation_windows
+        )
+        iso_ok[rows] = ok
+        rest = np.flatnonzero(~plain)
+        rest = np.union1d(rest, rows[~proven])
+        if rest.size:
+            sub = StaticState(*(getattr(state, f.name)[rest] for f in fields(state)))
+            freq, _ = self._frequencies(choice[rest], sub, factor[rest], False)
+            iso_ok[rest] = self._isolation(freq)[0]
+        return iso_ok
 
     def _isolation(self, freq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Isolation flag and ratio of each design from its natural frequencies [Hz]."""

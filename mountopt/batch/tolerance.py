@@ -144,7 +144,7 @@ def _vertex_flags(evaluator: BatchEvaluator, rows: np.ndarray, scale: np.ndarray
     static state is computed (no eigenvalues)."""
     design = evaluator.space.problem.design
     if not evaluator.exact_corners or design.min_decoupling is not None:
-        e = evaluator.screen(rows, scale)
+        e = evaluator.screen(rows, scale, frequencies=False)
         return {
             "load": e.load_ok,
             "defl": e.deflection_ok,
@@ -283,7 +283,7 @@ def feasible_share(
     for start in range(0, len(factors), BATCH):
         part = factors[start : start + BATCH]
         ok[start : start + len(part)] = evaluator.screen(
-            np.repeat(choice, len(part), axis=0), part
+            np.repeat(choice, len(part), axis=0), part, frequencies=False
         ).feasible
     return {
         "tolerance": tolerance,
