@@ -23,6 +23,7 @@ from ..analysis.build import build_study
 from ..analysis.speed import RunningCase, case_figures, running_cases
 from . import inertia
 from .candidates import CandidateTables, per_mount
+from .condensed import condensed_layout
 from .layout import WhitenedLayout
 from .modes import natural_modes, worst_decoupling
 from .responses import ResponseKernel
@@ -295,7 +296,8 @@ class BatchEvaluator:
             isolation verdict comes from Sylvester's law of inertia where it is proven
             (:mod:`mountopt.batch.inertia`; the same verdict as from the eigenvalues), the
             eigenvalues only for the rest, and ``frequency_hz`` and ``isolation_ratio`` are
-            None (decoupling and frequency tables still take the eigen-solve).
+            None (decoupling, frequency tables and stiff joints, whose frequencies are
+            refined by :mod:`mountopt.batch.condensed`, still take the eigen-solve).
         """
         design = self.space.problem.design
         choice = self.space.mount_indices(np.atleast_2d(group_choice))
@@ -307,9 +309,18 @@ class BatchEvaluator:
         state = static_state(self.layout, self.candidates, choice, factor)
         self.last_static = state.coordinates
         wants_shapes = design.min_decoupling is not None or design.objective == "decoupling"
-        if frequencies or wants_shapes or not inertia.available:
+        # With stiff joints the frequencies are refined by the condensed iteration, whose
+        # values the inertia proof (made against the whole model's eigvalsh) does not cover.
+        if (
+            frequencies
+            or wants_shapes
+            or not inertia.available
+            or condensed_layout(self.layout) is not None
+        ):
             freq, decoupling = self._frequencies(choice, state, factor, wants_shapes)
             iso_ok, ratio = self._isolation(freq)
+            if not frequencies:
+                freq = ratio = None  # as documented, whichever way the verdict was found
         else:
             iso_ok = self._isolation_verdict(choice, state, factor)
             freq = ratio = None
@@ -350,7 +361,13 @@ class BatchEvaluator:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Natural frequencies (D, n) [Hz] and worst decoupling (D,) (nan unless asked for)."""
         omega2, shapes = natural_modes(
-            self.layout, self.candidates, choice, state.stiffness, factor, wants_shapes
+            self.layout,
+            self.candidates,
+            choice,
+            state.stiffness,
+            factor,
+            wants_shapes,
+            state.free_count,
         )
         decoupling = (
             worst_decoupling(self.layout, shapes) if wants_shapes else np.full(len(choice), np.nan)

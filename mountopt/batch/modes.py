@@ -13,6 +13,7 @@ import numpy as np
 
 from ..dynamics.decoupling import worst_decoupling as dynamics_worst_decoupling
 from .candidates import CandidateTables
+from .condensed import condensed_layout
 from .layout import WhitenedLayout
 
 __all__ = ["natural_modes", "stiffness_at", "worst_decoupling"]
@@ -65,6 +66,7 @@ def natural_modes(
     k: np.ndarray,
     factor: np.ndarray,
     vectors: bool = False,
+    free: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Squared natural angular frequencies (and whitened shapes) of a batch, ascending.
 
@@ -80,6 +82,10 @@ def natural_modes(
         Stiffness scale per design and mount, (D, m).
     vectors : bool
         Also return the whitened mode shapes v (φ = L⁻ᵀ v).
+    free : numpy.ndarray, optional
+        Number of free motions of each design, (D,): with stiff joints the suspension modes
+        above them are refined by the exact condensed iteration, as ``analyze`` refines them
+        (:mod:`mountopt.batch.condensed`; frequencies only, not for tabled designs).
 
     Returns
     -------
@@ -91,7 +97,12 @@ def natural_modes(
         omega2, shapes = np.linalg.eigh(c_hat)
     else:
         omega2, shapes = np.linalg.eigvalsh(c_hat), None
-    tabled = np.flatnonzero(tables.has_table(choice).any(axis=1))
+    has_table = tables.has_table(choice).any(axis=1)
+    condensed = condensed_layout(layout) if free is not None else None
+    if condensed is not None:
+        plain = np.flatnonzero(~has_table)
+        omega2[plain] = condensed.refine(k[plain], omega2[plain], free[plain])
+    tabled = np.flatnonzero(has_table)
     if tabled.size:
         w2, v = _own_frequency(
             layout, tables, choice[tabled], k[tabled], factor[tabled], omega2[tabled], vectors

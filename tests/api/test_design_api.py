@@ -38,9 +38,7 @@ def test_solve_optimum_is_the_best_feasible_sweep_row(lathe_select, table):
     result = mountopt.solve(lathe_select)
     best = table[table["feasible"]].sort_values("objective").iloc[0]
     assert result.objective == pytest.approx(best["objective"], rel=1e-9)  # batched vs kernel
-    assert {m.name: m.type for m in result.mounts} == {
-        m: best[m] for m in ("M1", "M2", "M3", "M4")
-    }
+    assert {m.name: m.type for m in result.mounts} == {m: best[m] for m in ("M1", "M2", "M3", "M4")}
 
 
 def test_sweep_from_python_equals_the_cli_file(lathe_select, table, tmp_path):
@@ -131,11 +129,12 @@ def test_sweep_and_solve_honour_stiffness_scale(lathe_select):
         types = {m: row[m] for m in ("M1", "M2", "M3", "M4")}
         result = mountopt.analyze(scaled.with_types(types))
         assert row["transmissibility"] == pytest.approx(result.transmissibility, rel=1e-9)
-        # 5e-9: the sweep's batched eigensolver carries the ε ω²_max / ω² floor of the
-        # lathe's 10⁹ N/m joints (about 1e-9 on f1 here); analyze condenses the joints, and an
-        # element-wise Rayleigh quotient agrees with its f1 to 1e-13
-        # (tests/dynamics/test_condensation_rayleigh.py).
-        assert row["f1_hz"] == pytest.approx(result.modes[0].frequency_hz, rel=5e-9)
+        # 5e-10: the engine condenses the lathe's 10⁹ N/m joints as analyze does (no
+        # eigen-solver floor; 1e-14 on linear types, tests/batch/test_condensed.py). What is
+        # left, up to 7.6e-11 on these rows, is the ES types' nonlinear operating point: the
+        # engine's secant iteration and analyze's Newton stop at their own tolerances (the
+        # tangent stiffness of row 21 differs by 4.3e-10).
+        assert row["f1_hz"] == pytest.approx(result.modes[0].frequency_hz, rel=5e-10)
     assert not np.allclose(table["f1_hz"], plain["f1_hz"], rtol=1e-3)
     solution = mountopt.solve(scaled)
     best = table[table["feasible"]].sort_values("objective").iloc[0]
