@@ -47,13 +47,40 @@ Examples
 >>> result.modes[0].frequency_hz  # doctest: +SKIP
 """
 
-from .analysis import AnalysisResult, analyze
-from .model import Catalog, InputError, Problem, load_problem
-from .model.loading import load_catalog
-from .model.shipped import shipped_catalogs
-from .optimize import SolveResult, solve
-from .sweep import pareto_front, sweep
-from .sweep.tolerance import tolerance_study
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load on first use
+    from .analysis import AnalysisResult, analyze
+    from .model import Catalog, InputError, Problem, load_problem
+    from .model.loading import load_catalog
+    from .model.shipped import shipped_catalogs
+    from .optimize import SolveResult, solve
+    from .sweep import pareto_front, sweep
+    from .sweep.tolerance import tolerance_study
+
+#: Where each public name lives: ``mountopt.<name>`` imports its module on first use (PEP 562),
+#: so ``import mountopt`` (and the CLI, a subpackage) does not load scipy, pandas, CasADi …
+#: for a command that needs none of them.
+_LAZY = {
+    "AnalysisResult": ".analysis",
+    "analyze": ".analysis",
+    "Catalog": ".model",
+    "InputError": ".model",
+    "Problem": ".model",
+    "load_problem": ".model",
+    "load_catalog": ".model.loading",
+    "shipped_catalogs": ".model.shipped",
+    "SolveResult": ".optimize",
+    "solve": ".optimize",
+    "pareto_front": ".sweep",
+    "sweep": ".sweep",
+    "tolerance_study": ".sweep.tolerance",
+}
 
 __all__ = [
     "AnalysisResult",
@@ -71,3 +98,31 @@ __all__ = [
     "tolerance_study",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    """Import a public name's module on first access and keep the name (PEP 562)."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'mountopt' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
+
+class _Package(types.ModuleType):
+    """``mountopt`` itself: the import system binds a subpackage to its parent's attribute
+    when it is first imported, and ``mountopt.sweep`` is both a subpackage and the public
+    function. The function wins, as it did when ``__init__`` imported it eagerly."""
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

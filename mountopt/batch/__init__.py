@@ -3,10 +3,13 @@ tolerance studies (pure numpy; no files, CLI or CasADi).
 
 Entry point: :class:`BatchEvaluator` (``BatchEvaluator(space, positions)``), one per layout.
 
-- ``screen(groups, scale=None)`` → :class:`Evaluation`: natural frequencies (batched
-  ``eigvalsh`` of the whitened stiffness; frequency-dependent mounts at each mode's own
-  frequency), static loads and compressions (batched solve; secant iteration for curve types),
-  tilt, isolation/load/deflection/tilt/decoupling flags, and the operating-point stiffness.
+- ``screen(groups, scale=None, frequencies=True)`` → :class:`Evaluation`: natural
+  frequencies (batched ``eigvalsh`` of the whitened stiffness; frequency-dependent mounts at
+  each mode's own frequency; stiff joints condensed as ``analyze`` condenses them), static
+  loads and compressions (batched solve; secant iteration for curve types), tilt,
+  isolation/load/deflection/tilt/decoupling flags, and the operating-point stiffness. With
+  ``frequencies=False`` the isolation flag comes from Sylvester's law of inertia where that is
+  proven (``inertia``), and no frequencies are returned.
 - ``responses(groups | screen=..., method="auto", speeds=None)`` → (T, displacement): the
   DESIGN §5 floor-force objective over the 101 running speeds by the fastest exact method
   (compiled verified L D Lᵀ solve with numba; else the real modal sum with pole pairs, or the
@@ -19,7 +22,8 @@ Entry point: :class:`BatchEvaluator` (``BatchEvaluator(space, positions)``), one
   ``exact_corners`` tells whether the tolerance corners bound every frequency.
 
 Modules: ``layout`` (whitened bases, :func:`contract`), ``candidates`` (catalogue tables),
-``statics``, ``modes``, ``responses`` (:class:`ResponseKernel`), ``compiled`` (numba kernel),
+``statics``, ``modes``, ``condensed`` (stiff joints), ``inertia`` (the isolation verdict by
+L D Lᵀ counts), ``responses`` (:class:`ResponseKernel`), ``compiled`` (numba kernel),
 ``tolerance``, ``engine``.
 """
 

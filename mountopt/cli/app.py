@@ -22,6 +22,7 @@ from .report import calibrate as _calibrate_command
 from .report import compare as _compare_command
 from .report import report as _report_command
 from .sweep import sweep as _sweep_command
+from .threads import pin_blas_threads
 
 
 class _OneLineUsageErrors(TyperGroup):
@@ -34,6 +35,7 @@ class _OneLineUsageErrors(TyperGroup):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         prog_name = "mountopt"  # also under python -m mountopt.cli and in tests
+        pin_blas_threads()  # before any command imports numpy (mountopt.cli.threads)
         if not standalone_mode:
             return super().main(args, prog_name, complete_var, standalone_mode, **extra)
         try:

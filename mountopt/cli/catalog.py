@@ -14,25 +14,33 @@ import dataclasses
 import json
 import sys
 from pathlib import Path
-from typing import Annotated, Any, NoReturn
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from mountopt.model import Catalog, InputError, ResolvedMountType, UnknownTypeError, load_catalogs
-from mountopt.model.shipped import shipped_catalog_dir, shipped_catalogs
-
 from ..report.terminal import SafeConsole
 
-__all__ = ["DEFAULT_CATALOG_DIR", "catalog_app", "default_catalog_files", "type_to_dict"]
+if TYPE_CHECKING:  # the model (pydantic, numpy) loads when a command runs, not for --help
+    from mountopt.model import Catalog, ResolvedMountType
+
+__all__ = ["DEFAULT_CATALOG_DIR", "catalog_app", "default_catalog_files", "type_to_dict"]  # noqa: F822
 
 EXIT_BAD_INPUT = 2
 
-DEFAULT_CATALOG_DIR = shipped_catalog_dir()
-"""The shipped catalogues' folder (``catalogs/`` of the source tree, or the installed package
-data), read when no catalogue file is given."""
+
+def __getattr__(name: str) -> Path:
+    """``DEFAULT_CATALOG_DIR``: the shipped catalogues' folder (``catalogs/`` of the source
+    tree, or the installed package data), read when no catalogue file is given; found on
+    first use, so that importing the CLI does not import the model (PEP 562)."""
+    if name == "DEFAULT_CATALOG_DIR":
+        from mountopt.model.shipped import shipped_catalog_dir
+
+        return shipped_catalog_dir()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 SOURCE_WIDTH = 40
 """Characters of a type's source shown in the ``list`` table."""
@@ -73,15 +81,20 @@ def default_catalog_files() -> list[Path]:
         Every ``*.toml`` in :data:`DEFAULT_CATALOG_DIR`, sorted by name without the suffix
         (``es.toml`` before ``es-hardness.toml``).
     """
+    from mountopt.model.shipped import shipped_catalogs
+
     return list(shipped_catalogs().values())
 
 
 def _load(files: list[Path]) -> Catalog:
     """Load the given files, or the default ones; exit 2 on a bad catalogue."""
+    from mountopt.model import InputError, load_catalogs
+    from mountopt.model.shipped import shipped_catalog_dir
+
     if not files:
         files = default_catalog_files()
         if not files:
-            _fail(f"{DEFAULT_CATALOG_DIR}: no catalogue files (*.toml) found; give --catalog")
+            _fail(f"{shipped_catalog_dir()}: no catalogue files (*.toml) found; give --catalog")
     try:
         return load_catalogs(files)
     except InputError as err:
@@ -105,6 +118,8 @@ def type_to_dict(mount_type: ResolvedMountType) -> dict[str, Any]:
         carries its derived values) plus ``family``, ``catalog_file`` and ``parallel_of``
         (``{"type": name, "count": n}`` or None). Vectors are lists; absent values are None.
     """
+    from mountopt.model import ResolvedMountType
+
     data = {f.name: getattr(mount_type, f.name) for f in dataclasses.fields(ResolvedMountType)}
     if mount_type.parallel_of is not None:
         name, count = mount_type.parallel_of
@@ -215,6 +230,8 @@ def show_type(
     json_output: JsonOption = False,
 ) -> None:
     """All properties of one mount type, its full source and its curve points."""
+    from mountopt.model import UnknownTypeError
+
     cat = _load(list(catalog or []))
     try:
         t = cat.lookup(name)
