@@ -4,8 +4,9 @@ One entry for the isolation rule, one per mount with a load rating, and one for 
 ``[design]`` limit the problem sets. Each says the limit, the value the design reaches and
 whether it is met; ``ok`` is None when the value cannot be evaluated (a limit on the running
 speeds without a speed range, say). The definitions are those ``solve`` constrains: the
-running speeds are 101 evenly spaced frequencies over ``speed_range``, displacements are the
-Euclidean norm of the complex displacement vector of ``design.point``.
+running speeds are 101 evenly spaced speeds over each operating range, every excitation kind
+at its order and its amplitude at that speed (:func:`mountopt.analysis.speed.running_cases`),
+displacements are the Euclidean norm of the complex displacement vector of ``design.point``.
 """
 
 from __future__ import annotations
@@ -182,17 +183,26 @@ def _point_jacobian(study: Study, model: Model) -> np.ndarray:
 
 
 def _running_displacement(study, model, matrices, modal) -> float | None:
-    """Largest |u(point)| over the excitations and the running speeds [m] (None without)."""
-    from .analyze import forced_coordinates
+    """Largest |u(point)| over every running case and its speeds [m] (None without).
 
-    if study.speed_range_hz is None or not study.excitations:
+    The cases are :func:`mountopt.analysis.speed.running_cases`: every operation × order ×
+    excitation of every kind (force, unbalance, torque, amplitude tables), each at
+    ω = 2π·order·speed with its amplitude at that speed, as ``solve`` reads them.
+    """
+    from .analyze import _coordinates
+    from .speed import case_displacement, running_cases
+
+    cases = running_cases(study)
+    if not cases:
         return None
     jac = _point_jacobian(study, model)
-    omega = 2 * np.pi * np.linspace(*study.speed_range_hz, SPEED_POINTS)
-    worst = 0.0
-    for excitation in study.excitations:
-        delta = forced_coordinates(study, model, matrices, modal, excitation, omega)
-        worst = max(worst, float(np.linalg.norm(delta @ jac.T, axis=1).max()))
+    worst = None
+    for case in cases:
+        load = case.excitation.unit_load(model)
+        delta = _coordinates(model, matrices, modal, study.tables, load, case.omega)
+        moved = case_displacement(case, delta @ jac.T)
+        if np.isfinite(moved).any():
+            worst = max(worst or 0.0, float(np.nanmax(moved)))
     return worst
 
 

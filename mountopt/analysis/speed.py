@@ -27,6 +27,7 @@ from .results import IsolationResult, MountResponse, OperationFigures, RangeIsol
 __all__ = [
     "RunningCase",
     "RunningFigures",
+    "case_displacement",
     "case_figures",
     "excitation_grid",
     "isolation_result",
@@ -242,6 +243,26 @@ def case_figures(case: RunningCase, total: np.ndarray) -> tuple[np.ndarray | Non
         # ratios per unit amplitude: the unit response itself
         ratio = np.linalg.norm(total[..., defined, :], axis=-1).max(axis=-1)
     return ratio, floor
+
+
+def case_displacement(case: RunningCase, point_motion: np.ndarray) -> np.ndarray:
+    """Displacement amplitude of a point under one running case at its speeds.
+
+    Parameters
+    ----------
+    case : RunningCase
+        The case.
+    point_motion : numpy.ndarray
+        The point's complex displacement per unit amplitude at the case's speeds,
+        (..., F, 3) [m per N or N m].
+
+    Returns
+    -------
+    numpy.ndarray
+        |u| · a(speed), the Euclidean norm of the complex displacement times the amplitude,
+        (..., F) [m]; nan where the amplitude is undefined.
+    """
+    return np.linalg.norm(point_motion, axis=-1) * case.amplitude
 
 
 def running_figures(

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..analysis.build import build_study
-from ..analysis.speed import RunningCase, case_figures, running_cases
+from ..analysis.speed import RunningCase, case_displacement, case_figures, running_cases
 from .candidates import CandidateTables, per_mount
 from .layout import WhitenedLayout
 from .modes import natural_modes, worst_decoupling
@@ -603,5 +603,5 @@ def _accumulate(out, rows, case: RunningCase, total, motion, column: int) -> Non
         out[0][rows] = np.fmax(out[0][rows], ratio)
     out[2][rows] = np.fmax(out[2][rows], _largest(floor))
     if motion is not None:
-        moved = np.linalg.norm(motion[:, :, column], axis=-1) * case.amplitude
+        moved = case_displacement(case, motion[:, :, column])
         out[1][rows] = np.fmax(out[1][rows], _largest(moved))
