@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from itertools import product
 
 import numpy as np
@@ -160,10 +160,22 @@ def solve_over_angles(problem, solve_fixed: Callable, say: Callable[[str], None]
             best_values, best = values, result
     say(f"mount angles: {combinations} combinations solved")
     continuous = [i for i, (_, discrete, _) in enumerate(groups) if discrete is None]
-    if math.isfinite(_score(best, objective)):
-        for i in continuous:
-            best_values, best = _refine(i, grids[i], best_values, best, run, objective)
-    return _finish(best, best_values, groups, continuous, cache, objective)
+    joint = None
+    if math.isfinite(_score(best, objective)) and continuous:
+        scanned = [(values, run(values)) for values in product(*grids)]
+        joint = _joint_step(problem, groups, continuous, scanned, solve_fixed, objective, options)
+        say(f"mount angles: joint program (IPOPT) from {joint.starts} scan point(s)")
+        scan_values, scan_best = best_values, best
+        for i in continuous:  # Brent's safety net from the scan's best point
+            scan_values, scan_best = _refine(i, grids[i], scan_values, scan_best, run, objective)
+        joint.brent = scan_best
+        if joint.result is not None and _score(joint.result, objective) <= _score(
+            scan_best, objective
+        ):
+            best_values, best = joint.values, joint.result
+        else:
+            best_values, best = scan_values, scan_best
+    return _finish(best, best_values, groups, continuous, cache, objective, joint)
 
 
 def _refine(i, grid, values, best, run, objective):
@@ -190,18 +202,23 @@ def _refine(i, grid, values, best, run, objective):
     return values, best
 
 
-def _finish(best, values, groups, continuous, cache, objective):
+def _finish(best, values, groups, continuous, cache, objective, joint=None):
     angles = {name: v for (names, _, _), v in zip(groups, values, strict=True) for name in names}
     mounts = tuple(replace(m, tilt_rad=angles.get(m.name)) for m in best.mounts)
     search = dict(best.search)
+    won = joint is not None and best is joint.result
     search["angles"] = {
         "groups": [names for names, _, _ in groups],
         "chosen_rad": [float(v) for v in values],
         "solved": len(cache),
         "method": "exhaustive over the listed angles"
         if not continuous
-        else f"scan in steps ≤ {math.degrees(SCAN_STEP_RAD):g}° refined by Brent's method",
+        else f"scan in steps ≤ {math.degrees(SCAN_STEP_RAD):g}° as multistart of the joint "
+        "program (IPOPT over angles and positions, exact derivatives), and Brent's method "
+        "from the scan's best point",
     }
+    if joint is not None:
+        search["angles"]["joint"] = joint.summary(won)
     listed = ", ".join(
         f"{'/'.join(names)} {math.degrees(v):.3f}°"
         for (names, _, _), v in zip(groups, values, strict=True)
@@ -209,7 +226,14 @@ def _finish(best, values, groups, continuous, cache, objective):
     status, message = best.status, best.message
     if continuous and status == "optimal":
         status = "feasible"
-        message += "; angles from a scan refined locally, not proven optimal"
+        if won and joint.converged:
+            message += (
+                "; angles (and positions) locally optimal: IPOPT converged on the joint "
+                "program from the best scan points and the kernel re-checked the design; not "
+                "proven global"
+            )
+        else:
+            message += "; angles from a scan refined locally, not proven optimal"
     if not math.isfinite(_score(best, objective)):
         if continuous:
             message = (
@@ -223,3 +247,137 @@ def _finish(best, values, groups, continuous, cache, objective):
     # the inner solve's "design as written" is the written types at the chosen angles
     message = message.replace("(design as written:", "(the written types at these angles:")
     return replace(best, status=status, mounts=mounts, search=search, message=message)
+
+
+#: Scan points the joint program starts from (the best ones, at least 3 scan steps apart).
+JOINT_STARTS = 3
+
+
+@dataclass
+class JointStep:
+    """What the joint program (:mod:`mountopt.optimize.joint`) found from the scan points.
+
+    Attributes
+    ----------
+    starts : int
+        Scan points it started from (0 when it does not serve the problem).
+    result : SolveResult or None
+        The best kernel-verified answer at its angles and positions (None: none).
+    values : tuple of float
+        Its group angles [rad].
+    converged : bool
+        IPOPT converged on the run that gave ``result``.
+    runs : list of dict
+        Per start: the start and end angles [rad], IPOPT's status, iterations and whether the
+        kernel accepted the answer.
+    brent : SolveResult or None
+        The scan's best refined by Brent's method (the safety net it is compared with).
+    """
+
+    starts: int = 0
+    result: object = None
+    values: tuple[float, ...] = ()
+    converged: bool = False
+    runs: list = field(default_factory=list)
+    brent: object = None
+
+    def summary(self, won: bool) -> dict:
+        """The ``search.angles.joint`` entry of the JSON."""
+        return {
+            "starts": self.starts,
+            "runs": self.runs,
+            "chosen": "joint program" if won else "scan refined by Brent's method",
+        }
+
+
+def _joint_step(problem, groups, continuous, scanned, solve_fixed, objective, options):
+    """Run the joint program from the best scan points; verify each answer by ``solve_fixed``.
+
+    Each answer's angles and positions are fixed in the problem and solved again (the type
+    search and the kernel's re-check at those angles): only a verified design is kept.
+    """
+    from .joint import JOINT_OBJECTIVES, optimise_jointly
+
+    step = JointStep()
+    if objective not in JOINT_OBJECTIVES:
+        return step
+    free = [(groups[i][0], groups[i][2]) for i in continuous]
+    for values, result in _start_points(scanned, continuous, objective):
+        fixed = _at_design(problem, groups, values, result)
+        if fixed is None:
+            continue
+        from ..analysis import build_study
+
+        answer = optimise_jointly(fixed, build_study(fixed), objective, free)
+        if answer is None:
+            return step
+        step.starts += 1
+        trial = list(values)
+        for i in continuous:
+            trial[i] = answer.angles[groups[i][0][0]]
+        angles = {name: v for (names, _, _), v in zip(groups, trial, strict=True) for name in names}
+        verified = solve_fixed(_placed(with_angles(problem, angles), answer.positions), **options)
+        ok = _score(verified, objective) < math.inf
+        step.runs.append(
+            {
+                "start_rad": [float(v) for v in values],
+                "end_rad": [float(v) for v in trial],
+                "ipopt": answer.status,
+                "iterations": answer.iterations,
+                "verified": ok,
+            }
+        )
+        if ok and (
+            step.result is None or _score(verified, objective) < _score(step.result, objective)
+        ):
+            step.result, step.values, step.converged = verified, tuple(trial), answer.success
+    return step
+
+
+def _start_points(scanned, continuous, objective):
+    """The best feasible scan points, at least 3 scan steps apart in every free angle."""
+    ranked = sorted(
+        (item for item in scanned if math.isfinite(_score(item[1], objective))),
+        key=lambda item: _score(item[1], objective),
+    )
+    chosen = []
+    for values, result in ranked:
+        far = all(
+            max(abs(values[i] - other[i]) for i in continuous) > 2.5 * SCAN_STEP_RAD
+            for other, _ in chosen
+        )
+        if far:
+            chosen.append((values, result))
+        if len(chosen) == JOINT_STARTS:
+            break
+    return chosen
+
+
+def _at_design(problem, groups, values, result):
+    """The problem at a scan point's angles with that point's types and positions written
+    (regions kept: the joint program may move those mounts); None if a type is not found."""
+    angles = {name: v for (names, _, _), v in zip(groups, values, strict=True) for name in names}
+    chosen = {m.name: m for m in result.mounts}
+    mounts = []
+    for m in with_angles(problem, angles).mounts:
+        design = chosen.get(m.name)
+        if design is None:
+            return None
+        update = {"at": tuple(float(v) for v in design.at)}
+        if m.types:
+            if design.type not in m.types:
+                return None
+            update["types"] = (design.type,)
+        mounts.append(m.model_copy(update=update))
+    return problem.model_copy(update={"mounts": tuple(mounts)})
+
+
+def _placed(problem, positions: dict):
+    """The problem with the named mounts fixed at positions [m] (their regions dropped)."""
+    mounts = tuple(
+        m.model_copy(update={"at": tuple(float(v) for v in positions[m.name]), "region": None})
+        if m.name in positions
+        else m
+        for m in problem.mounts
+    )
+    return problem.model_copy(update={"mounts": mounts})

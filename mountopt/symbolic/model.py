@@ -473,37 +473,61 @@ class SymbolicMounts:
         """[t] (MX, one angle per free mount) when the model is tilted, else []."""
         return [ca.MX.sym("t", self.n_free)] if self.tilted else []
 
-    def floor_force_data(self, load: np.ndarray, amplitude: float, omega: np.ndarray) -> np.ndarray:
+    def floor_force_data(
+        self,
+        load: np.ndarray,
+        amplitude: float,
+        omega: np.ndarray,
+        scale: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Numeric constants of :meth:`floor_force_map`, one column per frequency.
 
         Parameters
         ----------
         load : numpy.ndarray
-            Generalised load Q, shape (n,) [N, N m].
+            Generalised load Q, shape (n,) [N, N m], real or complex (a rotating unbalance's
+            two components in quadrature).
         amplitude : float
             Excitation amplitude [N].
         omega : numpy.ndarray
             Angular frequencies, shape (nf,) [rad/s].
+        scale : numpy.ndarray, optional
+            A factor per frequency on the load (an amplitude over speed), shape (nf,) [-];
+            default 1.
 
         Returns
         -------
         numpy.ndarray
             Shape (n_data, nf): per frequency Ω and the condensed constants (see
-            :meth:`_frequency_data`) for the load Q / amplitude.
+            :meth:`_frequency_data`) for the load Q · scale / amplitude.
         """
-        load = np.asarray(load, dtype=float).reshape(-1)
+        load = np.asarray(load).reshape(-1)
+        load = load.astype(complex if np.iscomplexobj(load) else float)
         omega = np.atleast_1d(np.asarray(omega, dtype=float))
         if load.shape != (self.model.n_dofs,):
             raise ValueError(f"load must have shape ({self.model.n_dofs},)")
         if not amplitude > 0.0:
             raise ValueError("amplitude must be positive")
+        factor = np.ones(len(omega)) if scale is None else np.asarray(scale, dtype=float)
+        if factor.shape != omega.shape or not np.all(np.isfinite(factor)):
+            raise ValueError("scale must be finite, one value per frequency")
         unit_load = load / amplitude  # q and f_b are linear in the load, S_c and F_a are not
-        return np.column_stack([self._frequency_data(unit_load, w) for w in omega])
+        return np.column_stack(
+            [self._frequency_data(unit_load * a, w) for a, w in zip(factor, omega, strict=True)]
+        )
 
     def floor_force_map(
-        self, count: int, method: Literal["ldl", "qr"] = "ldl", order: Sequence[int] | None = None
+        self,
+        count: int,
+        method: Literal["ldl", "qr"] = "ldl",
+        order: Sequence[int] | None = None,
+        gram: bool = False,
     ) -> ca.Function:
         """Squared floor-force ratio at ``count`` frequencies given as data (a parameter).
+
+        With ``gram``, the output is instead the Gram entries (p·p, q·q, p·q) of the total
+        force F = p + iq, shape (3, count): the peak over a cycle max_t |Re(F e^{iωt})| is
+        √λ_max([[p·p, p·q], [p·q, q·q]]) (:func:`mountopt.dynamics.excitation.peak_force`).
 
         Parameters
         ----------
@@ -522,13 +546,14 @@ class SymbolicMounts:
         """
         n_d = len(self.design_coordinates)
         order = tuple(range(n_d)) if order is None or method == "qr" else tuple(order)
-        point = self._force_point(order if method == "ldl" else (), method)
+        point = self._force_point(order if method == "ldl" else (), method, gram)
         p, k, b = (ca.MX.sym(name, 3 * self.n_free) for name in ("p", "k", "b"))
         angles = self._angle_symbols()
         data = ca.MX.sym("data", point.size1_in(6), count)
         terms = self._design_terms()(p, k, b, *angles)
         mapped = point.map(count) if count > 1 else point
-        ratio_sq = mapped(*terms, data).T
+        ratio_sq = mapped(*terms, data)
+        ratio_sq = ratio_sq if gram else ratio_sq.T
         return ca.Function(
             "floor_force_map",
             [p, k, b, *angles, data],
@@ -634,9 +659,10 @@ class SymbolicMounts:
         )
         return self._terms
 
-    def _force_point(self, order: tuple[int, ...], method: str) -> ca.Function:
-        """SX function (K_f, H_f, B_f, P_k, P_h, P_b, data) -> squared ratio at one frequency."""
-        key = (order, method)
+    def _force_point(self, order: tuple[int, ...], method: str, gram: bool = False) -> ca.Function:
+        """SX function (K_f, H_f, B_f, P_k, P_h, P_b, data) -> squared ratio at one frequency
+        (with ``gram``: the column (p·p, q·q, p·q) of the total force F = p + iq)."""
+        key = (order, method, gram)
         if key in self._points:
             return self._points[key]
         n_d = len(self.design_coordinates)
@@ -664,8 +690,11 @@ class SymbolicMounts:
         t_im = ca.reshape(fa_im, 3, n_d) + ph + w * pb
         f_re = ca.mtimes(t_re, x_re) - ca.mtimes(t_im, x_im) + fb_re
         f_im = ca.mtimes(t_re, x_im) + ca.mtimes(t_im, x_re) + fb_im
-        ratio_sq = ca.sumsqr(f_re) + ca.sumsqr(f_im)
-        point = ca.Function("floor_force_point", [*square, *maps, data], [ratio_sq])
+        if gram:
+            out = ca.vertcat(ca.sumsqr(f_re), ca.sumsqr(f_im), ca.dot(f_re, f_im))
+        else:
+            out = ca.sumsqr(f_re) + ca.sumsqr(f_im)
+        point = ca.Function("floor_force_point", [*square, *maps, data], [out])
         self._points[key] = point
         return point
 
