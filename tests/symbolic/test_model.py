@@ -316,6 +316,7 @@ def test_casadi_only_in_the_symbolic_package():
         "mountopt/symbolic/focal.py",
         "mountopt/symbolic/model.py",
         "mountopt/symbolic/program.py",
+        "mountopt/symbolic/running.py",
     ]
     code = (
         "import sys, mountopt, mountopt.dynamics, mountopt.analysis, "
