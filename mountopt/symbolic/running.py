@@ -21,8 +21,16 @@ objective is absolute). The total force F = p + iq enters through its Gram entri
 
 - ``"norm"`` columns (the ratio T = |F| / A): |F|² = p·p + q·q ≤ (t₀τ)²;
 - ``"peak"`` columns (the floor force, max_t |Re(F e^{iωt})| = √λ_max(G), G the 2×2 Gram
-  matrix): λ_max(G) ≤ (t₀τ)² ⇔ (t₀τ)² I − G ⪰ 0 ⇔ its trace ≥ 0 and its determinant ≥ 0,
-  two smooth constraints (a 2×2 symmetric matrix is PSD iff trace and determinant are ≥ 0).
+  matrix [[p·p, p·q], [p·q, q·q]]): λ_max(G) = (p·p + q·q)/2 + √(((p·p − q·q)/2)² + (p·q)²)
+  ≤ (t₀τ)², with ε² = :data:`SMOOTHING`² (in units of t₀⁴) added under the root. The root is
+  not differentiable where the force ellipse is a circle (a rotating unbalance comes close);
+  smoothed, the constraint is an upper bound of λ_max too high by at most ε t₀², so every
+  point it admits satisfies the exact constraint, and the optimum is at most ~ε/2 (relative)
+  above the exact one. Two exact smooth forms were tried and dropped: trace and determinant
+  of (t₀τ)² I − G ≥ 0 (the determinant's gradient vanishes at a circle: IPOPT stalled on
+  the genset) and (t₀τ)² I − G = N Nᵀ with three auxiliary variables per column (IPOPT
+  diverged from starts 3° from the optimum); the smoothed form converged from every start
+  tried (31°, 43°, 49° → 46.18°, 26–56 iterations).
 
 Every derivative is CasADi's exact one. The problem is not convex: an answer is a local
 optimum; its caller re-checks it with the numpy kernel.
@@ -40,7 +48,10 @@ import numpy as np
 
 from .model import SymbolicMounts
 
-__all__ = ["ForceColumns", "RunningOutcome", "RunningProgram"]
+__all__ = ["SMOOTHING", "ForceColumns", "RunningOutcome", "RunningProgram"]
+
+#: ε of the smoothed peak-force constraint, in units of t₀² (module notes) [-].
+SMOOTHING = 1e-8
 
 
 @dataclass(frozen=True)
@@ -207,15 +218,16 @@ class RunningProgram:
             if self._tril is None
             else np.where(self._tril[0] == self._tril[1], 0.0, -np.inf)
         )
-        n_n = self._nvec.shape[0]
-        lower_n = np.full(n_n, -np.inf)  # N Nᵀ ⪰ 0 for any real N: no sign bounds needed
-        self._lbx = np.concatenate([-np.ones(self.n_z), bounds[:, 0], [0.0], lower_l, lower_n])
+        self._lbx = np.concatenate([-np.ones(self.n_z), bounds[:, 0], [0.0], lower_l])
         self._ubx = np.concatenate(
-            [np.ones(self.n_z), bounds[:, 1], [np.inf], np.full(len(lower_l) + n_n, np.inf)]
+            [np.ones(self.n_z), bounds[:, 1], [np.inf], np.full(len(lower_l), np.inf)]
         )
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
-        x = ca.vertcat(z, u, tau, lvec, self._nvec)
+        x = ca.vertcat(z, u, tau, lvec)
+        #: (x) -> g, the constraint rows (for derivative checks).
         self.constraints = ca.Function("g", [x], [ca.vertcat(*g)])
+        #: (x) -> ∂g/∂x, CasADi's exact Jacobian (what IPOPT is given).
+        self.jacobian = ca.Function("jac_g", [x], [ca.jacobian(ca.vertcat(*g), x)])
         opts = {
             "print_time": False,
             "ipopt.print_level": 0,
@@ -236,26 +248,16 @@ class RunningProgram:
         return mapped(p, k, b, *angles, ca.DM(columns.data))
 
     def _objective_rows(self, gram: ca.MX, kind: str, tau: ca.MX):
-        """The epigraph rows of the objective columns (module notes), scaled by t₀.
-
-        ``peak``: (t₀τ)² I − G = N Nᵀ per column with N = [[n₁, 0], [n₂, n₃]] (three
-        equalities and three free variables per column; N Nᵀ ⪰ 0 for any real N). The trace and determinant form
-        is equivalent but its determinant's gradient vanishes where the force ellipse is a
-        circle (a rotating unbalance): IPOPT then stalls (measured on the genset).
-        """
+        """The epigraph rows of the objective columns (module notes), scaled by t₀."""
         t0 = self._t0
         pp, qq, pq = gram[0, :].T / t0**2, gram[1, :].T / t0**2, gram[2, :].T / t0**2
         count = gram.shape[1]
         if kind == "norm":
-            self._nvec = ca.MX.sym("N", 0)
             return [pp + qq - tau**2], [np.full(count, -np.inf)], [np.zeros(count)]
         if kind != "peak":
             raise ValueError(f"kind must be 'norm' or 'peak', got {kind!r}")
-        self._nvec = ca.MX.sym("N", 3 * count)
-        n1, n2, n3 = (self._nvec[i::3] for i in range(3))
-        level = tau**2
-        rows = [level - pp - n1**2, -pq - n1 * n2, level - qq - n2**2 - n3**2]
-        return [ca.vertcat(*rows)], [np.zeros(3 * count)], [np.zeros(3 * count)]
+        radius = ca.sqrt(((pp - qq) / 2) ** 2 + pq**2 + SMOOTHING**2)
+        return [(pp + qq) / 2 + radius - tau**2], [np.full(count, -np.inf)], [np.zeros(count)]
 
     def _slack_rows(self, slack, g, lbg, ubg) -> ca.MX:
         """A(p, t) = L Lᵀ on the lower triangle; returns the entries of L."""
@@ -334,8 +336,6 @@ class RunningProgram:
             values, vectors = np.linalg.eigh(0.5 * (slack + slack.T))
             lower = np.linalg.cholesky((vectors * np.maximum(values, 1e-6)) @ vectors.T)
             x.append(lower[self._tril])
-        if self._objective_kind == "peak":
-            x.append(_gram_factors(np.array(self._value(z, u)) / self._t0**2, tau**2))
         return np.concatenate(x)
 
     def solve(self, x0: np.ndarray) -> RunningOutcome:
@@ -359,14 +359,3 @@ class RunningProgram:
             iterations=int(stats.get("iter_count", 0)),
             time_s=elapsed,
         )
-
-
-def _gram_factors(gram: np.ndarray, level: float) -> np.ndarray:
-    """(n₁, n₂, n₃) per column with level·I − G = N Nᵀ (G projected to keep it ⪰ 1e-9·level)."""
-    pp, qq, pq = gram
-    a, c, b = level - pp, level - qq, -pq
-    floor = 1e-9 * max(level, 1e-300)
-    n1 = np.sqrt(np.maximum(a, floor))
-    n2 = b / n1
-    n3 = np.sqrt(np.maximum(c - n2**2, floor))
-    return np.column_stack([n1, n2, n3]).ravel()
