@@ -35,7 +35,13 @@ import numpy as np
 from ..analysis.speed import running_cases
 from ..dynamics import assemble
 
-__all__ = ["JOINT_OBJECTIVES", "JointAnswer", "optimise_jointly", "running_columns"]
+__all__ = [
+    "JOINT_OBJECTIVES",
+    "JointAnswer",
+    "optimise_jointly",
+    "region_runner",
+    "running_columns",
+]
 
 #: Objectives the joint program models, and the kind of their floor-force columns.
 JOINT_OBJECTIVES = {"transmissibility": "norm", "floor_force": "peak"}
@@ -256,7 +262,12 @@ class _FreeSet:
         indices = tuple(order.index(m.name) for m in specs)
         elements = tuple(mount_rows[i] for i in indices)
         positions = np.array([study.model.elements[s].position for s in elements])
-        boxes = [None if m.region is None else tuple(map(np.asarray, m.region)) for m in specs]
+        boxes = [
+            None
+            if m.region is None
+            else (np.asarray(m.region.min, dtype=float), np.asarray(m.region.max, dtype=float))
+            for m in specs
+        ]
         centre = np.array(
             [p if b is None else 0.5 * (b[0] + b[1]) for p, b in zip(positions, boxes, strict=True)]
         )
@@ -300,3 +311,39 @@ class _FreeSet:
         return JointAnswer(
             angles, positions, outcome.value, outcome.status, outcome.success, outcome.iterations
         )
+
+
+def region_runner(space, evaluator, objective: str):
+    """The position step of :func:`mountopt.optimize.regions.search_regions` under the
+    running cases: a function (choice, start positions) → (positions, status) or None.
+
+    For one type assignment, the mounts with a region move by :func:`optimise_jointly` (no
+    tilt group: the angles are those of the problem). ``cost`` does not depend on positions:
+    the program then minimises the floor force, a feasibility search whose every verified
+    answer has the assignment's cost. Status ``optimal`` means IPOPT converged (a local
+    optimum); the caller re-checks every answer with the kernel.
+
+    Returns
+    -------
+    callable or None
+        None when the program does not serve the problem (module notes).
+    """
+    study = evaluator.study
+    target = "floor_force" if objective == "cost" else objective
+    if target not in JOINT_OBJECTIVES or not study.forcing_ranges:
+        return None
+    problem = space.problem
+
+    def run(choice: np.ndarray, start: dict) -> tuple[dict, str] | None:
+        from ..analysis import build_study
+
+        types = space.types_of(choice)
+        positions = {m.name: np.asarray(start.get(m.name, m.at), dtype=float) for m in space.mounts}
+        placed = build_study(problem, types=types, positions=positions)
+        answer = optimise_jointly(problem, placed, target, ())
+        if answer is None:
+            return None
+        moved = {m.name: answer.positions.get(m.name, positions[m.name]) for m in space.mounts}
+        return moved, "optimal" if answer.success else "feasible"
+
+    return run

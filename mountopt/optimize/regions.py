@@ -314,6 +314,10 @@ def _ipopt_runner(space: DesignSpace, evaluator: LayoutEvaluator, objective: str
     """A function (choice, start positions) → (positions, status) or None; None if IPOPT
     cannot serve this problem."""
     study = evaluator.study
+    if study.beyond_constant_forces or objective == "floor_force":  # every running case
+        from .joint import region_runner
+
+        return region_runner(space, evaluator, objective)
     if objective not in ("transmissibility", "cost") or study.speed_range_hz is None:
         return None
     if not study.excitations or evaluator._curves or evaluator.has_tables:

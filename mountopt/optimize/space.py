@@ -146,25 +146,13 @@ def _check_excitations(problem: Problem) -> None:
     """Refuse what the batched search cannot read yet, with the reason.
 
     Every excitation kind, order and operating range is evaluated by the batched engine as
-    ``analyze`` evaluates it (:meth:`mountopt.batch.BatchEvaluator.running_responses`). Two
-    freedoms are not: free mount positions (``region``) under anything but constant forces at
-    order 1 over one range, whose continuous step (IPOPT on the CasADi model,
-    :mod:`mountopt.optimize.positions`) models constant forces only; and free tilt angles,
-    which ``solve`` chooses by an outer search (:mod:`mountopt.optimize.angles`) before it
-    builds a design space, and ``sweep`` does not choose.
+    ``analyze`` evaluates it (:meth:`mountopt.batch.BatchEvaluator.running_responses`), and
+    free positions (``region``) under them are searched by the joint program
+    (:mod:`mountopt.optimize.joint`). Free tilt angles are not read here: ``solve`` chooses
+    them by an outer search (:mod:`mountopt.optimize.angles`) before it builds a design space,
+    and ``sweep`` does not choose them.
     """
-    from ..analysis import build_study
-
-    beyond = build_study(problem).beyond_constant_forces
-    regions = [m.name for m in problem.mounts if m.region is not None]
-    reasons = []
-    if beyond and regions:
-        reasons.append(
-            f"free positions (region on {', '.join(map(repr, regions))}) with "
-            f"{'; '.join(beyond)}: the position step models constant forces at order 1 over "
-            "one speed range only; fix the positions or drop those excitations"
-        )
-    reasons += [
+    reasons = [
         f"a free tilt on mount {m.name!r}: sweep evaluates fixed angles (give tilt.angle "
         "without min/max/angles, one sweep per angle), solve chooses free angles"
         for m in problem.mounts

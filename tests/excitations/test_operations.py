@@ -226,12 +226,18 @@ def test_solve_reads_orders_and_ranges_as_analyze_does():
         )
 
 
-def test_solve_refuses_free_positions_beyond_constant_forces():
-    # the position step (IPOPT on the CasADi model) models constant forces only: refused with
-    # the reason, never silently ignored
+def test_solve_moves_free_positions_under_an_order_3_excitation():
+    # the position step is the joint program over every running case (it used to refuse
+    # anything beyond constant forces at order 1): what solve returns is analyze's figure
     from mountopt.optimize import solve
 
     data = sdof_data([_f(name="3x", order=3.0)], {"speed_range": [20.0, 30.0]})
     data["mounts"][0]["region"] = {"min": [-0.1, 0.5, -0.1], "max": [0.1, 0.5, 0.1]}
-    with pytest.raises(NotImplementedError, match=r"free positions.*order 3"):
-        solve(load_problem_dict(data))
+    problem = load_problem_dict(data)
+    result = solve(problem)
+    assert result.status in ("optimal", "feasible")
+    placed = data.copy()
+    placed["mounts"] = [dict(data["mounts"][0], at=list(result.mounts[0].at))]
+    del placed["mounts"][0]["region"]
+    again = analyze(load_problem_dict(placed))
+    assert result.objective == pytest.approx(again.transmissibility, rel=1e-9)
