@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..analysis.build import build_study
-from ..analysis.speed import RunningCase, case_figures, running_cases
+from ..analysis.speed import RunningCase, case_displacement, case_figures, running_cases
 from . import inertia
 from .candidates import CandidateTables, per_mount
 from .condensed import condensed_layout
@@ -685,5 +685,5 @@ def _accumulate(out, rows, case: RunningCase, total, motion, column: int) -> Non
         out[0][rows] = np.fmax(out[0][rows], ratio)
     out[2][rows] = np.fmax(out[2][rows], _largest(floor))
     if motion is not None:
-        moved = np.linalg.norm(motion[:, :, column], axis=-1) * case.amplitude
+        moved = case_displacement(case, motion[:, :, column])
         out[1][rows] = np.fmax(out[1][rows], _largest(moved))
