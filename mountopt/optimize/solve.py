@@ -382,7 +382,7 @@ def solve(
     time_limit: float | None = None,
     report: Callable[[dict], None] | None = None,
     workers: int = 1,
-    scheduler=None,
+    scheduler: str | object | None = None,
 ) -> SolveResult:
     """Optimise the design freedom declared in a problem (DESIGN §3, §5, §8).
 
