@@ -114,7 +114,13 @@ def test_the_leaf_bound_never_cuts_a_design_tying_the_threshold():
     # must stay, or which of two tied designs is ranked depends on the search order. The
     # subset holds both ends of the speed range, where the floor force of most of these
     # designs peaks, so for them the bound equals the objective (checked below).
-    from mountopt.optimize.discrete import TIE, _speed_subset_cut, speed_subset_bound
+    from mountopt.optimize.leafbound import TIE, LeafBound, speed_subset_bound
+
+    def _speed_subset_cut(evaluator, leaves, objective, threshold):
+        # the search's own leaf cut, before any incumbent has taught it a worst speed
+        return LeafBound(evaluator, objective).cut(
+            leaves, evaluator.screen(leaves), threshold, ranked=[]
+        )
 
     for seed in range(6):
         case, candidates = _case(seed)
