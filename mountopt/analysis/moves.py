@@ -278,10 +278,7 @@ def position_remedies(
         moves = [_spread_remedy(result, iso, window, a) for a in ("spread", "draw in")]
         remedies += [m for m in moves if m is not None]
         if not any(moves):
-            notes.append(
-                f"isolation: no spacing of the mounts within ×/÷ {MAX_SPREAD:g} of their "
-                "distances from the centre of gravity isolates this machine"
-            )
+            notes.append(_why_not_spaced(result))
     return remedies, notes
 
 
@@ -298,6 +295,22 @@ def _why_not_centred(found) -> str:
     return (
         "moving the mounts so that their elastic centre stands under the centre of gravity "
         "does not meet it"
+    )
+
+
+def _why_not_spaced(result: AnalysisResult) -> str:
+    """The note when no spacing isolates: which modes stay in the window with the mounts
+    drawn in ÷ MAX_SPREAD (re-analysed)."""
+    drawn = _analysed(result.study, _spread_positions(result.study, 1.0 / MAX_SPREAD)[0])
+    left = [
+        f"{m.frequency_hz:.2f} Hz ({m.dominant})"
+        for m in drawn.modes
+        if m.frequency_hz in set(drawn.isolation.offending_hz)
+    ]
+    return (
+        f"isolation: no spacing of the mounts within ×/÷ {MAX_SPREAD:g} of their distances "
+        "from the centre of gravity isolates this machine"
+        + (f" (drawn in ÷ {MAX_SPREAD:g}, {', '.join(left)} stay in the window)" if left else "")
     )
 
 

@@ -159,14 +159,16 @@ def test_spreading_or_drawing_in_moves_the_rocking_modes_out_of_the_window(speed
         assert f"× {move.spread:.4g}" in text
 
 
-def test_a_translation_in_the_window_is_not_moved_by_spacing():
-    """The lathe's 8.5 Hz pitch couples with its x translation through the height of the
-    centre of gravity: drawing in stops at 8.47 Hz, spreading only raises it. The advice
-    proposes no move for isolation and says so."""
+def test_a_mode_spacing_cannot_move_out_is_named():
+    """The lathe's modes in the window (7.15–9.00 Hz) rock on the mounts' horizontal
+    stiffness too, through the 0.667 m height of its centre of gravity: drawn in ÷ 3 the roll
+    still stands at 8.47 Hz (rx), inside [7.07, 70.7] Hz; spreading only raises the modes.
+    The advice proposes no move for isolation and names the mode that stays."""
     result = mountopt.analyze(mountopt.load_problem(LATHE))
     advice = advise(result)
     assert not [m for m in advice.moves if m.constraint == "isolation"]
-    assert any(n.startswith("isolation: no spacing of the mounts") for n in advice.notes)
+    (note,) = [n for n in advice.notes if n.startswith("isolation: no spacing of the mounts")]
+    assert note.endswith("(drawn in ÷ 3, 8.47 Hz (rx) stay in the window)")
 
 
 def test_every_move_on_random_boxes_is_verified_through_the_problem():
