@@ -189,8 +189,8 @@ def _generalised_residual(study: Study, statics: StaticSummary) -> tuple[np.ndar
     for s, element in enumerate(model.elements):
         jac = element.local_jacobian(cogs)
         k = element.stiffness6.copy()
-        if s in study.curves:
-            i = mount_index[element.name]
+        i = mount_index.get(element.name)
+        if s in study.curves and statics.compression[i] > 0:  # unloaded: its linear k
             k[1] = statics.load[i] / statics.compression[i]
         elastic += jac.T @ (k * (jac @ delta))
     gravity = full.gravity_load()
