@@ -143,7 +143,15 @@ def held_reaction(study: Study, statics: StaticSummary) -> HeldReaction | None:
     model = study.model
     if len(model.dofs) == len(COORDINATES) or statics.state is None:
         return None
+    with np.errstate(all="ignore"):  # extreme models: judged by finiteness
+        return _held_reaction(study, statics)
+
+
+def _held_reaction(study: Study, statics: StaticSummary) -> HeldReaction | None:
+    model = study.model
     residual, weight = _generalised_residual(study, statics)
+    if not (np.isfinite(residual).all() and np.isfinite(weight) and weight > 0):
+        return None
     held = np.ones(residual.size, dtype=bool)
     held[model.kept] = False
     if not np.abs(residual[~held]).max(initial=0.0) < HELD_SHARE * weight:
