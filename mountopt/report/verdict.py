@@ -9,7 +9,7 @@ id="verdict">`` placed before any figure, and as Markdown.
 from __future__ import annotations
 
 import html
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 from .units import DisplayUnits
@@ -197,8 +197,10 @@ def _remedy_item(remedy: Remedy, result: AnalysisResult, units: DisplayUnits) ->
     return text + _consequences(remedy, units)
 
 
-def _move_item(move: PositionRemedy, units: DisplayUnits) -> str:
-    """One verified move of the mounts: how, to which points, and what re-analysis found."""
+def _move_item(moves: list[PositionRemedy], units: DisplayUnits) -> str:
+    """One verified move of the mounts (the checks it meets, when one move meets several):
+    how, to which points, and what re-analysis found."""
+    move = moves[0]
     points = ", ".join(
         f"{name} ({', '.join(f'{v:.4f}' for v in at)})" for name, at in move.positions
     )
@@ -216,11 +218,24 @@ def _move_item(move: PositionRemedy, units: DisplayUnits) -> str:
     if move.held:
         whose = "its" if len(move.held) == 1 else "their"
         how += f" ({', '.join(move.held)} held at the edge of {whose} region)"
-    after = move.after.text(units.length_label, units.length_factor).split(": ", 1)[1]
-    text = (
-        f"{move.constraint}: {how}, to {points} m: re-analysed, {move.constraint} is then {after}"
+    met = {m.constraint for m in moves}
+    after = "; ".join(
+        f"{m.constraint} is then "
+        + m.after.text(units.length_label, units.length_factor).split(": ", 1)[1]
+        for m in moves
     )
-    return text + _consequences(move, units)
+    worsened = {c.constraint: c for m in moves for c in m.worsened if c.constraint not in met}
+    joint = replace(move, worsened=tuple(worsened.values()))
+    text = f"{', '.join(m.constraint for m in moves)}: {how}, to {points} m: re-analysed, {after}"
+    return text + _consequences(joint, units)
+
+
+def _moves_items(moves: tuple[PositionRemedy, ...], units: DisplayUnits) -> list[str]:
+    """The moves as sentences, one per distinct move (several checks a move meets together)."""
+    groups: dict[tuple, list[PositionRemedy]] = {}
+    for move in moves:
+        groups.setdefault((move.action, move.positions), []).append(move)
+    return [_move_item(group, units) for group in groups.values()]
 
 
 def what_to_change(result: AnalysisResult, advice: Advice, units: DisplayUnits) -> list[str]:
@@ -230,7 +245,7 @@ def what_to_change(result: AnalysisResult, advice: Advice, units: DisplayUnits) 
     change = [_change_item(c, result, units) for c in advice.changes]
     change += _rating_advice(advice, result)
     change += [_remedy_item(r, result, units) for r in advice.remedies]
-    change += [_move_item(m, units) for m in advice.moves]
+    change += _moves_items(advice.moves, units)
     return change + list(advice.notes)
 
 

@@ -210,3 +210,20 @@ def test_a_centred_machine_gets_no_centring_and_is_told_why():
             f"load_range:M{i}: the elastic centre of the mounts already stands under the centre "
             "of gravity" in "\n".join(advice.notes)
         )
+
+
+def test_one_move_meeting_several_checks_is_one_sentence():
+    """The off-centre box breaks two ratings and a tilt limit; the one centring move meets
+    all three. The verdict says it once, naming the three checks and each value after."""
+    problem = _box((20.0, 40.0), cog=(0.04, 0.3, 0.01), kind="narrow", types=NARROW)
+    data = problem.to_dict()
+    data["design"]["max_tilt"] = 1e-4
+    problem = problem_from_dict(data)
+    result = mountopt.analyze(problem)
+    moves = [m for m in advise(result).moves if m.action == "centre"]
+    assert len(moves) >= 3 and len({m.positions for m in moves}) == 1
+    text = "\n".join(dict(build_verdict(result).blocks)["What to change"])
+    (sentence,) = [line for line in text.splitlines() if "move every mount by" in line]
+    assert sentence.startswith(", ".join(m.constraint for m in moves) + ": move every mount by")
+    for move in moves:
+        assert f"{move.constraint} is then " in sentence
