@@ -143,7 +143,15 @@ def held_reaction(study: Study, statics: StaticSummary) -> HeldReaction | None:
     model = study.model
     if len(model.dofs) == len(COORDINATES) or statics.state is None:
         return None
+    with np.errstate(all="ignore"):  # extreme models: judged by finiteness
+        return _held_reaction(study, statics)
+
+
+def _held_reaction(study: Study, statics: StaticSummary) -> HeldReaction | None:
+    model = study.model
     residual, weight = _generalised_residual(study, statics)
+    if not (np.isfinite(residual).all() and np.isfinite(weight) and weight > 0):
+        return None
     held = np.ones(residual.size, dtype=bool)
     held[model.kept] = False
     if not np.abs(residual[~held]).max(initial=0.0) < HELD_SHARE * weight:
@@ -189,8 +197,8 @@ def _generalised_residual(study: Study, statics: StaticSummary) -> tuple[np.ndar
     for s, element in enumerate(model.elements):
         jac = element.local_jacobian(cogs)
         k = element.stiffness6.copy()
-        if s in study.curves:
-            i = mount_index[element.name]
+        i = mount_index.get(element.name)
+        if s in study.curves and statics.compression[i] > 0:  # unloaded: its linear k
             k[1] = statics.load[i] / statics.compression[i]
         elastic += jac.T @ (k * (jac @ delta))
     gravity = full.gravity_load()
