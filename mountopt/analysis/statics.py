@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 from ..dynamics import Model, StaticState, UnderSupportedError, assemble, static_state
 from ..dynamics.nonlinear import operating_point
@@ -61,6 +60,8 @@ class StaticSummary:
 
 
 def _inside_footprint(points: np.ndarray, cog: np.ndarray, vertical: int) -> bool | None:
+    from scipy.spatial import ConvexHull, QhullError  # on first use: a costly import
+
     horizontal = [a for a in range(3) if a != vertical]
     plane = points[:, horizontal]
     target = cog[horizontal]

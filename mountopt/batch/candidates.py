@@ -11,7 +11,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from ..analysis.build import build_study
 from ..dynamics.frequency_dependent import PropertyTable
@@ -51,6 +50,8 @@ def tangent_range(curve: ForceDeflectionCurve, d_lo: float, d_hi: float) -> tupl
     """
     knots = curve.deflection
     # The curve's own piecewise cubic (the same construction as ForceDeflectionCurve's).
+    from scipy.interpolate import PchipInterpolator  # on first use: a costly import
+
     coefficients = PchipInterpolator(knots, curve.force_points).c  # (4, intervals)
     a, b = coefficients[0], coefficients[1]
     with np.errstate(divide="ignore", invalid="ignore"):

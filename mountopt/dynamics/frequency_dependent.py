@@ -14,7 +14,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
-from scipy.interpolate import PchipInterpolator
 
 from .assembly import Model, assemble
 from .modes import UndampedModes, _normalise_sign
@@ -95,6 +94,8 @@ class PropertyTable:
 
     def at(self, frequency_hz: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Stiffness [N/m], loss factor [-] and damping [N s/m] at frequencies, each (nf, 3)."""
+        from scipy.interpolate import PchipInterpolator  # on first use: a costly import
+
         f = np.clip(
             np.asarray(frequency_hz, dtype=float), self.frequency_hz[0], self.frequency_hz[-1]
         )

@@ -13,8 +13,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
-from scipy.interpolate import PchipInterpolator
 
 from .assembly import Model, SystemMatrices, assemble
 from .static import StaticState, UnderSupportedError, require_carried
@@ -55,6 +53,8 @@ class ForceDeflectionCurve:
         if np.any(np.diff(d) <= 0) or np.any(np.diff(f) <= 0):
             raise ValueError("a force–deflection curve must increase in deflection and force")
         self.deflection, self.force_points = d, f
+        from scipy.interpolate import PchipInterpolator  # on first use: a costly import
+
         self._spline = PchipInterpolator(d, f)
         self._derivative = self._spline.derivative()
         self._end_slopes = (float(self._derivative(d[0])), float(self._derivative(d[-1])))
@@ -86,6 +86,8 @@ class ForceDeflectionCurve:
             return float(self.deflection[0] + (load - lo_f) / self._end_slopes[0])
         if load >= hi_f:
             return float(self.deflection[-1] + (load - hi_f) / self._end_slopes[1])
+        import scipy.optimize  # on first use: a costly import
+
         return float(
             scipy.optimize.brentq(
                 lambda d: self.force(d) - load,
