@@ -6,7 +6,8 @@ designs; stiffness graded ×1.4, load ratings and prices growing with it), objec
 this run, as wall time and as CPU time of the process doing the work (``time.process_time``;
 ``RUSAGE_CHILDREN`` for the CLI subprocesses): on a machine shared with other sessions the
 wall time of each measurement depends on the load at that moment, the CPU time far less, so
-the CPU-time ratios are the ones to compare across runs.
+the CPU-time ratios are the ones to compare across runs. Everything runs with one BLAS thread
+(``threadpoolctl`` in this process; the CLI pins its own).
 
 1. **competent baseline** (the reference): per design, build the model (``build_study``),
    assemble, ``scipy.linalg.eigh``, the static solve, and the 101 speeds as one stacked
@@ -230,6 +231,11 @@ def screens(prob, space, sample: np.ndarray) -> None:
 
 def main() -> None:
     quick = "--quick" in sys.argv
+    from threadpoolctl import threadpool_limits
+
+    # One BLAS thread for the whole run, baselines included, as the CLI and the sweep's
+    # chunks use (on these small matrices more threads only contend; benchmarks/README.md).
+    threadpool_limits(1, user_api="blas")
     core = "--core" in sys.argv  # only the baselines, the sweeps and the screen rate
     prob = problem()
     space = design_space(prob)
