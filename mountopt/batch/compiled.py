@@ -10,6 +10,11 @@ any system that fails (a tiny pivot; never seen on damped designs) is reported, 
 solves it again with ``numpy.linalg.solve`` (partial pivoting): every value returned is the
 exact solution of a system within a relative 1e-12 of the model's, as for LAPACK.
 
+Per design, every step runs over all speeds at once with the speeds as the innermost loop
+(real and imaginary parts in separate (n, n, F) arrays), which the compiler vectorises: the
+same operations in the same order per speed as one system at a time, so the same floats, at
+18 µs instead of 38 µs per 6-coordinate design and 101 speeds (benchmarks/README.md).
+
 ``numba`` is optional: without it :data:`available` is False and the engine uses its numpy
 methods. The function is compiled on first use and cached next to this file.
 """
@@ -35,76 +40,151 @@ def _nanmax(a, b):  # pragma: no cover
     return b if not b <= a else a
 
 
+def _assemble(kh, hh, bh, i, omega, zr, zi, zmax):  # pragma: no cover
+    """Z(Ω) = K̂ + i(Ĥ + ΩB̂) − Ω²I of design i at every speed, (n, n, F) real and imaginary
+    parts, and its max-norm per speed (|re| + |im|, nan propagating)."""
+    n, n_freq = kh.shape[1], omega.shape[0]
+    for f in range(n_freq):
+        zmax[f] = 0.0
+    for r in range(n):
+        for c in range(r + 1):
+            k_rc, h_rc, b_rc = kh[i, r, c], hh[i, r, c], bh[i, r, c]
+            diagonal = 1.0 if r == c else 0.0
+            for f in range(n_freq):
+                w = omega[f]
+                re = k_rc - diagonal * (w * w)
+                im = h_rc + w * b_rc
+                zr[r, c, f] = re
+                zi[r, c, f] = im
+                zr[c, r, f] = re
+                zi[c, r, f] = im
+                zmax[f] = _nanmax(zmax[f], abs(re) + abs(im))
+
+
+def _factor(zr, zi, ar, ai, inv_r, inv_i, tr, ti):  # pragma: no cover
+    """Z = L D Lᵀ without pivoting at every speed: L below the diagonal of (ar, ai), 1/D in
+    (inv_r, inv_i); the speeds are the innermost loop."""
+    n, n_freq = zr.shape[0], zr.shape[2]
+    for r in range(n):
+        for c in range(r + 1):
+            for f in range(n_freq):
+                ar[r, c, f] = zr[r, c, f]
+                ai[r, c, f] = zi[r, c, f]
+    for k in range(n):
+        for f in range(n_freq):
+            pr, pi = ar[k, k, f], ai[k, k, f]
+            den = pr * pr + pi * pi  # 0 → inf/nan, caught by the backward-error check
+            inv_r[k, f] = pr / den
+            inv_i[k, f] = -pi / den
+        for r in range(k + 1, n):  # rows below: a_rc −= a_rk l_ck (a_ck scaled for c ≤ r)
+            for f in range(n_freq):
+                tr[f], ti[f] = ar[r, k, f], ai[r, k, f]
+                ar[r, k, f] = tr[f] * inv_r[k, f] - ti[f] * inv_i[k, f]
+                ai[r, k, f] = tr[f] * inv_i[k, f] + ti[f] * inv_r[k, f]
+            for c in range(k + 1, r + 1):
+                for f in range(n_freq):
+                    ar[r, c, f] -= tr[f] * ar[c, k, f] - ti[f] * ai[c, k, f]
+                    ai[r, c, f] -= tr[f] * ai[c, k, f] + ti[f] * ar[c, k, f]
+
+
+def _solve(ar, ai, inv_r, inv_i, load, yr, yi):  # pragma: no cover
+    """y = L⁻ᵀ D⁻¹ L⁻¹ q for a real load q at every speed, into (yr, yi) (n, F)."""
+    n, n_freq = ar.shape[0], ar.shape[2]
+    for r in range(n):
+        for f in range(n_freq):
+            yr[r, f] = load[r]
+            yi[r, f] = 0.0
+        for c in range(r):
+            for f in range(n_freq):
+                yr[r, f] -= ar[r, c, f] * yr[c, f] - ai[r, c, f] * yi[c, f]
+                yi[r, f] -= ar[r, c, f] * yi[c, f] + ai[r, c, f] * yr[c, f]
+    for r in range(n):
+        for f in range(n_freq):
+            re = yr[r, f] * inv_r[r, f] - yi[r, f] * inv_i[r, f]
+            yi[r, f] = yr[r, f] * inv_i[r, f] + yi[r, f] * inv_r[r, f]
+            yr[r, f] = re
+    for r in range(n - 1, -1, -1):
+        for c in range(r + 1, n):
+            for f in range(n_freq):
+                yr[r, f] -= ar[c, r, f] * yr[c, f] - ai[c, r, f] * yi[c, f]
+                yi[r, f] -= ar[c, r, f] * yi[c, f] + ai[c, r, f] * yr[c, f]
+
+
+def _verified(zr, zi, load, yr, yi, zmax, ymax, rmax, sr, si):  # pragma: no cover
+    """Whether every speed's solution passes ‖Zy − q‖ ≤ BACKWARD_TOL (n ‖Z‖ ‖y‖ + ‖q‖)
+    (max-norms of |re| + |im|; nan fails). ``sr``, ``si``: work arrays (F,)."""
+    n, n_freq = zr.shape[0], zr.shape[2]
+    qmax = 0.0
+    for r in range(n):
+        qmax = _nanmax(qmax, abs(load[r]))
+    for f in range(n_freq):
+        ymax[f] = 0.0
+        rmax[f] = 0.0
+    for r in range(n):
+        for f in range(n_freq):
+            ymax[f] = _nanmax(ymax[f], abs(yr[r, f]) + abs(yi[r, f]))
+            sr[f] = -load[r]
+            si[f] = 0.0
+        for c in range(n):
+            for f in range(n_freq):
+                sr[f] += zr[r, c, f] * yr[c, f] - zi[r, c, f] * yi[c, f]
+                si[f] += zr[r, c, f] * yi[c, f] + zi[r, c, f] * yr[c, f]
+        for f in range(n_freq):
+            rmax[f] = _nanmax(rmax[f], abs(sr[f]) + abs(si[f]))
+    good = True
+    for f in range(n_freq):
+        if not rmax[f] <= BACKWARD_TOL * (n * zmax[f] * ymax[f] + qmax):
+            good = False
+    return good
+
+
+def _projected(op_r, op_i, opb_r, opb_i, omega, yr, yi, out, e, sr, si, total):  # pragma: no cover
+    """out[f, e] = |Σ_c (P_k + iΩ P_b)[·, c] y_c| per speed (Euclidean over the 3 rows).
+    ``sr``, ``si``, ``total``: work arrays (F,)."""
+    n, n_freq = yr.shape[0], yr.shape[1]
+    for f in range(n_freq):
+        total[f] = 0.0
+    for comp in range(op_r.shape[0]):
+        for f in range(n_freq):
+            sr[f] = 0.0
+            si[f] = 0.0
+        for c in range(n):
+            kr, ki, br, bi = op_r[comp, c], op_i[comp, c], opb_r[comp, c], opb_i[comp, c]
+            for f in range(n_freq):
+                cr = kr - omega[f] * bi
+                ci = ki + omega[f] * br
+                sr[f] += cr * yr[c, f] - ci * yi[c, f]
+                si[f] += cr * yi[c, f] + ci * yr[c, f]
+        for f in range(n_freq):
+            total[f] += sr[f] * sr[f] + si[f] * si[f]
+    for f in range(n_freq):
+        out[f, e] = np.sqrt(total[f])
+
+
 def _kernel(kh, hh, bh, pk, pb, point, loads, omega, force, disp, ok):  # pragma: no cover
     d, n = kh.shape[0], kh.shape[1]
-    n_exc = loads.shape[0]
-    n_freq = omega.shape[0]
+    n_exc, n_freq = loads.shape[0], omega.shape[0]
     has_point = point.shape[0] > 0
-    z = np.empty((n, n), dtype=np.complex128)
-    a = np.empty((n, n), dtype=np.complex128)
-    inv = np.empty(n, dtype=np.complex128)
-    y = np.empty(n, dtype=np.complex128)
+    zr, zi = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
+    ar, ai = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
+    inv_r, inv_i = np.empty((n, n_freq)), np.empty((n, n_freq))
+    yr, yi = np.empty((n, n_freq)), np.empty((n, n_freq))
+    tr, ti, acc = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
+    zmax, ymax, rmax = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
+    zero = np.zeros((3, n))
+    point_r = point if has_point else zero
     for i in range(d):
+        _assemble(kh, hh, bh, i, omega, zr, zi, zmax)
+        _factor(zr, zi, ar, ai, inv_r, inv_i, tr, ti)
+        pk_r, pk_i = pk[i].real.copy(), pk[i].imag.copy()
+        pb_r, pb_i = pb[i].real.copy(), pb[i].imag.copy()
         good = True
-        for f in range(n_freq):
-            w = omega[f]
-            zmax = 0.0  # max-norms below are |re| + |im| (within √2 of the modulus)
-            for r in range(n):
-                for c in range(r + 1):
-                    v = complex(kh[i, r, c], hh[i, r, c] + w * bh[i, r, c])
-                    if r == c:
-                        v -= w * w
-                    z[r, c] = v
-                    z[c, r] = v
-                    a[r, c] = v
-                    zmax = _nanmax(zmax, abs(v.real) + abs(v.imag))
-            for k in range(n):  # L D Lᵀ: L below the diagonal of a, 1/D in inv
-                p = a[k, k]
-                den = p.real * p.real + p.imag * p.imag  # 0 → inf/nan, caught by the check
-                inv[k] = complex(p.real / den, -p.imag / den)
-                for r in range(k + 1, n):  # rows below: a_rc −= a_rk l_ck (a_ck scaled for c ≤ r)
-                    a_rk = a[r, k]
-                    a[r, k] = a_rk * inv[k]
-                    for c in range(k + 1, r + 1):
-                        a[r, c] -= a_rk * a[c, k]
-            for e in range(n_exc):
-                fmax = 0.0
-                for r in range(n):
-                    y[r] = loads[e, r]
-                    fmax = _nanmax(fmax, abs(loads[e, r]))
-                for r in range(n):
-                    for c in range(r):
-                        y[r] -= a[r, c] * y[c]
-                for r in range(n):
-                    y[r] *= inv[r]
-                for r in range(n - 1, -1, -1):
-                    for c in range(r + 1, n):
-                        y[r] -= a[c, r] * y[c]
-                ymax = 0.0
-                rmax = 0.0
-                for r in range(n):
-                    ymax = _nanmax(ymax, abs(y[r].real) + abs(y[r].imag))
-                    s = -loads[e, r] + 0j
-                    for c in range(n):
-                        s += z[r, c] * y[c]
-                    rmax = _nanmax(rmax, abs(s.real) + abs(s.imag))
-                if not rmax <= BACKWARD_TOL * (n * zmax * ymax + fmax):
-                    good = False
-                total = 0.0
-                for comp in range(3):
-                    s = 0j
-                    for c in range(n):
-                        s += (pk[i, comp, c] + 1j * w * pb[i, comp, c]) * y[c]
-                    total += s.real * s.real + s.imag * s.imag
-                force[i, f, e] = np.sqrt(total)
-                if has_point:
-                    total = 0.0
-                    for comp in range(3):
-                        s = 0j
-                        for c in range(n):
-                            s += point[comp, c] * y[c]
-                        total += s.real * s.real + s.imag * s.imag
-                    disp[i, f, e] = np.sqrt(total)
+        for e in range(n_exc):
+            _solve(ar, ai, inv_r, inv_i, loads[e], yr, yi)
+            good &= _verified(zr, zi, loads[e], yr, yi, zmax, ymax, rmax, tr, ti)
+            _projected(pk_r, pk_i, pb_r, pb_i, omega, yr, yi, force[i], e, tr, ti, acc)
+            if has_point:
+                _projected(point_r, zero, zero, zero, omega, yr, yi, disp[i], e, tr, ti, acc)
         ok[i] = good
 
 
@@ -136,7 +216,8 @@ def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
     global _compiled
     if _compiled is None:
         jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-        globals()["_nanmax"] = jit(_nanmax)
+        for name in ("_nanmax", "_assemble", "_factor", "_solve", "_verified", "_projected"):
+            globals()[name] = jit(globals()[name])
         _compiled = jit(_kernel)
     d = len(k_hat)
     n_exc = len(loads_hat)
