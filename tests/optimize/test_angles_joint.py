@@ -200,7 +200,7 @@ def _scan_value(problem, objective, degrees):
 
 
 @pytest.mark.parametrize(
-    ("seed", "objective"), [(11, "floor_force"), (12, "transmissibility"), (13, "floor_force")]
+    ("seed", "objective"), [(13, "floor_force"), (14, "floor_force"), (12, "transmissibility")]
 )
 def test_solve_with_free_angles_is_never_worse_than_a_dense_scan(seed, objective):
     problem = machine(seed, objective)
@@ -226,28 +226,7 @@ def test_solve_with_free_angles_is_never_worse_than_a_dense_scan(seed, objective
 def test_joint_program_chooses_the_genset_angle():
     """On the shipped genset (floor force, range 30°-60°: an interior optimum), the answer
     comes from the joint program and is a converged IPOPT run."""
-    from pathlib import Path
-
-    from mountopt import load_problem
-
-    path = Path(__file__).resolve().parents[2] / "problems" / "genset.toml"
-    problem = load_problem(path)
-    mounts = tuple(
-        m.model_copy(
-            update={
-                "tilt": m.tilt.model_copy(
-                    update={
-                        "angle": math.radians(40),
-                        "min": math.radians(30),
-                        "max": math.radians(60),
-                    }
-                )
-            }
-        )
-        for m in problem.mounts
-    )
-    design = problem.design.model_copy(update={"objective": "floor_force"})
-    problem = problem.model_copy(update={"mounts": mounts, "design": design})
+    problem = _genset(30.0, 60.0)
     assert len(angle_groups(problem)) == 1
     result = solve(problem)
     joint = result.search["angles"]["joint"]
@@ -255,3 +234,53 @@ def test_joint_program_chooses_the_genset_angle():
     assert "locally optimal" in result.message and "not proven global" in result.message
     (chosen,) = {round(m.tilt_rad, 12) for m in result.mounts}
     assert 31.0 < math.degrees(chosen) < 59.0
+
+
+def _genset(low_deg: float, high_deg: float, rating_n: float | None = None):
+    """The shipped genset, objective floor_force, angle range [low, high]; optionally the
+    EM 1200's load rating capped at rating_n [N]."""
+    import tomllib
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "problems" / "genset.toml"
+    data = tomllib.loads(path.read_text())
+    for mount in data["mounts"]:
+        mount["tilt"].update(angle=f"{low_deg} deg", min=f"{low_deg} deg", max=f"{high_deg} deg")
+    data["design"]["objective"] = "floor_force"
+    catalog = None
+    if rating_n is not None:
+        data.pop("catalogs")
+        em = {
+            "name": "EM 1200",
+            "stiffness": [2.0e5, 1.2e6, 2.0e5],
+            "damping": [700.0, 2600.0, 700.0],
+            "load_range": [3000.0, rating_n],
+            "source": "test",
+        }
+        catalog = Catalog.from_data([("em.toml", {"family": "EM", "types": [em]})])
+    return load_problem_dict(data, base_dir=path.parent, catalog=catalog)
+
+
+def test_load_rating_on_the_tilted_axis_limits_the_joint_answer():
+    """With the front mounts' rating capped at 7.55 kN (their load on the tilted axis is
+    7.52 kN at 44°, 7.64 kN at 46°), the floor-force optimum at 46.18° is out of reach: the
+    joint program stops where the rating binds, and no angle of a 0.05° scan through analyze
+    that meets every check is better."""
+    problem = _genset(40.0, 50.0, rating_n=7550.0)
+    result = solve(problem)
+    joint = result.search["angles"]["joint"]
+    assert joint["chosen"] == "joint program"
+    assert any(run["ipopt"] == "Solve_Succeeded" for run in joint["runs"])
+    (chosen,) = {round(m.tilt_rad, 12) for m in result.mounts}
+    loads = {m.name: m.static_load_n for m in result.mounts}
+    # the rating binds: IPOPT aims 1e-6 of the range inside it
+    assert max(loads.values()) == pytest.approx(7550.0, rel=1e-5)
+    assert max(loads.values()) <= 7550.0
+    assert 44.0 < math.degrees(chosen) < 46.0
+    names = [m.name for m in problem.mounts]
+    best = math.inf
+    for degrees in np.arange(40.0, 50.0001, 0.05):
+        checked = analyze(with_angles(problem, dict.fromkeys(names, math.radians(degrees))))
+        if all(c.ok for c in checked.design_checks):
+            best = min(best, checked.floor_force_n)
+    assert result.objective <= best * (1 + 1e-9)
