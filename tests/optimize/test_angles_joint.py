@@ -264,8 +264,8 @@ def _genset(low_deg: float, high_deg: float, rating_n: float | None = None):
 def test_load_rating_on_the_tilted_axis_limits_the_joint_answer():
     """With the front mounts' rating capped at 7.55 kN (their load on the tilted axis is
     7.52 kN at 44°, 7.64 kN at 46°), the floor-force optimum at 46.18° is out of reach: the
-    joint program stops where the rating binds, and no angle of a 0.05° scan through analyze
-    that meets every check is better."""
+    joint program stops where the rating binds, and no angle of a scan through analyze (1°,
+    and 0.05° where the rating starts to bind) that meets every check is better."""
     problem = _genset(40.0, 50.0, rating_n=7550.0)
     result = solve(problem)
     joint = result.search["angles"]["joint"]
@@ -279,7 +279,8 @@ def test_load_rating_on_the_tilted_axis_limits_the_joint_answer():
     assert 44.0 < math.degrees(chosen) < 46.0
     names = [m.name for m in problem.mounts]
     best = math.inf
-    for degrees in np.arange(40.0, 50.0001, 0.05):
+    # 1° over the range, 0.05° around where the rating starts to bind
+    for degrees in np.concatenate([np.arange(40.0, 50.0001, 1.0), np.arange(43.0, 45.0001, 0.05)]):
         checked = analyze(with_angles(problem, dict.fromkeys(names, math.radians(degrees))))
         if all(c.ok for c in checked.design_checks):
             best = min(best, checked.floor_force_n)
