@@ -41,6 +41,7 @@ __all__ = [
     "optimise_jointly",
     "region_runner",
     "running_columns",
+    "solve_method",
 ]
 
 #: Objectives the joint program models, and the kind of their floor-force columns.
@@ -168,7 +169,7 @@ def optimise_jointly(
             load_ranges=_load_ranges(study, free.indices),
             max_static_deflection=_limit(study, "max_static_deflection"),
             tilt_limit=_tilt_limit(model, study, free.elements),
-            method=_solve_method(model),
+            method=solve_method(model),
             options={**IPOPT_OPTIONS, **(options or {})},
         )
     except ValueError:  # a frequency limit that cannot be condensed, a singular model
@@ -199,7 +200,7 @@ def _ratio_limit(mounts, study, columns):
     return None if norm is None else (norm, limit)
 
 
-def _solve_method(model) -> str:
+def solve_method(model) -> str:
     """LDLᵀ without pivoting when the damping is definite (backward stable), else dense QR."""
     matrices = assemble(model)
     eigen = np.linalg.eigvalsh(matrices.damping + matrices.hysteretic)

@@ -475,11 +475,9 @@ class _Setup:
         """τ's scale from the first start, and the symbolic solve the damping allows."""
         _, value = self.evaluate(first)
         self.objective_scale = max(value, 1e-12)
-        matrices = assemble(self.trial(first))
-        eigen = np.linalg.eigvalsh(matrices.damping + matrices.hysteretic)
-        # LDLᵀ without pivoting is safe when the damping is definite; else the dense QR.
-        definite = eigen[0] > 1e-9 * max(eigen[-1], 0.0) and eigen[-1] > 0.0
-        self.method = "ldl" if definite else "qr"
+        from .joint import solve_method
+
+        self.method = solve_method(self.trial(first))
 
     def program(self, grid_hz: np.ndarray):
         """The epigraph NLP on a speed grid (:class:`mountopt.symbolic.PositionProgram`)."""

@@ -27,7 +27,7 @@ import numpy as np
 from ..dynamics.assembly import assemble
 from ..dynamics.inclination import roll_coupling, roll_motion, translational_rows
 from ..dynamics.modes import undamped_modes
-from .model import SymbolicMounts
+from .model import SymbolicMounts, psd_factor
 
 __all__ = ["RollProgram", "RollResult", "decouple_roll"]
 
@@ -183,10 +183,7 @@ class RollProgram:
         t = np.asarray(angles, float)
         x = [t, p]
         if self._tril is not None:
-            slack = np.array(self._slack(p, t))
-            values, vectors = np.linalg.eigh(0.5 * (slack + slack.T))
-            lower = np.linalg.cholesky((vectors * np.maximum(values, 1e-6)) @ vectors.T)
-            x.append(lower[self._tril])
+            x.append(psd_factor(np.array(self._slack(p, t)))[self._tril])
         return np.concatenate(x)
 
     def solve(self, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool, str, int]:

@@ -13,7 +13,7 @@ from typing import Literal
 import casadi as ca
 import numpy as np
 
-from .model import SymbolicMounts
+from .model import SymbolicMounts, psd_factor
 
 __all__ = ["NlpOutcome", "PositionProgram"]
 
@@ -242,11 +242,7 @@ class PositionProgram:
         z = self.scaled(positions)
         if tau is None:
             tau = self.grid_ratio(z) / self._t0
-        slack = np.array(self._slack(z))
-        slack = 0.5 * (slack + slack.T)
-        values, vectors = np.linalg.eigh(slack)
-        psd = (vectors * np.maximum(values, 1e-6)) @ vectors.T
-        lower = np.linalg.cholesky(psd)
+        lower = psd_factor(np.array(self._slack(z)))
         rows, cols = self._tril
         return np.concatenate([z, [tau], lower[rows, cols]])
 

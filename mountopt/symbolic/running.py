@@ -46,7 +46,7 @@ from typing import Literal
 import casadi as ca
 import numpy as np
 
-from .model import SymbolicMounts
+from .model import SymbolicMounts, psd_factor
 
 __all__ = ["SMOOTHING", "ForceColumns", "RunningOutcome", "RunningProgram"]
 
@@ -332,10 +332,7 @@ class RunningProgram:
         tau = self.value(z, u) / self._t0 * (1 + 1e-6)
         x = [z, u, [tau]]
         if self._tril is not None:
-            slack = np.array(self._slack(z, u))
-            values, vectors = np.linalg.eigh(0.5 * (slack + slack.T))
-            lower = np.linalg.cholesky((vectors * np.maximum(values, 1e-6)) @ vectors.T)
-            x.append(lower[self._tril])
+            x.append(psd_factor(np.array(self._slack(z, u)))[self._tril])
         return np.concatenate(x)
 
     def solve(self, x0: np.ndarray) -> RunningOutcome:
