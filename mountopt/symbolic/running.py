@@ -212,22 +212,28 @@ class RunningProgram:
             self._slack = ca.Function("slack", [z, u], [slack])
         self._static_rows(load_ranges, max_static_deflection, tilt_limit, g, lbg, ubg)
 
-        bounds = np.asarray(angle_bounds, dtype=float).reshape(self.n_u, 2)
+        x = ca.vertcat(z, u, tau, lvec)
+        self._bounds(np.asarray(angle_bounds, dtype=float).reshape(self.n_u, 2), lbg, ubg)
+        self._build_solver(x, tau, ca.vertcat(*g), options)
+
+    def _bounds(self, angle_bounds: np.ndarray, lbg, ubg) -> None:
+        """Variable bounds (z in [−1, 1], the angles', τ ≥ 0, diag L ≥ 0) and row bounds."""
         lower_l = (
             np.array([])
             if self._tril is None
             else np.where(self._tril[0] == self._tril[1], 0.0, -np.inf)
         )
-        self._lbx = np.concatenate([-np.ones(self.n_z), bounds[:, 0], [0.0], lower_l])
+        self._lbx = np.concatenate([-np.ones(self.n_z), angle_bounds[:, 0], [0.0], lower_l])
         self._ubx = np.concatenate(
-            [np.ones(self.n_z), bounds[:, 1], [np.inf], np.full(len(lower_l), np.inf)]
+            [np.ones(self.n_z), angle_bounds[:, 1], [np.inf], np.full(len(lower_l), np.inf)]
         )
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
-        x = ca.vertcat(z, u, tau, lvec)
+
+    def _build_solver(self, x: ca.MX, tau: ca.MX, g: ca.MX, options: dict | None) -> None:
         #: (x) -> g, the constraint rows (for derivative checks).
-        self.constraints = ca.Function("g", [x], [ca.vertcat(*g)])
+        self.constraints = ca.Function("g", [x], [g])
         #: (x) -> ∂g/∂x, CasADi's exact Jacobian (what IPOPT is given).
-        self.jacobian = ca.Function("jac_g", [x], [ca.jacobian(ca.vertcat(*g), x)])
+        self.jacobian = ca.Function("jac_g", [x], [ca.jacobian(g, x)])
         opts = {
             "print_time": False,
             "ipopt.print_level": 0,
@@ -237,7 +243,7 @@ class RunningProgram:
         }
         for key, value in (options or {}).items():
             opts[f"ipopt.{key}"] = value
-        self._solver = ca.nlpsol("running", "ipopt", {"x": x, "f": tau, "g": ca.vertcat(*g)}, opts)
+        self._solver = ca.nlpsol("running", "ipopt", {"x": x, "f": tau, "g": g}, opts)
 
     # ------------------------------------------------------------------------ building
     def _gram_of(self, columns: ForceColumns) -> ca.MX:
