@@ -175,7 +175,10 @@ def optimise_jointly(
     except ValueError:  # a frequency limit that cannot be condensed, a singular model
         return None
     start = np.zeros(len(free.members))
-    outcome = program.solve(program.initial_point(mounts.positions0, start))
+    try:
+        outcome = program.solve(program.initial_point(mounts.positions0, start))
+    except RuntimeError:  # CasADi's evaluation error (a non-finite value at some trial point)
+        return None
     return free.answer(outcome)
 
 
