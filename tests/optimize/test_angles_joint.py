@@ -285,3 +285,26 @@ def test_load_rating_on_the_tilted_axis_limits_the_joint_answer():
         if all(c.ok for c in checked.design_checks):
             best = min(best, checked.floor_force_n)
     assert result.objective <= best * (1 + 1e-9)
+
+
+def test_smoothed_peak_rows_bound_the_exact_peak_from_above_by_at_most_epsilon():
+    """The peak-force rows are λ_max(G)/t₀² − τ² with ε² under the root: on random positions
+    and angles (60 points × 808 columns), each row exceeds the exact one by 0 to ε, so a
+    point the program admits meets the exact constraint."""
+    from mountopt.symbolic.running import SMOOTHING
+
+    problem = machine(9)
+    program, _, _ = _program(problem, "peak")
+    rng = np.random.default_rng(4)
+    for _ in range(60):
+        z = rng.uniform(-1.0, 1.0, program.n_z)
+        u = rng.uniform(-0.3, 0.3, program.n_u)
+        x = program.initial_point(program.positions(z), u)
+        pp, qq, pq = np.array(program._value(z, u))
+        exact = 0.5 * (pp + qq) + np.sqrt(0.25 * (pp - qq) ** 2 + pq**2)
+        t0, tau = program._t0, x[program.n_z + program.n_u]
+        rows = np.array(program.constraints(x)).ravel()[: len(pp)]
+        excess = rows - (exact / t0**2 - tau**2)
+        # √(a² + ε²) − |a| ∈ [0, ε]; round-off of rows of order one: 1e-13
+        assert excess.min() >= -1e-13
+        assert excess.max() <= SMOOTHING + 1e-13
