@@ -289,7 +289,7 @@ def test_load_rating_on_the_tilted_axis_limits_the_joint_answer():
 
 def test_smoothed_peak_rows_bound_the_exact_peak_from_above_by_at_most_epsilon():
     """The peak-force rows are λ_max(G)/t₀² − τ² with ε² under the root: on random positions
-    and angles (60 points × 808 columns), each row exceeds the exact one by 0 to ε, so a
+    and angles (60 points × 404 columns), each row exceeds the exact one by 0 to ε, so a
     point the program admits meets the exact constraint."""
     from mountopt.symbolic.running import SMOOTHING
 
