@@ -89,6 +89,8 @@ BUGS = (
 KERNEL = ("tests/dynamics", "tests/edges")
 BATCH = ("tests/batch", "tests/edges/test_isolation_edges.py")
 SEARCH = (
+    "tests/edges/test_search_ranked.py",
+    "tests/edges/test_symmetry_canonical.py",
     "tests/optimize/test_solve.py",
     "tests/optimize/test_symmetry.py",
     "tests/edges/test_symmetry_units.py",
@@ -97,6 +99,7 @@ SYM = (
     "tests/edges/test_symmetry_units.py",
     "tests/edges/test_symmetry_guards.py",
     "tests/optimize/test_symmetry.py",
+    "tests/edges/test_symmetry_canonical.py",
 )
 PARETO = ("tests/edges/test_pareto_edges.py", "tests/sweep/test_pareto.py")
 
