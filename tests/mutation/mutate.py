@@ -67,7 +67,10 @@ MODULES = (
     "mountopt/optimize/evaluate.py",
 )
 
-KILLED = {1, 3}  # mutmut's exit codes of a mutant whose tests failed
+#: mutmut's exit codes of a mutant whose tests failed, or ran out of their CPU-time limit (a
+#: multiple of the clean run's, so the load does not cause it: mutmut counts it as killed).
+KILLED = {1, 3, 24, -24, 36, 152, 255}
+NO_TESTS = {5, 33}  # no selected test calls the mutated function: counted as surviving
 SURVIVED = 0
 NOT_RUN = {None, 2}
 
@@ -135,7 +138,8 @@ def report(paths: list[str]) -> tuple[str, list[str]]:
             if (path, removed, added) in known:
                 equivalent += 1
             else:
-                open_survivors.append(f"{name}\n    - {removed}\n    + {added}")
+                why = " (no selected test calls it)" if codes[name] in NO_TESTS else ""
+                open_survivors.append(f"{name}{why}\n    - {removed}\n    + {added}")
         judged = len(codes) - not_run - equivalent
         score = f"{100.0 * killed / judged:.1f} %" if judged else "–"
         run = "full" if not not_run else f"sampled, {len(codes) - not_run} of {len(codes)}"
