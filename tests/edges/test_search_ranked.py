@@ -137,3 +137,30 @@ def test_the_leaf_bound_never_cuts_a_design_tying_the_threshold():
         # and it does cut a design clearly above the threshold
         cut = _speed_subset_cut(evaluator, choices, "transmissibility", float(full.min()))
         assert cut[full > full.min() * 1.01].all()
+
+
+@pytest.mark.parametrize("speed", [(12.0, 30.0), (10.0, 40.0)])
+def test_the_closest_rated_design_is_the_one_least_deep_in_the_window(speed):
+    # The infeasibility report names, among the designs within their load ratings, the one
+    # whose modes sit least deep inside the forbidden window [lo, hi] = [f1/r, f2·r]:
+    # depth = Σ over modes inside of min(f/lo − 1, 1 − f/hi), written out here from the plain
+    # reference's frequencies. Depth to 1e-9 relative (the frequencies agree to 1e-9).
+    case = BoxCase(speed=speed)
+    candidates = ("hard", "medium", "soft")  # the softest design, least deep, is screened last
+    lo, hi = speed[0] / case.ratio, speed[1] * case.ratio
+    depths = {}
+    for d in every_design(case, candidates):
+        if d.load_ok:
+            f = d.frequency_hz
+            inside = (f >= lo) & (f <= hi)
+            depths[tuple(candidates.index(t) for t in d.types)] = float(
+                np.where(inside, np.minimum(f / lo - 1, 1 - f / hi), 0.0).sum()
+            )
+    # without bounds every design is screened (the frequency cut skips designs in the window)
+    result, _ = _searched(case, candidates, "transmissibility", use_bounds=False)
+    choice, _, depth = result.closest_rated
+    best = min(depths.values())
+    assert depth == pytest.approx(best, rel=1e-9, abs=1e-12)
+    assert depths[tuple(int(x) for x in choice)] == pytest.approx(best, rel=1e-9, abs=1e-12)
+    # the choice matters: the least deep design is not the first rated one screened
+    assert min(depths, key=depths.get) != min(depths)

@@ -55,20 +55,20 @@ BUGS = (
     ),
     Planted(
         "isolation window closed -> open (batched engine of the search)",
-        "iso_ok = ~np.any((freq >= lo) & (freq <= hi), axis=1)",
-        "iso_ok = ~np.any((freq > lo) & (freq < hi), axis=1)",
+        "iso_ok &= ~np.any((freq >= lo) & (freq <= hi), axis=1)",
+        "iso_ok &= ~np.any((freq > lo) & (freq < hi), axis=1)",
         ("tests/edges/test_isolation_edges.py",),
     ),
     Planted(
         "symmetry: excitation-mirror check dropped",
-        "if not _excitations_map(study.excitations, reflect, q, tol):\n            continue\n",
-        "pass\n",
+        "_loads_map(_force_loads(evaluator), t)\n        and _point_map(evaluator, t, q)",
+        "_point_map(evaluator, t, q)",
         ("tests/edges/test_symmetry_guards.py",),
     ),
     Planted(
-        "symmetry: element-stiffness check dropped",
-        "if not _same_axes(a.axes @ q, b.axes) or not np.allclose(a.stiffness, b.stiffness):",
-        "if not _same_axes(a.axes @ q, b.axes):",
+        "symmetry: element-stiffness check dropped (fixed stiffness C0)",
+        "for matrix in (layout.mass, layout.c0, layout.b0, layout.h0):",
+        "for matrix in (layout.mass, layout.b0, layout.h0):",
         ("tests/edges/test_symmetry_guards.py",),
     ),
     Planted(
