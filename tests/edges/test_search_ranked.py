@@ -164,3 +164,23 @@ def test_the_closest_rated_design_is_the_one_least_deep_in_the_window(speed):
     assert depths[tuple(int(x) for x in choice)] == pytest.approx(best, rel=1e-9, abs=1e-12)
     # the choice matters: the least deep design is not the first rated one screened
     assert min(depths, key=depths.get) != min(depths)
+
+
+@pytest.mark.parametrize(
+    ("objective", "needs"),
+    [
+        ("floor_motion", "floor_excitations and point"),
+        ("floor_transmissibility", "floor_excitations and point"),
+        ("displacement", "[operation] speed_range, excitations and point"),
+    ],
+)
+def test_an_undefined_objective_names_what_it_needs(objective, needs):
+    # The box has no design point and no floor excitation: asked for directly (the loader
+    # refuses such a problem file), the search refuses the objective by name, saying what
+    # the problem lacks, instead of ranking designs by nan.
+    problem = box_problem()
+    evaluator = LayoutEvaluator(design_space(problem))
+    message = f"objective {objective!r} is undefined for this problem (it needs {needs})"
+    with pytest.raises(ValueError) as caught:
+        search_types(evaluator, objective=objective)
+    assert str(caught.value) == message

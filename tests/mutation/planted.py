@@ -63,13 +63,15 @@ BUGS = (
         "symmetry: excitation-mirror check dropped",
         "_loads_map(_force_loads(evaluator), t)\n        and _point_map(evaluator, t, q)",
         "_point_map(evaluator, t, q)",
-        ("tests/edges/test_symmetry_guards.py",),
+        # with the sampled confirmation on, the guard rejects the false mirror anyway: the
+        # data check alone is seen with samples=0 (test_symmetry_units.py)
+        ("tests/edges/test_symmetry_guards.py", "tests/edges/test_symmetry_units.py"),
     ),
     Planted(
         "symmetry: element-stiffness check dropped (fixed stiffness C0)",
         "for matrix in (layout.mass, layout.c0, layout.b0, layout.h0):",
         "for matrix in (layout.mass, layout.b0, layout.h0):",
-        ("tests/edges/test_symmetry_guards.py",),
+        ("tests/edges/test_symmetry_guards.py", "tests/edges/test_symmetry_units.py"),
     ),
     Planted(
         "statics: mount force R -> R^T",
