@@ -148,8 +148,9 @@ def test_the_closest_rated_design_is_the_one_least_deep_in_the_window(speed):
     case = BoxCase(speed=speed)
     candidates = ("hard", "medium", "soft")  # the softest design, least deep, is screened last
     lo, hi = speed[0] / case.ratio, speed[1] * case.ratio
-    depths = {}
+    depths, plain = {}, {}
     for d in every_design(case, candidates):
+        plain[tuple(candidates.index(t) for t in d.types)] = d
         if d.load_ok:
             f = d.frequency_hz
             inside = (f >= lo) & (f <= hi)
@@ -158,10 +159,14 @@ def test_the_closest_rated_design_is_the_one_least_deep_in_the_window(speed):
             )
     # without bounds every design is screened (the frequency cut skips designs in the window)
     result, _ = _searched(case, candidates, "transmissibility", use_bounds=False)
-    choice, _, depth = result.closest_rated
+    choice, row, depth = result.closest_rated
     best = min(depths.values())
     assert depth == pytest.approx(best, rel=1e-9, abs=1e-12)
-    assert depths[tuple(int(x) for x in choice)] == pytest.approx(best, rel=1e-9, abs=1e-12)
+    key = tuple(int(x) for x in choice)
+    assert depths[key] == pytest.approx(best, rel=1e-9, abs=1e-12)
+    # the reported row is that design's: its frequencies and loads
+    np.testing.assert_allclose(row["frequency_hz"], plain[key].frequency_hz, rtol=1e-9)
+    np.testing.assert_allclose(row["load"], plain[key].load_n, rtol=1e-9)
     # the choice matters: the least deep design is not the first rated one screened
     assert min(depths, key=depths.get) != min(depths)
 
