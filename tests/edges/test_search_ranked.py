@@ -189,3 +189,14 @@ def test_an_undefined_objective_names_what_it_needs(objective, needs):
     with pytest.raises(ValueError) as caught:
         search_types(evaluator, objective=objective)
     assert str(caught.value) == message
+
+
+def test_the_diagnosis_is_recorded_only_when_asked_for():
+    # Without diagnose the search leaves `blocking` empty (and keeps its leaf bound); with it,
+    # every constraint of the box gets its best value among the designs meeting the others.
+    case, candidates = _case(0)
+    plain, _ = _searched(case, candidates, "transmissibility")
+    asked, _ = _searched(case, candidates, "transmissibility", diagnose=True)
+    assert plain.blocking == {}
+    assert set(asked.blocking) == {"isolation", "load range"}
+    assert plain.objective == pytest.approx(asked.objective, rel=1e-12)
