@@ -143,3 +143,66 @@ def test_the_leaf_bound_never_cuts_a_design_tying_the_threshold():
         # and it does cut a design clearly above the threshold
         cut = _speed_subset_cut(evaluator, choices, "transmissibility", float(full.min()))
         assert cut[full > full.min() * 1.01].all()
+
+
+@pytest.mark.parametrize("speed", [(12.0, 30.0), (10.0, 40.0)])
+def test_the_closest_rated_design_is_the_one_least_deep_in_the_window(speed):
+    # The infeasibility report names, among the designs within their load ratings, the one
+    # whose modes sit least deep inside the forbidden window [lo, hi] = [f1/r, f2·r]:
+    # depth = Σ over modes inside of min(f/lo − 1, 1 − f/hi), written out here from the plain
+    # reference's frequencies. Depth to 1e-9 relative (the frequencies agree to 1e-9).
+    case = BoxCase(speed=speed)
+    candidates = ("hard", "medium", "soft")  # the softest design, least deep, is screened last
+    lo, hi = speed[0] / case.ratio, speed[1] * case.ratio
+    depths, plain = {}, {}
+    for d in every_design(case, candidates):
+        plain[tuple(candidates.index(t) for t in d.types)] = d
+        if d.load_ok:
+            f = d.frequency_hz
+            inside = (f >= lo) & (f <= hi)
+            depths[tuple(candidates.index(t) for t in d.types)] = float(
+                np.where(inside, np.minimum(f / lo - 1, 1 - f / hi), 0.0).sum()
+            )
+    # without bounds every design is screened (the frequency cut skips designs in the window)
+    result, _ = _searched(case, candidates, "transmissibility", use_bounds=False)
+    choice, row, depth = result.closest_rated
+    best = min(depths.values())
+    assert depth == pytest.approx(best, rel=1e-9, abs=1e-12)
+    key = tuple(int(x) for x in choice)
+    assert depths[key] == pytest.approx(best, rel=1e-9, abs=1e-12)
+    # the reported row is that design's: its frequencies and loads
+    np.testing.assert_allclose(row["frequency_hz"], plain[key].frequency_hz, rtol=1e-9)
+    np.testing.assert_allclose(row["load"], plain[key].load_n, rtol=1e-9)
+    # the choice matters: the least deep design is not the first rated one screened
+    assert min(depths, key=depths.get) != min(depths)
+
+
+@pytest.mark.parametrize(
+    ("objective", "needs"),
+    [
+        ("floor_motion", "floor_excitations and point"),
+        ("floor_transmissibility", "floor_excitations and point"),
+        ("displacement", "[operation] speed_range, excitations and point"),
+    ],
+)
+def test_an_undefined_objective_names_what_it_needs(objective, needs):
+    # The box has no design point and no floor excitation: asked for directly (the loader
+    # refuses such a problem file), the search refuses the objective by name, saying what
+    # the problem lacks, instead of ranking designs by nan.
+    problem = box_problem()
+    evaluator = LayoutEvaluator(design_space(problem))
+    message = f"objective {objective!r} is undefined for this problem (it needs {needs})"
+    with pytest.raises(ValueError) as caught:
+        search_types(evaluator, objective=objective)
+    assert str(caught.value) == message
+
+
+def test_the_diagnosis_is_recorded_only_when_asked_for():
+    # Without diagnose the search leaves `blocking` empty (and keeps its leaf bound); with it,
+    # every constraint of the box gets its best value among the designs meeting the others.
+    case, candidates = _case(0)
+    plain, _ = _searched(case, candidates, "transmissibility")
+    asked, _ = _searched(case, candidates, "transmissibility", diagnose=True)
+    assert plain.blocking == {}
+    assert set(asked.blocking) == {"isolation", "load range"}
+    assert plain.objective == pytest.approx(asked.objective, rel=1e-12)

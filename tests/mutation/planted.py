@@ -55,21 +55,23 @@ BUGS = (
     ),
     Planted(
         "isolation window closed -> open (batched engine of the search)",
-        "iso_ok = ~np.any((freq >= lo) & (freq <= hi), axis=1)",
-        "iso_ok = ~np.any((freq > lo) & (freq < hi), axis=1)",
+        "iso_ok &= ~np.any((freq >= lo) & (freq <= hi), axis=1)",
+        "iso_ok &= ~np.any((freq > lo) & (freq < hi), axis=1)",
         ("tests/edges/test_isolation_edges.py",),
     ),
     Planted(
         "symmetry: excitation-mirror check dropped",
-        "if not _excitations_map(study.excitations, reflect, q, tol):\n            continue\n",
-        "pass\n",
-        ("tests/edges/test_symmetry_guards.py",),
+        "_loads_map(_force_loads(evaluator), t)\n        and _point_map(evaluator, t, q)",
+        "_point_map(evaluator, t, q)",
+        # with the sampled confirmation on, the guard rejects the false mirror anyway: the
+        # data check alone is seen with samples=0 (test_symmetry_units.py)
+        ("tests/edges/test_symmetry_guards.py", "tests/edges/test_symmetry_units.py"),
     ),
     Planted(
-        "symmetry: element-stiffness check dropped",
-        "if not _same_axes(a.axes @ q, b.axes) or not np.allclose(a.stiffness, b.stiffness):",
-        "if not _same_axes(a.axes @ q, b.axes):",
-        ("tests/edges/test_symmetry_guards.py",),
+        "symmetry: element-stiffness check dropped (fixed stiffness C0)",
+        "for matrix in (layout.mass, layout.c0, layout.b0, layout.h0):",
+        "for matrix in (layout.mass, layout.b0, layout.h0):",
+        ("tests/edges/test_symmetry_guards.py", "tests/edges/test_symmetry_units.py"),
     ),
     Planted(
         "statics: mount force R -> R^T",
@@ -89,6 +91,8 @@ BUGS = (
 KERNEL = ("tests/dynamics", "tests/edges")
 BATCH = ("tests/batch", "tests/edges/test_isolation_edges.py")
 SEARCH = (
+    "tests/edges/test_search_ranked.py",
+    "tests/edges/test_symmetry_canonical.py",
     "tests/optimize/test_solve.py",
     "tests/optimize/test_symmetry.py",
     "tests/edges/test_symmetry_units.py",
@@ -97,6 +101,7 @@ SYM = (
     "tests/edges/test_symmetry_units.py",
     "tests/edges/test_symmetry_guards.py",
     "tests/optimize/test_symmetry.py",
+    "tests/edges/test_symmetry_canonical.py",
 )
 PARETO = ("tests/edges/test_pareto_edges.py", "tests/sweep/test_pareto.py")
 
