@@ -584,6 +584,8 @@ class TypeSearch:
         return settle(self.evaluator, self.options, self.result, self.ranked, start)
 
 
+#: At most this many final candidates are re-evaluated each alone by :func:`settle`.
+ALONE = 256
 #: Children are ordered best-first (:meth:`TypeSearch._best_first`) down to this many groups
 #: above the leaves: one representative per child, so ordering nearer the leaves would cost a
 #: share of the leaves' own evaluation (1/size of it per level).
@@ -607,14 +609,26 @@ def _within_tie(ranked: list, keep: int) -> list:
 
 
 def settle(evaluator, options: SearchOptions, result: DiscreteResult, ranked, start):
-    """The final ``ranked``: the candidates' objectives evaluated once more in one batch in
-    lexicographic order (so the floats do not depend on the batches of the search), sorted
-    by (objective, choice), the first ``keep``."""
+    """The final ``ranked``: the candidates' objectives evaluated once more, those near the
+    ``keep``-th each alone (so the floats depend neither on the batches of the search nor on
+    which other candidates it kept), sorted by (objective, choice), the first ``keep``."""
     if ranked:
-        choices = np.array(sorted(tuple(int(x) for x in c) for _, c in ranked), dtype=np.int64)
+        choices = np.array(sorted({tuple(int(x) for x in c) for _, c in ranked}), dtype=np.int64)
         values, _ = _objective(evaluator, choices, options.objective)
+        # The floats of a batch depend in the last bits on its other designs (BLAS blocking),
+        # and the candidates differ between searches (workers, batches): the designs within
+        # the tie band of the keep-th are evaluated once more, each alone.
+        order = np.lexsort((np.arange(len(values)), values))
+        limit = values[order[min(options.keep, len(values)) - 1]] * (1 + 1e3 * TIE)
+        near = values <= limit
+        final, final_values = choices[near], values[near]
+        if len(final) <= ALONE:  # else (enumeration's keep, mass ties): one batch
+            final_values = [
+                float(_objective(evaluator, c[None], options.objective)[0][0]) for c in final
+            ]
         ranked = sorted(
-            zip(values.tolist(), choices, strict=True), key=lambda i: (i[0], tuple(i[1]))
+            zip(np.asarray(final_values).tolist(), final, strict=True),
+            key=lambda i: (i[0], tuple(i[1])),
         )
         ranked = ranked[: options.keep]
         result.objective, result.best = ranked[0]
