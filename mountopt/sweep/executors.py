@@ -193,7 +193,9 @@ class DaskExecutor(Executor):
                 n_workers=max(1, workers),
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                # the scheduler's HTTP server listens even without a dashboard, by default
+                # on :8787: a free port instead, so that a second cluster does not clash
+                dashboard_address=":0",
                 silence_logs=logging.ERROR,
             )
             self.client = distributed.Client(self._cluster)
