@@ -63,3 +63,36 @@ def test_deflection_and_tilt_flags_follow_their_limits(limit_scale):
     if limit_scale == 1.0:  # both verdicts occur
         assert 0 < flags.deflection_ok.sum() < len(choices)
         assert 0 < flags.tilt_ok.sum() < len(choices)
+
+
+def test_a_stiffness_scale_per_mount_scales_the_statics_and_the_frequencies():
+    # The robust screen's rubber tolerance: mount s of design d gets stiffness
+    # scale[d, s]·k. Written out here from DESIGN §2 for the box (plain_reference's
+    # numbers and Jacobians): C = Σ_s scale_s G_sᵀ diag(k_s) G_s, loads −scale_s k_y (G_s δ)_y
+    # with C δ = F_g, frequencies from eigh(C, M). Tolerances 1e-9 as above.
+    import scipy.linalg
+
+    from ..optimize.plain_reference import G, _jacobian
+
+    case = BoxCase()
+    problem = box_problem()
+    evaluator = BatchEvaluator(design_space(problem))
+    rng = np.random.default_rng(5)
+    choices = rng.integers(0, 3, size=(6, 4))
+    scale = rng.uniform(0.8, 1.2, size=(6, 4))
+    screen = evaluator.screen(choices, scale=scale)
+    names = ("soft", "medium", "hard")
+    ax, ay, az = case.size
+    m = case.mass
+    mass = np.diag([m, m, m, m / 12 * (ay**2 + az**2), m / 12 * (ax**2 + az**2),
+                    m / 12 * (ax**2 + ay**2)])  # fmt: skip
+    cog = np.array([case.x0, case.height, case.z0])
+    jac = [_jacobian(np.array(p), cog) for p in case.points]
+    for d in range(len(choices)):
+        k = [scale[d, s] * np.array(TYPES[names[c]][0]) for s, c in enumerate(choices[d])]
+        stiffness = sum(j.T @ np.diag(ks) @ j for j, ks in zip(jac, k, strict=True))
+        delta = scipy.linalg.solve(stiffness, [0.0, -m * G, 0.0, 0.0, 0.0, 0.0], assume_a="pos")
+        load = [-(ks[1] * (j @ delta)[1]) for j, ks in zip(jac, k, strict=True)]
+        np.testing.assert_allclose(screen.load[d], load, rtol=1e-9)
+        freq = np.sqrt(scipy.linalg.eigh(stiffness, mass, eigvals_only=True)) / (2 * np.pi)
+        np.testing.assert_allclose(screen.frequency_hz[d], freq, rtol=1e-9)
