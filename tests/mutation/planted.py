@@ -261,13 +261,7 @@ FRESH = (
 )
 
 #: Tests that fail on purpose until the bug they found is fixed (see tests/README.md).
-KNOWN_FAILING = (
-    # fail on main (2026-12-23): a rank-one matrix plus 1e-300 I that this numpy solves within
-    # the backward-error bound; two designs that tie where the test expects one of them
-    "tests/dynamics/test_repeated_poles.py::test_the_direct_fallback_is_verified_by_its_residual",
-    "tests/optimize/test_symmetry.py::test_asymmetric_data_disables_the_mirror_and_the_optimum_"
-    "equals_enumeration[floor wave along x]",
-)
+KNOWN_FAILING: tuple[str, ...] = ()
 
 
 def locate(text: str, tree: Path) -> Path | None:
