@@ -96,3 +96,28 @@ def test_a_stiffness_scale_per_mount_scales_the_statics_and_the_frequencies():
         np.testing.assert_allclose(screen.load[d], load, rtol=1e-9)
         freq = np.sqrt(scipy.linalg.eigh(stiffness, mass, eigvals_only=True)) / (2 * np.pi)
         np.testing.assert_allclose(screen.frequency_hz[d], freq, rtol=1e-9)
+
+
+def test_a_batch_mixing_stiffness_patterns_screens_each_design_as_alone():
+    # One type has rotational stiffness, the others none: a batch mixing them has designs
+    # of different zero-stiffness patterns, whose free motions the screen finds per
+    # pattern. Each design's frequencies must equal those of the design screened alone (a
+    # batch of one pattern), to 1e-9 (the same eigensolver on the same matrices), and none
+    # is a free motion (every mount is stiff in translation).
+    from mountopt.model import Catalog
+
+    entries = [
+        {"name": n, "stiffness": k, "damping": b, "load_range": r, "price": p, "source": "test"}
+        for n, (k, b, r, p) in TYPES.items()
+    ]
+    entries[1]["rotational_stiffness"] = [2.0e3, 3.0e3, 2.0e3]
+    types = Catalog.from_data([("test.toml", {"family": "T", "types": entries})])
+    problem = load_problem_dict(box_problem().model_dump(), catalog=types)
+    evaluator = BatchEvaluator(design_space(problem))
+    choices = np.array([[0, 0, 0, 0], [1, 1, 1, 1], [0, 1, 2, 1], [2, 2, 0, 0]])
+    mixed = evaluator.screen(choices)
+    assert np.all(mixed.frequency_hz > 0.0)
+    for i, choice in enumerate(choices):
+        alone = evaluator.screen(choice[None])
+        np.testing.assert_allclose(mixed.frequency_hz[i], alone.frequency_hz[0], rtol=1e-9)
+        np.testing.assert_allclose(mixed.load[i], alone.load[0], rtol=1e-9)
