@@ -175,9 +175,7 @@ def operating_point(
             "the static load and that the mounts carry the machine"
         )
     deformation = np.array([g @ state.delta for g in balance.jacobians])
-    global_force = np.array(
-        [f @ e.axes for f, e in zip(state.forces, model.elements, strict=True)]
-    )
+    global_force = np.array([f @ e.axes for f, e in zip(state.forces, model.elements, strict=True)])
     static = StaticState(state.delta, deformation, global_force)
     dynamic_model, tangent_y, in_range = _linearised(model, curves, dynamic_ratio, deformation)
     return OperatingPoint(static, dynamic_model, tangent_y, in_range, iterations)

@@ -417,5 +417,3 @@ class Analysis(BaseModel):
     def _check_dofs(self) -> Analysis:
         check_unique([(d, ("dofs", i)) for i, d in enumerate(self.dofs)], "coordinate")
         return self
-
-

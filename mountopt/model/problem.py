@@ -86,6 +86,7 @@ __all__ = [
 LOADER_CONTEXT = {"mountopt_loader": True}
 """Validation context of the loaders: they resolve and bind the catalogues themselves."""
 
+
 class Problem(BaseModel):
     """A whole problem file (DESIGN §3).
 
@@ -389,9 +390,7 @@ class Problem(BaseModel):
         bind_sources(self, Path("."), "<problem>", None)
 
     @classmethod
-    def from_dict(
-        cls, data: Mapping[str, Any], base_dir: str | os.PathLike[str] = "."
-    ) -> Problem:
+    def from_dict(cls, data: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".") -> Problem:
         """Build a validated problem from the data of a problem file.
 
         Parameters

@@ -107,8 +107,9 @@ def _rigid_frequencies(problem: mountopt.Problem, result: mountopt.AnalysisResul
         m = body["density"] * a.prod()
         masses.append(m)
         centres.append(np.array(body["box"]["center"]))
-        inertias.append(m / 12 * np.diag([a[1] ** 2 + a[2] ** 2, a[0] ** 2 + a[2] ** 2,
-                                          a[0] ** 2 + a[1] ** 2]))
+        inertias.append(
+            m / 12 * np.diag([a[1] ** 2 + a[2] ** 2, a[0] ** 2 + a[2] ** 2, a[0] ** 2 + a[1] ** 2])
+        )
     mass = sum(masses)
     cog = sum(m * c for m, c in zip(masses, centres, strict=True)) / mass
     inertia = sum(

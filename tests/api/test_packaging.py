@@ -114,26 +114,59 @@ def test_the_wheel_carries_the_catalogues_and_runs(tmp_path):
     _copy_source(source)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     _run(
-        sys.executable, "-m", "pip", "wheel", "--no-build-isolation", "--no-deps",
-        "--no-index", "-q", "-w", dist, source, cwd=tmp_path, env=env,
+        sys.executable,
+        "-m",
+        "pip",
+        "wheel",
+        "--no-build-isolation",
+        "--no-deps",
+        "--no-index",
+        "-q",
+        "-w",
+        dist,
+        source,
+        cwd=tmp_path,
+        env=env,
     )
     (wheel,) = dist.glob("mountopt-*.whl")
     # A venv made from the test venv sees the *base* interpreter's packages with
     # --system-site-packages, not the test venv's; a .pth line adds the latter (its own .pth
     # files, such as an editable install of mountopt, are not processed from there).
-    _run(sys.executable, "-m", "venv", "--without-pip", "--system-site-packages", venv,
-         cwd=tmp_path, env=env)
+    _run(
+        sys.executable,
+        "-m",
+        "venv",
+        "--without-pip",
+        "--system-site-packages",
+        venv,
+        cwd=tmp_path,
+        env=env,
+    )
     python = venv / "bin" / "python"
-    purelib = _run(python, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))",
-                   cwd=work, env=env).strip()
+    purelib = _run(
+        python, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))", cwd=work, env=env
+    ).strip()
     Path(purelib, "_test_environment.pth").write_text("\n".join(site.getsitepackages()) + "\n")
-    _run(sys.executable, "-m", "pip", "--python", python, "install", "--no-deps", "--no-index",
-         "-q", wheel, cwd=tmp_path, env=env)
+    _run(
+        sys.executable,
+        "-m",
+        "pip",
+        "--python",
+        python,
+        "install",
+        "--no-deps",
+        "--no-index",
+        "-q",
+        wheel,
+        cwd=tmp_path,
+        env=env,
+    )
 
     where = _run(python, "-c", "import mountopt; print(mountopt.__file__)", cwd=work, env=env)
     assert Path(where.strip()).is_relative_to(venv)  # the installed copy, not the source tree
-    installed = _run(python, "-c", "import mountopt; print(list(mountopt.shipped_catalogs()))",
-                     cwd=work, env=env)
+    installed = _run(
+        python, "-c", "import mountopt; print(list(mountopt.shipped_catalogs()))", cwd=work, env=env
+    )
     # every catalogue of the source tree's catalogs/ folder, and nothing else
     shipped = sorted(path.stem for path in (REPO / "catalogs").glob("*.toml"))
     assert json.loads(installed.replace("'", '"')) == shipped

@@ -120,8 +120,14 @@ def test_stiffness_scale_equals_explicit_stiffness_of_a_linear_mount():
                 }
             )
         ],
-        "bodies": [{"name": "box", "mass": 400.0, "cog": [0.1, 0.5, 0.0],
-                    "inertia": [[60.0, 2.0, 0.0], [2.0, 80.0, 1.0], [0.0, 1.0, 70.0]]}],
+        "bodies": [
+            {
+                "name": "box",
+                "mass": 400.0,
+                "cog": [0.1, 0.5, 0.0],
+                "inertia": [[60.0, 2.0, 0.0], [2.0, 80.0, 1.0], [0.0, 1.0, 70.0]],
+            }
+        ],
         "mounts": [
             {"name": f"M{i}", "body": "box", "at": at, "type": "T1"}
             for i, at in enumerate([[-0.5, 0, -0.4], [0.6, 0, -0.4], [0.6, 0, 0.4], [-0.5, 0, 0.4]])
@@ -154,18 +160,40 @@ def test_stiffness_scale_equals_explicit_stiffness_of_a_linear_mount():
     ("edit", "mount", "key", "line"),
     [
         (lambda p: p.with_types({"M2": "ES 9x50"}), "M2", "type", 'type = "ES 9x50"'),
-        (lambda p: p.with_positions({"M3": (0.9, float("nan"), 0.2)}), "M3", "at",
-         "at = [0.9, nan, 0.2]"),
+        (
+            lambda p: p.with_positions({"M3": (0.9, float("nan"), 0.2)}),
+            "M3",
+            "at",
+            "at = [0.9, nan, 0.2]",
+        ),
         (lambda p: p.with_positions({"M3": (0.9, 0.0)}), "M3", "at", "at = [0.9, 0.0]"),
-        (lambda p: p.with_stiffness_scale({"M1": 0.0}), "M1", "stiffness_scale",
-         "stiffness_scale = 0.0"),
-        (lambda p: p.with_stiffness_scale({"M1": -2.0}), "M1", "stiffness_scale",
-         "stiffness_scale = -2.0"),
-        (lambda p: p.with_stiffness_scale({"M1": float("inf")}), "M1", "stiffness_scale",
-         "stiffness_scale = inf"),
+        (
+            lambda p: p.with_stiffness_scale({"M1": 0.0}),
+            "M1",
+            "stiffness_scale",
+            "stiffness_scale = 0.0",
+        ),
+        (
+            lambda p: p.with_stiffness_scale({"M1": -2.0}),
+            "M1",
+            "stiffness_scale",
+            "stiffness_scale = -2.0",
+        ),
+        (
+            lambda p: p.with_stiffness_scale({"M1": float("inf")}),
+            "M1",
+            "stiffness_scale",
+            "stiffness_scale = inf",
+        ),
     ],
-    ids=["unknown-type", "nan-position", "short-position", "zero-scale", "negative-scale",
-         "inf-scale"],
+    ids=[
+        "unknown-type",
+        "nan-position",
+        "short-position",
+        "zero-scale",
+        "negative-scale",
+        "inf-scale",
+    ],
 )
 def test_a_bad_edit_raises_the_error_of_the_edited_file(lathe, tmp_path, edit, mount, key, line):
     with pytest.raises(InputError) as info:

@@ -93,8 +93,14 @@ def test_help_is_a_map_of_every_exported_name():
     for name in mountopt.__all__:
         assert name in doc, f"{name} is missing from the map in mountopt's docstring"
         assert name in text
-    for method in ("from_dict", "to_dict", "with_types", "with_positions",
-                   "with_stiffness_scale", "plot"):
+    for method in (
+        "from_dict",
+        "to_dict",
+        "with_types",
+        "with_positions",
+        "with_stiffness_scale",
+        "plot",
+    ):
         assert method in doc
 
 
