@@ -215,8 +215,9 @@ def search_regions(
     limit = POSITION_BUDGET if budget is None else budget
     if ipopt is None:
         out.notes.append(
-            "positions only sampled: the IPOPT position step handles the transmissibility "
-            "objective with a speed range and linear mounts"
+            "positions only sampled: the IPOPT position steps serve the transmissibility, "
+            "floor_force and cost objectives over the running speeds, with linear mounts "
+            "without force-deflection curves or frequency tables"
         )
         searched = 0
     else:
