@@ -545,6 +545,8 @@ def bind_sources(
             catalog = Catalog([*catalog, *(t for obj in given for t in obj)])
         except ValueError as exc:
             raise InputError(label, "catalogs", str(exc)) from None
+    if extra is not None:  # kept as a catalogue object, so that an edited copy still has it
+        sources[max(sources, default=-1) + 1] = extra
     problem._catalog_sources = tuple(sources[i] for i in sorted(sources))
     problem._base_dir = Path(os.path.abspath(base_dir))
     return bind_catalog(problem, catalog, file=label, path=path)

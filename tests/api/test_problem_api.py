@@ -243,6 +243,23 @@ def test_catalogue_objects_stand_in_the_list(lathe):
         Problem.from_dict(data)
 
 
+def test_a_catalogue_given_to_load_problem_dict_survives_an_edit(lathe):
+    # load_problem_dict(data, catalog=...) binds further types; every edited copy
+    # (with_types, with_positions, with_stiffness_scale) is rebuilt from to_dict() and must
+    # keep them, or with_types fails with "lists no catalogues".
+    from mountopt.model.loading import load_problem_dict
+
+    data = lathe.to_dict()
+    data["catalogs"] = []
+    problem = load_problem_dict(data, catalog=mountopt.load_catalog("es"))
+    assert problem == lathe
+    mount = problem.mounts[0].name
+    edited = problem.with_types({mount: "ES 2x50"})
+    assert {m.name: m.type for m in edited.mounts}[mount] == "ES 2x50"
+    assert edited.with_types({mount: problem.mounts[0].type}) == lathe
+    assert _analysis(problem.with_stiffness_scale({mount: 1.0})) == _analysis(lathe)
+
+
 def test_unknown_catalogue_name_is_a_missing_file(lathe):
     data = lathe.to_dict()
     data["catalogs"] = ["es", "acme"]
