@@ -86,18 +86,27 @@ def static_state(
     free_count = np.array([b.shape[1] for b in bases], dtype=int)[index]
     # Local translations of every mount, G_s δ, as one product: (m·3, n); strains (D, m, 3).
     translational = layout.jacobians[:, :3].reshape(-1, layout.jacobians.shape[-1])
-    for _ in range(_SECANT_ITERATIONS if curved.any() else 1):
-        c = layout.stiffness(k_static, whitened=False)
-        delta = _static_coordinates(layout, c, index, bases)
-        strain = (delta @ translational.T).reshape(len(delta), len(layout.jacobians), 3)
-        compression = -strain[..., 1]
-        if not curved.any():
+    delta, compression = _solve(layout, k_static, index, bases, translational)
+    active = np.arange(len(choice)) if curved.any() else np.arange(0)
+    for _ in range(_SECANT_ITERATIONS - 1 if active.size else 0):
+        # Only the designs not yet converged iterate; each stops by its own change.
+        updated = _secant_update(
+            tables, choice[active], factor[active], compression[active], k_static[active]
+        )
+        change = _relative_change(updated, k_static[active])
+        k_static[active] = updated
+        active = active[change >= _SECANT_RTOL]  # nan (not carried) leaves too
+        if not active.size:
             break
-        updated = _secant_update(tables, choice, factor, compression, k_static)
-        change = np.max(np.abs(updated - k_static) / np.maximum(np.abs(k_static), 1e-300))
-        k_static = updated
-        if change < _SECANT_RTOL:
-            break
+        delta[active], compression[active] = _solve(
+            layout, k_static[active], index[active], bases, translational
+        )
+    else:
+        if active.size:
+            # the last iteration's secant values, as the batch-wide loop left them
+            k_static[active] = _secant_update(
+                tables, choice[active], factor[active], compression[active], k_static[active]
+            )
     load = k_static[..., 1] * compression
     k_dynamic = k_nominal.copy()
     for (s, t), curve in tables.curves.items():
@@ -111,6 +120,27 @@ def static_state(
             )
             k_dynamic[sel, s, :3] = tables.k[s, t, :3] * ratio[:, None]
     return StaticState(delta, load, compression, k_dynamic, free_count)
+
+
+def _solve(
+    layout: WhitenedLayout,
+    k_static: np.ndarray,
+    index: np.ndarray,
+    bases: list,
+    translational: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Static coordinates (D, n) [m, rad] and mount compressions (D, m) [m] of designs with
+    static stiffness ``k_static`` (D, m, 6) and free-motion bases ``bases[index]``."""
+    c = layout.stiffness(k_static, whitened=False)
+    delta = _static_coordinates(layout, c, index, bases)
+    strain = (delta @ translational.T).reshape(len(delta), len(layout.jacobians), 3)
+    return delta, -strain[..., 1]
+
+
+def _relative_change(new: np.ndarray, old: np.ndarray) -> np.ndarray:
+    """Per design the largest relative change of its mount stiffness values, (D,) [-]."""
+    ratio = np.abs(new - old) / np.maximum(np.abs(old), 1e-300)
+    return ratio.reshape(len(ratio), -1).max(axis=1) if len(ratio) else np.zeros(0)
 
 
 def _free_motions(layout: WhitenedLayout, k_mounts: np.ndarray) -> tuple[np.ndarray, list]:
