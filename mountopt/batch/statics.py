@@ -21,6 +21,7 @@ __all__ = ["StaticState", "static_state"]
 
 _SECANT_ITERATIONS = 60
 _SECANT_RTOL = 1e-13
+_NEWTON_ITERATIONS = 12
 
 
 @dataclass(frozen=True)
@@ -86,6 +87,8 @@ def static_state(
     free_count = np.array([b.shape[1] for b in bases], dtype=int)[index]
     # Local translations of every mount, G_s δ, as one product: (m·3, n); strains (D, m, 3).
     translational = layout.jacobians[:, :3].reshape(-1, layout.jacobians.shape[-1])
+    if curved.any():
+        k_static = _newton(layout, tables, choice, factor, k_static, (index, bases), translational)
     delta, compression = _solve(layout, k_static, index, bases, translational)
     active = np.arange(len(choice)) if curved.any() else np.arange(0)
     for _ in range(_SECANT_ITERATIONS - 1 if active.size else 0):
@@ -143,6 +146,55 @@ def _relative_change(new: np.ndarray, old: np.ndarray) -> np.ndarray:
     return ratio.reshape(len(ratio), -1).max(axis=1) if len(ratio) else np.zeros(0)
 
 
+def _newton(
+    layout: WhitenedLayout,
+    tables: CandidateTables,
+    choice: np.ndarray,
+    factor: np.ndarray,
+    k_static: np.ndarray,
+    free: tuple[np.ndarray, list],
+    translational: np.ndarray,
+) -> np.ndarray:
+    """Secant stiffness (D, m, 6) near the operating point, by batched Newton steps.
+
+    Each step solves C_t δ' = F_g − (C_s − C_t) δ with C_t the tangent stiffness (the load
+    axis of each curve mount at F'(d), as in :func:`mountopt.dynamics.nonlinear.operating_point`)
+    and C_s the secant one, so the internal force C_s δ is Σ G_sᵀ f_s(G_s δ) exactly. A design
+    leaves when its secant values change by less than ``_SECANT_RTOL``. This is only a warm
+    start: the secant loop of :func:`static_state` then checks every design by the old rule
+    (one secant step changes nothing beyond ``_SECANT_RTOL``) and iterates on any that fail.
+    A design Newton does not settle (budget spent, or a non-finite value) is handed back at
+    its nominal stiffness, so the secant iteration runs on it exactly as without Newton.
+    """
+    index, bases = free
+    start = k_static
+    k_static = k_static.copy()
+    delta, compression = _solve(layout, k_static, index, bases, translational)
+    active = np.arange(len(choice))
+    for _ in range(_NEWTON_ITERATIONS):
+        k_s, k_t = _curve_values(
+            tables, choice[active], factor[active], compression[active], k_static[active]
+        )
+        change = _relative_change(k_s, k_static[active])
+        k_static[active] = k_s
+        moving = change >= _SECANT_RTOL
+        active, k_s, k_t = active[moving], k_s[moving], k_t[moving]
+        if not active.size:
+            break
+        c_t = layout.stiffness(k_t, whitened=False)
+        excess = layout.stiffness(k_s, whitened=False) - c_t
+        rhs = layout.gravity - np.einsum("dij,dj->di", excess, delta[active])
+        try:
+            delta[active] = _static_coordinates(layout, c_t, index[active], bases, rhs)
+        except np.linalg.LinAlgError:  # a singular tangent (a flat curve): no Newton here
+            break
+        strain = (delta[active] @ translational.T).reshape(len(active), -1, 3)
+        compression[active] = -strain[..., 1]
+    unsettled = np.append(active, np.flatnonzero(~np.isfinite(k_static).all(axis=(1, 2))))
+    k_static[unsettled] = start[unsettled]
+    return k_static
+
+
 def _free_motions(layout: WhitenedLayout, k_mounts: np.ndarray) -> tuple[np.ndarray, list]:
     """Per design the index of its free-motion basis, and the bases (dynamics.support).
 
@@ -173,11 +225,17 @@ def _free_motions(layout: WhitenedLayout, k_mounts: np.ndarray) -> tuple[np.ndar
 
 
 def _static_coordinates(
-    layout: WhitenedLayout, c: np.ndarray, index: np.ndarray, bases: list
+    layout: WhitenedLayout,
+    c: np.ndarray,
+    index: np.ndarray,
+    bases: list,
+    rhs: np.ndarray | None = None,
 ) -> np.ndarray:
     """δ_st = C⁻¹ F_g per design (D, n); nan for a design whose mounts leave a free motion
-    that gravity moves (it cannot carry the machine)."""
+    that gravity moves (it cannot carry the machine). ``rhs`` (D, n), default F_g, replaces
+    F_g on the right-hand side (a Newton step); it must do no work on a free motion."""
     gravity = layout.gravity
+    rhs = np.broadcast_to(gravity, (len(c), len(gravity))) if rhs is None else rhs
     delta = np.full((len(c), len(gravity)), np.nan)
     for p, basis in enumerate(bases):
         sel = index == p
@@ -186,22 +244,41 @@ def _static_coordinates(
         work = np.abs(basis.T @ gravity)
         if np.any(work > 1e-9 * np.linalg.norm(gravity)):
             continue  # gravity moves a free motion: no static state
-        delta[sel] = solve_on_complement(c[sel], gravity, basis)
+        delta[sel] = solve_on_complement(c[sel], rhs[sel], basis)
     return delta
 
 
 def _secant_update(tables, choice, factor, compression, k_static) -> np.ndarray:
     """One secant step: curve mounts get F(d)/d on the load axis, the tangent ratio elsewhere."""
-    updated = k_static.copy()
+    return _curve_values(tables, choice, factor, compression, k_static)[0]
+
+
+def _curve_values(
+    tables: CandidateTables,
+    choice: np.ndarray,
+    factor: np.ndarray,
+    compression: np.ndarray,
+    k_static: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Secant and tangent stiffness (D, m, 6) of designs at their compressions (D, m) [m].
+
+    Curve mounts: the translational axes are the catalogue values scaled by F'(d)/k_y; on the
+    load axis the secant has F(d)/d (F'(d) at d ≤ 1e-12 m), the tangent F'(d). Other mounts
+    keep ``k_static``.
+    """
+    secant, tangent = k_static.copy(), k_static.copy()
     for (s, t), curve in tables.curves.items():
         sel = choice[:, s] == t
         if not sel.any():
             continue
         d = compression[sel, s]
         f = factor[sel, s]
-        tangent = f * curve.tangent(d)
+        slope = f * curve.tangent(d)
         positive = d > 1e-12
-        secant = np.where(positive, f * curve.force(d) / np.where(positive, d, 1.0), tangent)
-        updated[sel, s, :3] = tables.k[s, t, :3] * (tangent / tables.k[s, t, 1])[:, None]
-        updated[sel, s, 1] = secant
-    return updated
+        ratio = np.where(positive, f * curve.force(d) / np.where(positive, d, 1.0), slope)
+        axes = tables.k[s, t, :3] * (slope / tables.k[s, t, 1])[:, None]
+        secant[sel, s, :3] = axes
+        tangent[sel, s, :3] = axes
+        secant[sel, s, 1] = ratio
+        tangent[sel, s, 1] = slope
+    return secant, tangent
