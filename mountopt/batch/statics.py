@@ -21,7 +21,8 @@ __all__ = ["StaticState", "static_state"]
 
 _SECANT_ITERATIONS = 60
 _SECANT_RTOL = 1e-13
-_NEWTON_ITERATIONS = 12
+# Newton settles the random and genset designs of tests/batch/test_statics_curves.py in 4-7.
+_NEWTON_ITERATIONS = 20
 
 
 @dataclass(frozen=True)
