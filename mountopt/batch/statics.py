@@ -267,19 +267,45 @@ def _curve_values(
     load axis the secant has F(d)/d (F'(d) at d ≤ 1e-12 m), the tangent F'(d). Other mounts
     keep ``k_static``.
     """
+    slope, force, curved = _curve_slope_and_force(tables, choice, compression)
+    slope, force = factor * slope, factor * force
+    positive = compression > 1e-12
+    ratio = np.where(positive, force / np.where(positive, compression, 1.0), slope)
+    catalogue = per_mount(tables.k, choice)
+    with np.errstate(invalid="ignore", divide="ignore"):  # the linear mounts' (unused) values
+        axes = catalogue[..., :3] * (slope / catalogue[..., 1])[..., None]
     secant, tangent = k_static.copy(), k_static.copy()
-    for (s, t), curve in tables.curves.items():
-        sel = choice[:, s] == t
-        if not sel.any():
-            continue
-        d = compression[sel, s]
-        f = factor[sel, s]
-        slope = f * curve.tangent(d)
-        positive = d > 1e-12
-        ratio = np.where(positive, f * curve.force(d) / np.where(positive, d, 1.0), slope)
-        axes = tables.k[s, t, :3] * (slope / tables.k[s, t, 1])[:, None]
-        secant[sel, s, :3] = axes
-        tangent[sel, s, :3] = axes
-        secant[sel, s, 1] = ratio
-        tangent[sel, s, 1] = slope
+    secant[..., :3] = np.where(curved[..., None], axes, k_static[..., :3])
+    tangent[..., :3] = secant[..., :3]
+    secant[..., 1] = np.where(curved, ratio, k_static[..., 1])
+    tangent[..., 1] = np.where(curved, slope, k_static[..., 1])
     return secant, tangent
+
+
+def _curve_slope_and_force(
+    tables: CandidateTables, choice: np.ndarray, compression: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """F'(d) [N/m] and F(d) [N] of each curve mount at its compression (unscaled), (D, m),
+    and which mounts carry a curve type (D, m); 0 at the other mounts.
+
+    The rows of each (mount, type) are found by one stable sort per mount rather than a
+    boolean scan of the batch per curve."""
+    slope = np.zeros(compression.shape)
+    force = np.zeros(compression.shape)
+    curved = np.zeros(compression.shape, dtype=bool)
+    by_mount: dict[int, list] = {}
+    for (s, t), curve in tables.curves.items():
+        by_mount.setdefault(s, []).append((t, curve))
+    for s, entries in by_mount.items():
+        column = choice[:, s]
+        order = np.argsort(column, kind="stable")
+        ordered = column[order]
+        for t, curve in entries:
+            rows = order[np.searchsorted(ordered, t) : np.searchsorted(ordered, t, "right")]
+            if not rows.size:
+                continue
+            d = compression[rows, s]
+            slope[rows, s] = curve.tangent(d)
+            force[rows, s] = curve.force(d)
+            curved[rows, s] = True
+    return slope, force, curved
