@@ -1,9 +1,12 @@
 """Static operating point of a batch of designs under gravity (linear and curve types).
 
-Linear mounts: one batched solve C δ = F_g. Mounts with a force–deflection curve: a batched
-secant iteration on the load-axis stiffness (each curve mount's load-axis value is F(d)/d at
-its current compression, the other axes scaled by the tangent), which converges to the
-kernel's Newton solution (``dynamics.nonlinear.operating_point``). The dynamic stiffness at the
+Linear mounts: one batched solve C δ = F_g. Mounts with a force–deflection curve: batched
+Newton steps with the curve's tangent on the load axis (as the kernel's
+``dynamics.nonlinear.operating_point``), then a batched secant iteration on the load-axis
+stiffness (each curve mount's load-axis value is F(d)/d at its current compression, the other
+axes scaled by the tangent) that accepts a design when one step changes none of its values
+by 1e-13, and iterates on any Newton left unsettled. Only the designs not yet accepted
+iterate (a per-design active set). The dynamic stiffness at the
 operating point is the curve's slope times ``dynamic_ratio`` (DESIGN §5, "Nonlinear mounts").
 """
 
