@@ -1,9 +1,12 @@
 """Static operating point of a batch of designs under gravity (linear and curve types).
 
-Linear mounts: one batched solve C δ = F_g. Mounts with a force–deflection curve: a batched
-secant iteration on the load-axis stiffness (each curve mount's load-axis value is F(d)/d at
-its current compression, the other axes scaled by the tangent), which converges to the
-kernel's Newton solution (``dynamics.nonlinear.operating_point``). The dynamic stiffness at the
+Linear mounts: one batched solve C δ = F_g. Mounts with a force–deflection curve: batched
+Newton steps with the curve's tangent on the load axis (as the kernel's
+``dynamics.nonlinear.operating_point``), then a batched secant iteration on the load-axis
+stiffness (each curve mount's load-axis value is F(d)/d at its current compression, the other
+axes scaled by the tangent) that accepts a design when one step changes none of its values
+by 1e-13, and iterates on any Newton left unsettled. Only the designs not yet accepted
+iterate (a per-design active set). The dynamic stiffness at the
 operating point is the curve's slope times ``dynamic_ratio`` (DESIGN §5, "Nonlinear mounts").
 """
 
@@ -21,6 +24,8 @@ __all__ = ["StaticState", "static_state"]
 
 _SECANT_ITERATIONS = 60
 _SECANT_RTOL = 1e-13
+# Newton settles the random and genset designs of tests/batch/test_statics_curves.py in 4-7.
+_NEWTON_ITERATIONS = 20
 
 
 @dataclass(frozen=True)
@@ -86,18 +91,29 @@ def static_state(
     free_count = np.array([b.shape[1] for b in bases], dtype=int)[index]
     # Local translations of every mount, G_s δ, as one product: (m·3, n); strains (D, m, 3).
     translational = layout.jacobians[:, :3].reshape(-1, layout.jacobians.shape[-1])
-    for _ in range(_SECANT_ITERATIONS if curved.any() else 1):
-        c = layout.stiffness(k_static, whitened=False)
-        delta = _static_coordinates(layout, c, index, bases)
-        strain = (delta @ translational.T).reshape(len(delta), len(layout.jacobians), 3)
-        compression = -strain[..., 1]
-        if not curved.any():
+    if curved.any():
+        k_static = _newton(layout, tables, choice, factor, k_static, (index, bases), translational)
+    delta, compression = _solve(layout, k_static, index, bases, translational)
+    active = np.arange(len(choice)) if curved.any() else np.arange(0)
+    for _ in range(_SECANT_ITERATIONS - 1 if active.size else 0):
+        # Only the designs not yet converged iterate; each stops by its own change.
+        updated = _secant_update(
+            tables, choice[active], factor[active], compression[active], k_static[active]
+        )
+        change = _relative_change(updated, k_static[active])
+        k_static[active] = updated
+        active = active[change >= _SECANT_RTOL]  # nan (not carried) leaves too
+        if not active.size:
             break
-        updated = _secant_update(tables, choice, factor, compression, k_static)
-        change = np.max(np.abs(updated - k_static) / np.maximum(np.abs(k_static), 1e-300))
-        k_static = updated
-        if change < _SECANT_RTOL:
-            break
+        delta[active], compression[active] = _solve(
+            layout, k_static[active], index[active], bases, translational
+        )
+    else:
+        if active.size:
+            # the last iteration's secant values, as the batch-wide loop left them
+            k_static[active] = _secant_update(
+                tables, choice[active], factor[active], compression[active], k_static[active]
+            )
     load = k_static[..., 1] * compression
     k_dynamic = k_nominal.copy()
     for (s, t), curve in tables.curves.items():
@@ -111,6 +127,76 @@ def static_state(
             )
             k_dynamic[sel, s, :3] = tables.k[s, t, :3] * ratio[:, None]
     return StaticState(delta, load, compression, k_dynamic, free_count)
+
+
+def _solve(
+    layout: WhitenedLayout,
+    k_static: np.ndarray,
+    index: np.ndarray,
+    bases: list,
+    translational: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Static coordinates (D, n) [m, rad] and mount compressions (D, m) [m] of designs with
+    static stiffness ``k_static`` (D, m, 6) and free-motion bases ``bases[index]``."""
+    c = layout.stiffness(k_static, whitened=False)
+    delta = _static_coordinates(layout, c, index, bases)
+    strain = (delta @ translational.T).reshape(len(delta), len(layout.jacobians), 3)
+    return delta, -strain[..., 1]
+
+
+def _relative_change(new: np.ndarray, old: np.ndarray) -> np.ndarray:
+    """Per design the largest relative change of its mount stiffness values, (D,) [-]."""
+    ratio = np.abs(new - old) / np.maximum(np.abs(old), 1e-300)
+    return ratio.reshape(len(ratio), -1).max(axis=1) if len(ratio) else np.zeros(0)
+
+
+def _newton(
+    layout: WhitenedLayout,
+    tables: CandidateTables,
+    choice: np.ndarray,
+    factor: np.ndarray,
+    k_static: np.ndarray,
+    free: tuple[np.ndarray, list],
+    translational: np.ndarray,
+) -> np.ndarray:
+    """Secant stiffness (D, m, 6) near the operating point, by batched Newton steps.
+
+    Each step solves C_t δ' = F_g − (C_s − C_t) δ with C_t the tangent stiffness (the load
+    axis of each curve mount at F'(d), as in :func:`mountopt.dynamics.nonlinear.operating_point`)
+    and C_s the secant one, so the internal force C_s δ is Σ G_sᵀ f_s(G_s δ) exactly. A design
+    leaves when its secant values change by less than ``_SECANT_RTOL``. This is only a warm
+    start: the secant loop of :func:`static_state` then checks every design by the old rule
+    (one secant step changes nothing beyond ``_SECANT_RTOL``) and iterates on any that fail.
+    A design Newton does not settle (budget spent, or a non-finite value) is handed back at
+    its nominal stiffness, so the secant iteration runs on it exactly as without Newton.
+    """
+    index, bases = free
+    start = k_static
+    k_static = k_static.copy()
+    delta, compression = _solve(layout, k_static, index, bases, translational)
+    active = np.arange(len(choice))
+    for _ in range(_NEWTON_ITERATIONS):
+        k_s, k_t = _curve_values(
+            tables, choice[active], factor[active], compression[active], k_static[active]
+        )
+        change = _relative_change(k_s, k_static[active])
+        k_static[active] = k_s
+        moving = change >= _SECANT_RTOL
+        active, k_s, k_t = active[moving], k_s[moving], k_t[moving]
+        if not active.size:
+            break
+        c_t = layout.stiffness(k_t, whitened=False)
+        excess = layout.stiffness(k_s, whitened=False) - c_t
+        rhs = layout.gravity - np.einsum("dij,dj->di", excess, delta[active])
+        try:
+            delta[active] = _static_coordinates(layout, c_t, index[active], bases, rhs)
+        except np.linalg.LinAlgError:  # a singular tangent (a flat curve): no Newton here
+            break
+        strain = (delta[active] @ translational.T).reshape(len(active), -1, 3)
+        compression[active] = -strain[..., 1]
+    unsettled = np.append(active, np.flatnonzero(~np.isfinite(k_static).all(axis=(1, 2))))
+    k_static[unsettled] = start[unsettled]
+    return k_static
 
 
 def _free_motions(layout: WhitenedLayout, k_mounts: np.ndarray) -> tuple[np.ndarray, list]:
@@ -143,11 +229,17 @@ def _free_motions(layout: WhitenedLayout, k_mounts: np.ndarray) -> tuple[np.ndar
 
 
 def _static_coordinates(
-    layout: WhitenedLayout, c: np.ndarray, index: np.ndarray, bases: list
+    layout: WhitenedLayout,
+    c: np.ndarray,
+    index: np.ndarray,
+    bases: list,
+    rhs: np.ndarray | None = None,
 ) -> np.ndarray:
     """δ_st = C⁻¹ F_g per design (D, n); nan for a design whose mounts leave a free motion
-    that gravity moves (it cannot carry the machine)."""
+    that gravity moves (it cannot carry the machine). ``rhs`` (D, n), default F_g, replaces
+    F_g on the right-hand side (a Newton step); it must do no work on a free motion."""
     gravity = layout.gravity
+    rhs = np.broadcast_to(gravity, (len(c), len(gravity))) if rhs is None else rhs
     delta = np.full((len(c), len(gravity)), np.nan)
     for p, basis in enumerate(bases):
         sel = index == p
@@ -156,22 +248,67 @@ def _static_coordinates(
         work = np.abs(basis.T @ gravity)
         if np.any(work > 1e-9 * np.linalg.norm(gravity)):
             continue  # gravity moves a free motion: no static state
-        delta[sel] = solve_on_complement(c[sel], gravity, basis)
+        delta[sel] = solve_on_complement(c[sel], rhs[sel], basis)
     return delta
 
 
 def _secant_update(tables, choice, factor, compression, k_static) -> np.ndarray:
     """One secant step: curve mounts get F(d)/d on the load axis, the tangent ratio elsewhere."""
-    updated = k_static.copy()
+    return _curve_values(tables, choice, factor, compression, k_static)[0]
+
+
+def _curve_values(
+    tables: CandidateTables,
+    choice: np.ndarray,
+    factor: np.ndarray,
+    compression: np.ndarray,
+    k_static: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Secant and tangent stiffness (D, m, 6) of designs at their compressions (D, m) [m].
+
+    Curve mounts: the translational axes are the catalogue values scaled by F'(d)/k_y; on the
+    load axis the secant has F(d)/d (F'(d) at d ≤ 1e-12 m), the tangent F'(d). Other mounts
+    keep ``k_static``.
+    """
+    slope, force, curved = _curve_slope_and_force(tables, choice, compression)
+    slope, force = factor * slope, factor * force
+    positive = compression > 1e-12
+    ratio = np.where(positive, force / np.where(positive, compression, 1.0), slope)
+    catalogue = per_mount(tables.k, choice)
+    with np.errstate(invalid="ignore", divide="ignore"):  # the linear mounts' (unused) values
+        axes = catalogue[..., :3] * (slope / catalogue[..., 1])[..., None]
+    secant, tangent = k_static.copy(), k_static.copy()
+    secant[..., :3] = np.where(curved[..., None], axes, k_static[..., :3])
+    tangent[..., :3] = secant[..., :3]
+    secant[..., 1] = np.where(curved, ratio, k_static[..., 1])
+    tangent[..., 1] = np.where(curved, slope, k_static[..., 1])
+    return secant, tangent
+
+
+def _curve_slope_and_force(
+    tables: CandidateTables, choice: np.ndarray, compression: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """F'(d) [N/m] and F(d) [N] of each curve mount at its compression (unscaled), (D, m),
+    and which mounts carry a curve type (D, m); 0 at the other mounts.
+
+    The rows of each (mount, type) are found by one stable sort per mount rather than a
+    boolean scan of the batch per curve."""
+    slope = np.zeros(compression.shape)
+    force = np.zeros(compression.shape)
+    curved = np.zeros(compression.shape, dtype=bool)
+    by_mount: dict[int, list] = {}
     for (s, t), curve in tables.curves.items():
-        sel = choice[:, s] == t
-        if not sel.any():
-            continue
-        d = compression[sel, s]
-        f = factor[sel, s]
-        tangent = f * curve.tangent(d)
-        positive = d > 1e-12
-        secant = np.where(positive, f * curve.force(d) / np.where(positive, d, 1.0), tangent)
-        updated[sel, s, :3] = tables.k[s, t, :3] * (tangent / tables.k[s, t, 1])[:, None]
-        updated[sel, s, 1] = secant
-    return updated
+        by_mount.setdefault(s, []).append((t, curve))
+    for s, entries in by_mount.items():
+        column = choice[:, s]
+        order = np.argsort(column, kind="stable")
+        ordered = column[order]
+        for t, curve in entries:
+            rows = order[np.searchsorted(ordered, t) : np.searchsorted(ordered, t, "right")]
+            if not rows.size:
+                continue
+            d = compression[rows, s]
+            slope[rows, s] = curve.tangent(d)
+            force[rows, s] = curve.force(d)
+            curved[rows, s] = True
+    return slope, force, curved
