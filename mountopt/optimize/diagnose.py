@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .discrete import BLOCKING, DiscreteResult, _stiffness_ranges
+from .closest import BLOCKING
+from .discrete import DiscreteResult, _stiffness_ranges
 from .evaluate import LayoutEvaluator
 from .space import DesignSpace
 
