@@ -14,15 +14,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from mountopt.optimize import design_space
 from mountopt.optimize.discrete import search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
 
-from .small_problems import box_problem
-from .test_parallel import _random_types, _ranked
+from .test_parallel import _ranked, random_box
 
 ROOT = Path(__file__).resolve().parents[2]
 distributed = pytest.importorskip("distributed")
@@ -43,19 +41,7 @@ def cluster():
 
 
 def _box(seed: int):
-    rng = np.random.default_rng(seed)
-    types = _random_types(rng, int(rng.integers(4, 7)))
-    objective = ("transmissibility", "cost")[seed % 2]
-    symmetric = seed % 3 == 0
-    problem = box_problem(
-        x0=0.0 if symmetric else float(rng.uniform(-0.2, 0.2)),
-        z0=0.0 if symmetric else float(rng.uniform(-0.1, 0.1)),
-        speed=(float(rng.uniform(15, 35)), float(rng.uniform(40, 80))),
-        ratio=float(rng.uniform(1.2, 1.6)),
-        candidates=tuple(types),
-        objective=objective,
-        types=types,
-    )
+    problem, objective, rng = random_box(seed)
     return LayoutEvaluator(design_space(problem)), objective, int(rng.integers(1, 6))
 
 

@@ -44,12 +44,10 @@ def _random_types(rng, count: int) -> dict:
     return types
 
 
-@pytest.mark.parametrize("seed", range(12))
-def test_workers_and_batches_give_the_ranked_designs_of_enumeration(seed):
-    # Random 4-mount boxes with 4–6 types (duplicates among them, so objectives tie), random
-    # centre of gravity (some symmetric: mirror orbits), speed band and objective. Tolerance:
-    # the searches must agree exactly (same floats, same choices); enumeration, which
-    # evaluates in other batch shapes, to 1e-12 relative.
+def random_box(seed: int):
+    """(problem, objective, rng): a random 4-mount box with 4–6 types (duplicates among them,
+    so objectives tie), random centre of gravity (some symmetric: mirror orbits), speed band
+    and objective; the generator is returned for the caller's further draws."""
     rng = np.random.default_rng(seed)
     types = _random_types(rng, int(rng.integers(4, 7)))
     objective = ("transmissibility", "cost")[seed % 2]
@@ -63,6 +61,14 @@ def test_workers_and_batches_give_the_ranked_designs_of_enumeration(seed):
         objective=objective,
         types=types,
     )
+    return problem, objective, rng
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_workers_and_batches_give_the_ranked_designs_of_enumeration(seed):
+    # Random boxes (random_box). Tolerance: the searches must agree exactly (same floats,
+    # same choices); enumeration, which evaluates in other batch shapes, to 1e-12 relative.
+    problem, objective, rng = random_box(seed)
     evaluator = LayoutEvaluator(design_space(problem))
     keep = int(rng.integers(1, 6))
     one = search_types(evaluator, objective, keep=keep)
