@@ -21,11 +21,13 @@ if TYPE_CHECKING:
 __all__ = [
     "BLOCKING",
     "diagnose_leaves",
+    "forcing_bands",
     "infeasibility",
     "isolation_reach",
     "record_violations",
     "screen_row",
     "track_closest",
+    "window_depth",
 ]
 
 
@@ -48,16 +50,42 @@ def _load_shortfall(screen: Evaluation, leaves: np.ndarray, evaluator) -> np.nda
     return np.maximum(short, 0.0).max(axis=1)
 
 
+def forcing_bands(evaluator: LayoutEvaluator) -> np.ndarray:
+    """The forcing frequencies (lowest, highest) of every operating range and order, (R, 2) [Hz].
+
+    The isolation window of row i is [lo_i/r, hi_i·r] (r the ``isolation_ratio``): the windows
+    of :attr:`~mountopt.batch.BatchEvaluator.isolation_windows`, which the screen's isolation
+    flag reads. One row with a single speed range and constant forces; none without forcing.
+    """
+    bands = [f.frequency_range_hz for f in evaluator.forcing_ranges]
+    return np.asarray(bands, dtype=float).reshape(-1, 2)
+
+
+def window_depth(frequency_hz: np.ndarray, windows: np.ndarray) -> np.ndarray:
+    """How deep the natural frequencies sit inside the forbidden windows, per design [-].
+
+    Summed over the modes and over the windows (a mode inside two overlapping windows counts
+    in each): a mode at f inside [lo, hi] adds min(f/lo − 1, 1 − f/hi), a mode outside adds
+    nothing, so the depth is 0 exactly when the design meets isolation.
+
+    Parameters
+    ----------
+    frequency_hz : numpy.ndarray
+        Natural frequencies, (N, n) [Hz].
+    windows : numpy.ndarray
+        The windows [lo, hi], (W, 2) [Hz], e.g. ``evaluator.isolation_windows``.
+    """
+    f = np.asarray(frequency_hz, dtype=float)
+    depth = np.zeros(f.shape[0])
+    for lo, hi in np.asarray(windows, dtype=float).reshape(-1, 2):
+        inside = (f >= lo) & (f <= hi)
+        depth += np.where(inside, np.minimum(f / lo - 1, 1 - f / hi), 0.0).sum(axis=1)
+    return depth
+
+
 def _window_depth(screen: Evaluation, evaluator) -> np.ndarray:
-    """How deep the natural frequencies sit inside the forbidden window, per design [-]."""
-    speed = evaluator.study.speed_range_hz
-    if speed is None:
-        return np.zeros(len(screen.load))
-    lo = speed[0] / evaluator.study.isolation_ratio
-    hi = speed[1] * evaluator.study.isolation_ratio
-    f = screen.frequency_hz
-    inside = (f >= lo) & (f <= hi)
-    return np.where(inside, np.minimum(f / lo - 1, 1 - f / hi), 0.0).sum(axis=1)
+    """:func:`window_depth` of a screen over every isolation window of the evaluator [-]."""
+    return window_depth(screen.frequency_hz, np.asarray(evaluator.isolation_windows, float))
 
 
 def track_closest(result: DiscreteResult, screen: Evaluation, leaves, evaluator) -> None:
@@ -83,29 +111,34 @@ def screen_row(screen: Evaluation, i: int) -> dict:
 
 
 def infeasibility(screen: Evaluation, evaluator: LayoutEvaluator) -> np.ndarray:
-    """A scalar distance to feasibility per design, for choosing the closest infeasible one."""
-    score = np.zeros(len(screen.load))
-    speed = evaluator.study.speed_range_hz
-    if speed is not None:
-        lo = speed[0] / evaluator.study.isolation_ratio
-        hi = speed[1] * evaluator.study.isolation_ratio
-        inside = (screen.frequency_hz >= lo) & (screen.frequency_hz <= hi)
-        excess = np.where(
-            inside, np.minimum(screen.frequency_hz / lo - 1, 1 - screen.frequency_hz / hi), 0.0
-        )
-        score += excess.sum(axis=1)
+    """A scalar distance to feasibility per design, for choosing the closest infeasible one:
+    the depth in every isolation window (:func:`window_depth`) plus one per other failed flag."""
+    score = _window_depth(screen, evaluator)
     return score + (~screen.load_ok) + (~screen.deflection_ok) + (~screen.tilt_ok)
 
 
-def isolation_reach(frequency_hz: np.ndarray, speed_hz: tuple[float, float]) -> np.ndarray:
-    """The largest isolation ratio each design meets, min over modes of max(lo/f, f/hi) [-].
+def isolation_reach(frequency_hz: np.ndarray, bands) -> np.ndarray:
+    """The largest isolation ratio each design meets, per design [-].
 
-    A design meets ``isolation_ratio = r`` exactly when no mode lies in [lo/r, hi·r], i.e. when
-    every mode has lo/f ≥ r or f/hi ≥ r.
+    min over the forcing bands [lo_i, hi_i] and the modes f of max(lo_i/f, f/hi_i). A design
+    meets ``isolation_ratio = r`` exactly when no mode lies in any window [lo_i/r, hi_i·r],
+    i.e. when for every band every mode has lo_i/f > r or f/hi_i > r: exactly when r is below
+    this value (at r equal to it, a mode sits on a window's edge, which the rule counts as
+    inside).
+
+    Parameters
+    ----------
+    frequency_hz : numpy.ndarray
+        Natural frequencies, (N, n) [Hz].
+    bands : array_like
+        Forcing frequencies (lowest, highest) of one band, (2,), or of several, (R, 2) [Hz]
+        (:func:`forcing_bands`). Without bands (0 rows) every ratio is met: inf.
     """
-    lo, hi = speed_hz
-    f = np.maximum(frequency_hz, 1e-300)
-    return np.maximum(lo / f, f / hi).min(axis=1)
+    f = np.maximum(np.asarray(frequency_hz, dtype=float), 1e-300)
+    reach = np.full(f.shape[0], np.inf)
+    for lo, hi in np.asarray(bands, dtype=float).reshape(-1, 2):
+        reach = np.minimum(reach, np.maximum(lo / f, f / hi).min(axis=1))
+    return reach
 
 
 #: Per constraint of the diagnosis: how its value is read and whether larger is better.
@@ -124,11 +157,11 @@ BLOCKING = {
 def diagnose_leaves(result: DiscreteResult, screen: Evaluation, leaves, evaluator) -> None:
     """Per constraint, the best value among designs meeting every other constraint."""
     design = evaluator.space.problem.design
-    speed = evaluator.study.speed_range_hz
+    bands = forcing_bands(evaluator)
     values: dict[str, np.ndarray] = {}
     flags: dict[str, np.ndarray] = {}
-    if speed is not None:
-        values["isolation"] = isolation_reach(screen.frequency_hz, speed)
+    if len(bands):  # every operating range and order (several ranges included)
+        values["isolation"] = isolation_reach(screen.frequency_hz, bands)
         flags["isolation"] = screen.isolation_ok
     values["load range"] = _load_shortfall(screen, leaves, evaluator)
     flags["load range"] = screen.load_ok

@@ -77,21 +77,35 @@ def _window_text(evaluator: LayoutEvaluator, row: dict) -> str:
     return "; ".join(parts) or "no natural frequency inside a window"
 
 
-def _ranges_explanation(evaluator: LayoutEvaluator, search) -> Infeasibility:
-    """Isolation fails in every design, with several forcing ranges (operations × orders)."""
+def _ranges_explanation(space: DesignSpace, evaluator: LayoutEvaluator, search) -> Infeasibility:
+    """Isolation fails in every design, with several forcing ranges (operations × orders).
+
+    With the diagnosis's exact reach (``search.blocking["isolation"]``: the largest ratio any
+    design meeting every other constraint reaches, over every window) the message names that
+    design and the shortfall is required − reach; otherwise the shortfall is unknown (nan).
+    """
     windows = ", ".join(
         f"{f.operation} × {f.order:g} [{lo:.2f}, {hi:.2f}] Hz"
         for f, (lo, hi) in zip(evaluator.forcing_ranges, evaluator.isolation_windows, strict=True)
     )
     near = search.closest_rated or search.closest
     detail = "" if near is None else f"; the nearest design has {_window_text(evaluator, near[1])}"
+    relax = ["relax isolation_ratio"]
+    shortfall = float("nan")
+    if "isolation" in search.blocking:
+        required = evaluator.study.isolation_ratio
+        value, choice = search.blocking["isolation"]
+        names = ", ".join(f"{m}: {t.name}" for m, t in space.types_of(choice).items())
+        text, relax[0] = _describe("isolation", required, value, names)
+        detail += f"; {text}"
+        shortfall = float(required - value)
     return Infeasibility(
         "isolation",
         "no type assignment keeps every natural frequency outside the windows of every "
         f"operating range and order ({windows})" + detail,
-        float("nan"),
+        shortfall,
         (
-            "relax isolation_ratio",
+            *relax,
             "offer softer or stiffer types",
             "drop an order from an operation's orders where it does not act",
         ),
@@ -342,7 +356,7 @@ def _internal_modes(space, evaluator, window_hz) -> list[str]:
 def _isolation_explanation(space, evaluator, search) -> Infeasibility:
     study = evaluator.study
     if study.speed_range_hz is None:
-        return _ranges_explanation(evaluator, search)
+        return _ranges_explanation(space, evaluator, search)
     lo_speed, hi_speed = study.speed_range_hz
     required = study.isolation_ratio
     f_lo, f_hi = lo_speed / required, hi_speed * required
