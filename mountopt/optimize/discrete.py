@@ -6,9 +6,10 @@ every i, M fixed), so for a partial assignment every completion has its i-th fre
 that of the softest and that of the stiffest completion. A node is cut when some frequency's
 whole interval lies inside an isolation window (one per forcing range). Nonlinear mounts
 enter with the range of their operating stiffness over their load rating, which every
-feasible design respects. For the transmissibility, a node is also cut when a proven lower
-bound of T over its completions above the suspension modes (:mod:`.nodebound`) exceeds the
-incumbent; the children of a node are searched best first for response objectives.
+feasible design respects. For the transmissibility and the floor force, a node is also cut
+when a proven lower bound of T (or of the floor force) over its completions above the
+suspension modes (:mod:`.nodebound`) exceeds the incumbent; the children of a node are
+searched best first for response objectives.
 Leaves are screened in batches (frequencies, static loads), then the objective is computed for
 the feasible ones; with mirror symmetry only one design per orbit is evaluated. Every leaf that
 is not cut is evaluated, so the best one found is the optimum over the whole space.
@@ -479,19 +480,28 @@ class TypeSearch:
 
     def _force_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes whose every completion has T above the keep-th best or above
-        ``max_transmissibility`` (:mod:`mountopt.optimize.nodebound`; strict, with margin)."""
+        ``max_transmissibility``, or the floor force above the keep-th best
+        (:mod:`mountopt.optimize.nodebound`; strict, with margin)."""
         limit = np.inf
         if self.options.objective == "transmissibility":
             limit = self.threshold() * (1 + 2 * TIE)
         bound = self.evaluator.space.problem.design.max_transmissibility
         if bound is not None:
             limit = min(limit, bound * (1 + 2 * TIE))
-        if not np.isfinite(limit) or not len(prefixes):
-            return np.zeros(len(prefixes), dtype=bool)
+        floor = np.inf
+        if self.options.objective == "floor_force" and self.force.floor_active:
+            floor = self.threshold() * (1 + 2 * TIE)
+        cut = np.zeros(len(prefixes), dtype=bool)
+        if not (np.isfinite(limit) or np.isfinite(floor)) or not len(prefixes):
+            return cut
         lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
         b_lo, b_hi = self._ranges(prefixes, self.b, self.b)
         lam_top = np.linalg.eigvalsh(self.evaluator._stiffness(hi, whitened=True))[:, -1]
-        return self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
+        if np.isfinite(limit):
+            cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
+        if np.isfinite(floor):
+            cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top, "floor_force") > floor
+        return cut
 
     def _frequency_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes every completion of which has a natural frequency in the window (Loewner

@@ -1,4 +1,4 @@
-"""A node bound on the floor-force ratio T above every suspension mode (partial assignments).
+"""Node bounds on the floor-force ratio T and on the floor force above every suspension mode.
 
 Notation (whitened, M = L Lᵀ, y = Lᵀδ): under the harmonic load F̂ = L⁻¹F at Ω a design moves by
 (W − Ω²I)y = F̂ with W = K̂ + iΩB̂, and its total floor force is f = Σ_s R_sᵀ(k_s + iΩb_s)e_s.
@@ -34,7 +34,39 @@ semi-definite term). Take a speed with σ = Ω² − λ_max(K̂_hi) > 0.
 above them (‖r‖/|f₁| ≈ ‖W‖/σ); constant forces over one speed range (the engine's fast path);
 no loss factors and no frequency tables (then the bound is off); the mounts' operating
 stiffness bracketed by :meth:`~mountopt.batch.BatchEvaluator.stiffness_bounds` (curve types
-included). A bound on T only (the ``transmissibility`` objective and ``max_transmissibility``).
+included). A bound on T (the ``transmissibility`` objective and ``max_transmissibility``) and
+on the floor force (below).
+
+**Where the remainder decides.** In modal form (undamped, K̂φ_i = λ_iφ_i, c_i = Qφ_iφ_iᵀF̂)
+f = −Σ_i λ_i/(Ω² − λ_i) c_i and f₁ = −Σ_i λ_i/Ω² c_i: every term is amplified by
+Ω²/(Ω² − λ_i) > 1, the stiffer modes' by more. With one degree of freedom, or terms pointing
+the same way, |f| > |f₁| and the remainder only loosens the bound; when a stiff mode's term
+opposes the soft ones', |f| < |f₁| and without the remainder the bound is false. That
+happens on inclined, anisotropic mounts under a force far from the centre of gravity with
+the band just above the top mode: the first-order term alone is up to 1.8× the best
+completion's T on a node there (``tests/optimize/test_nodebound_remainder.py``).
+
+**The floor force.** The ``floor_force`` objective is max over the excitations and the speeds
+of A·peak(f/A) = peak(f), peak(v) = max_t |Re(v e^{iΩt})| the semi-major axis of the
+ellipse a harmonic vector traces (:func:`mountopt.dynamics.excitation.peak_force`); it is
+*not* A·T: peak(v) lies between |v|/√2 and |v|. But peak is a norm on ℂ³ (a maximum of
+norms of real-linear maps) with peak(v) ≤ |v|, so peak(f) ≥ peak(f₁) − |r|. With real loads
+F̂ (constant forces) the vectors w_j are real, Re f₁ = −Ω⁻²Σ_j k_j w_j and
+Im f₁ = −Ω⁻¹Σ_j b_j w_j, and peak(f₁) ≥ max(|Re f₁|, |Im f₁|) (the cycle at t = 0 and a
+quarter period later). Hence, with step 2's box bounds,
+peak(f) ≥ max(stiff, Ω·damp)/Ω² − ‖r‖'s bound, in newtons, at every speed of the grid on
+which the objective is read: the running case's grid, required equal to the bound's own
+(``floor_active``). ``floor_transmissibility`` is a different quantity (the motion of the
+design point under floor motion) and gets no node bound from this.
+
+**No node bound on the displacement.** Above the modes the point's motion is
+u = P̂y = −Ω⁻²P̂F̂ − Ω⁻²P̂W(Ω²I − W)⁻¹F̂: its leading term, the mass line, does not depend on
+the mounts at all, so the bound it gives, Ω⁻²(|P̂F̂| − ‖P̂‖‖W‖‖F̂‖/σ), is the same for every
+node up to the remainder, largest where the node is softest, and below every completion's
+value whenever the stiffness raises |u| (one degree of freedom: |u| = F/(mΩ² − k) > F/(mΩ²)).
+|u| is not monotone in the stiffness either: by the modal form above, a stiff mode's term can
+cancel part of the mass line (the same cancellation as for f), so no ordering of nodes by
+stiffness is sound. Not used: the leaf cascade bounds the displacement.
 """
 
 from __future__ import annotations
@@ -117,6 +149,13 @@ class ForceBound:
         if usable:
             self.q = resultant_operator(evaluator)
         self.active = self.q is not None
+        # The floor force is read on the running case's grid: the bound's speeds must be on it.
+        running = evaluator.running
+        self.floor_active = (
+            self.active
+            and len(running) == 1
+            and np.array_equal(running[0][1], evaluator.speed_omega)
+        )
         if self.active:
             self.q_norm = float(np.linalg.norm(self.q, 2))
             # w_j per excitation, translational mount axes: (E, m·3, 3)
@@ -131,8 +170,10 @@ class ForceBound:
         b_lo: np.ndarray,
         b_hi: np.ndarray,
         lam_top: np.ndarray,
+        quantity: str = "transmissibility",
     ) -> np.ndarray:
-        """A lower bound of T over every completion of each node, (N,) (0 where none holds).
+        """A lower bound of T (or of the floor force) over every completion of each node, (N,)
+        (0 where none holds).
 
         Parameters
         ----------
@@ -142,9 +183,15 @@ class ForceBound:
             The same for the damping, (N, m, 6).
         lam_top : numpy.ndarray
             λ_max(K̂_hi) of each node, (N,) [rad²/s²].
+        quantity : {"transmissibility", "floor_force"}
+            T [-] (module docstring, step 3), or the ``floor_force`` objective [N] (section
+            "The floor force"); the latter only where :attr:`floor_active`.
         """
         best = np.zeros(len(k_lo))
-        if not self.active or not len(k_lo):
+        if quantity not in ("transmissibility", "floor_force"):
+            raise ValueError(f"no node bound on {quantity!r}")
+        active = self.active if quantity == "transmissibility" else self.floor_active
+        if not active or not len(k_lo):
             return best
         omega = self.evaluator.speed_omega
         lay = self.evaluator.layout
@@ -162,10 +209,15 @@ class ForceBound:
                 w2 = omega[index] ** 2
                 sigma = w2 - lam_top
                 ok = sigma >= SIGMA_MIN * w2
-                lead = np.sqrt(stiff**2 + w2 * damp**2) / w2
+                if quantity == "transmissibility":  # |f₁| ≥ √(stiff² + Ω²damp²)/Ω²
+                    lead = np.sqrt(stiff**2 + w2 * damp**2) / w2
+                else:  # peak(f₁) ≥ max(|Re f₁|, |Im f₁|) ≥ max(stiff, Ω·damp)/Ω²
+                    lead = np.maximum(stiff, np.sqrt(w2) * damp) / w2
                 size_w = np.maximum(lam_top, 0.0) + np.sqrt(w2) * np.maximum(top_b, 0.0)
                 rest = self.q_norm * size_w**2 * self.load_norm[e] / (w2 * np.where(ok, sigma, 1.0))
-                value = (lead - rest - ROUNDING * (lead + rest)) / amplitudes[e]
+                value = lead - rest - ROUNDING * (lead + rest)  # [N]
+                if quantity == "transmissibility":
+                    value = value / amplitudes[e]
                 best = np.where(ok, np.maximum(best, value), best)
         return best
 
