@@ -169,6 +169,12 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
         "big": lambda: instances.single_body(8, 10),
         "heavy": heavy,
         "genset": lambda: instances.genset(6, 10),
+        # the floor_force objective (the node bound on the floor force): isolation never
+        # binds, 10⁶ designs; and the 10⁸ single body
+        "free-floor": lambda: instances.single_body(
+            6, 10, isolation_binds=False, objective="floor_force"
+        ),
+        "big-floor": lambda: instances.single_body(8, 10, objective="floor_force"),
     }
     folder = Path(tempfile.mkdtemp())
     for name in names:
@@ -213,7 +219,9 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cli", nargs="*", help="instances: free, big, heavy, genset")
+    parser.add_argument(
+        "--cli", nargs="*", help="instances: free, big, heavy, genset, free-floor, big-floor"
+    )
     parser.add_argument("--sweep-limit", type=int, default=10**6)
     parser.add_argument("--solve-limit", type=float, default=1800.0)
     options = parser.parse_args()
