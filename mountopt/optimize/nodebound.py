@@ -64,9 +64,13 @@ u = P̂y = −Ω⁻²P̂F̂ − Ω⁻²P̂W(Ω²I − W)⁻¹F̂: its leading te
 the mounts at all, so the bound it gives, Ω⁻²(|P̂F̂| − ‖P̂‖‖W‖‖F̂‖/σ), is the same for every
 node up to the remainder, largest where the node is softest, and below every completion's
 value whenever the stiffness raises |u| (one degree of freedom: |u| = F/(mΩ² − k) > F/(mΩ²)).
-|u| is not monotone in the stiffness either: by the modal form above, a stiff mode's term can
-cancel part of the mass line (the same cancellation as for f), so no ordering of nodes by
-stiffness is sound. Not used: the leaf cascade bounds the displacement.
+|u| is not monotone in the stiffness either, so no ordering of nodes by stiffness is sound.
+Counterexample (vertical translation and pitch: m = 100 kg, J = 10 kg m², two vertical
+springs at x = ∓0.5 m, 1 N vertical at x = 0.726 m, point at x = 0.0829 m, 33.9 Hz):
+k = (5.19e5, 1.17e4) N/m gives |u| = 2.92e-7 m, the stiffer k = (8.97e5, 1.37e4) N/m
+(top mode 28.2 Hz, below the speed) gives 1.39e-7 m; the mass line is 3.53e-7 m, so both
+sit below it (a stiff mode's term cancels part of it, as for f). Not used: the leaf cascade
+bounds the displacement.
 """
 
 from __future__ import annotations
