@@ -14,7 +14,8 @@ peak(f) ≥ max(|Re f₁|, |Im f₁|) − ‖r‖. What is proven:
   machines of ``test_nodebound_remainder``, where the first-order term alone is too large;
 - it is not vacuous (positive on most one-body nodes), and the search with the
   ``floor_force`` objective returns enumeration's optimum while the bound cuts nodes (the
-  same search with the floor bound switched off cuts fewer).
+  same search with the floor bound switched off cuts fewer);
+- the docstring's counterexample for the displacement (no node bound there) holds.
 """
 
 from __future__ import annotations
@@ -127,3 +128,24 @@ def test_search_with_the_floor_force_bound_equals_enumeration_and_cuts():
         assert found.evaluated + found.pruned + found.orbits_skipped == evaluator.space.size
         gained += found.pruned - without.pruned
     assert gained > 0  # the floor-force bound cuts nodes the other bounds leave
+
+
+def test_displacement_counterexample_of_the_docstring_holds():
+    # nodebound's docstring: above every mode |u| is not monotone in the stiffness, so the
+    # displacement gets no node bound. Vertical translation and pitch of one body, plain numpy.
+    mass, inertia, arm = 100.0, 10.0, 0.5
+    omega = 2 * np.pi * 33.9
+    force, point = np.array([1.0, 0.726]), np.array([1.0, 0.0829])  # (y, θ) components
+
+    def response(k1, k2):
+        coupling = (k2 - k1) * arm
+        k = np.array([[k1 + k2, coupling], [coupling, (k1 + k2) * arm**2]])
+        m = np.diag([mass, inertia])
+        top = np.sqrt(np.linalg.eigvals(np.linalg.solve(m, k)).real.max()) / (2 * np.pi)
+        return abs(point @ np.linalg.solve(k - omega**2 * m, force)), top
+
+    soft, top_soft = response(5.19e5, 1.17e4)
+    stiff, top_stiff = response(8.97e5, 1.37e4)
+    mass_line = abs(point @ (force / [mass, inertia])) / omega**2
+    assert top_soft < top_stiff < 33.9  # both above every mode
+    assert stiff < 0.5 * soft < soft < mass_line  # stiffer in every spring, and less motion
