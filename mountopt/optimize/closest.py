@@ -66,7 +66,8 @@ def window_depth(frequency_hz: np.ndarray, windows: np.ndarray) -> np.ndarray:
 
     Summed over the modes and over the windows (a mode inside two overlapping windows counts
     in each): a mode at f inside [lo, hi] adds min(f/lo − 1, 1 − f/hi), a mode outside adds
-    nothing, so the depth is 0 exactly when the design meets isolation.
+    nothing, so the depth is 0 for every design that meets isolation and positive for every
+    design with a mode strictly inside a window (a mode exactly on an edge adds 0).
 
     Parameters
     ----------
