@@ -20,6 +20,11 @@ are kept. What is proven:
 - the bound with the remainder stays ≤ min T over the completions on every node at every
   depth (every prefix enumerated; each completion's T by the engine on all 101 speeds);
 - the same on 40 further machines of the generator (soundness on every node, > 1,000).
+
+What these tests do not catch: a remainder weakened rather than dropped. With ‖r‖'s bound
+scaled by 0.8, 0.5, 0.2 or 0.1 no node of 600 machines of this generator breaks (dropping it
+breaks 46 node depths there): the norm bound ‖Q‖‖W‖²‖F̂‖/(Ω²σ) is at least 10× loose on
+them, so no instance of this kind can tell those variants from the proof.
 """
 
 from __future__ import annotations
