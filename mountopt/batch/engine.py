@@ -71,6 +71,10 @@ class Evaluation:
         Dynamic stiffness of each mount at the operating point, (D, m, 6) [N/m, N m/rad].
     scale : numpy.ndarray or None
         Stiffness factor per design and mount the screen used, (D, m) [-].
+    unjudged : numpy.ndarray or None
+        Designs whose static point was not found to the residual bound (``StaticState``'s
+        ``unsettled``), (D,): their flags are not verified, so they are neither feasible nor
+        proven infeasible; a search that meets one cannot claim optimality.
     """
 
     frequency_hz: np.ndarray | None
@@ -87,11 +91,14 @@ class Evaluation:
     choice: np.ndarray | None = None
     stiffness: np.ndarray | None = None
     scale: np.ndarray | None = None
+    unjudged: np.ndarray | None = None
 
     @property
     def feasible(self) -> np.ndarray:
-        """All constraints met, (D,)."""
+        """All constraints met and verified (not ``unjudged``), (D,)."""
         ok = self.isolation_ok & self.load_ok & self.deflection_ok & self.tilt_ok
+        if self.unjudged is not None:
+            ok = ok & ~self.unjudged
         return ok if self.decoupling_ok is None else ok & self.decoupling_ok
 
     def take(self, rows: np.ndarray) -> Evaluation:
@@ -354,6 +361,7 @@ class BatchEvaluator:
             choice,
             state.stiffness,
             factor,
+            state.unsettled,
         )
 
     def _frequencies(

@@ -6,7 +6,10 @@ Newton steps with the curve's tangent on the load axis (as the kernel's
 stiffness (each curve mount's load-axis value is F(d)/d at its current compression, the other
 axes scaled by the tangent) that accepts a design when one step changes none of its values
 by 1e-13, and iterates on any Newton left unsettled. Only the designs not yet accepted
-iterate (a per-design active set). The dynamic stiffness at the
+iterate (a per-design active set). Every curve-type point is then verified by its
+equilibrium residual (:mod:`mountopt.batch.verify`); one that fails is solved again by the
+kernel's damped Newton, and one the kernel cannot solve either is flagged ``unsettled``, never
+returned as if verified. The dynamic stiffness at the
 operating point is the curve's slope times ``dynamic_ratio`` (DESIGN §5, "Nonlinear mounts").
 """
 
@@ -19,6 +22,7 @@ import numpy as np
 from ..dynamics.support import free_motions_of, solve_on_complement
 from .candidates import CandidateTables, per_mount
 from .layout import WhitenedLayout
+from .verify import equilibrium_met, kernel_points
 
 __all__ = ["StaticState", "static_state"]
 
@@ -48,6 +52,11 @@ class StaticState:
         Number of free motions of each design (found from the structure,
         :func:`mountopt.dynamics.support.free_motions_of`), (D,); its lowest that many natural
         frequencies are exactly 0 Hz.
+    unsettled : numpy.ndarray
+        Designs whose static point neither the batched iteration nor the kernel's damped
+        Newton found to the residual bound (:mod:`mountopt.batch.verify`), (D,): their values
+        are not verified and nothing may be concluded from them. A design that cannot carry
+        the machine (gravity moves a free motion) is not unsettled: it is proven not carried.
     """
 
     coordinates: np.ndarray
@@ -55,6 +64,7 @@ class StaticState:
     compression: np.ndarray
     stiffness: np.ndarray
     free_count: np.ndarray
+    unsettled: np.ndarray
 
 
 def _scale(choice: np.ndarray, scale: np.ndarray | None) -> np.ndarray:
@@ -114,6 +124,12 @@ def static_state(
             k_static[active] = _secant_update(
                 tables, choice[active], factor[active], compression[active], k_static[active]
             )
+    unsettled = np.zeros(len(choice), dtype=bool)
+    if curved.any():
+        rows = np.flatnonzero(curved.any(axis=1) & _carried(layout, index, bases))
+        unsettled[rows] = _verified(
+            layout, tables, (choice, factor), (delta, compression, k_static), rows, translational
+        )
     load = k_static[..., 1] * compression
     k_dynamic = k_nominal.copy()
     for (s, t), curve in tables.curves.items():
@@ -126,7 +142,42 @@ def static_state(
                 / tables.k[s, t, 1]
             )
             k_dynamic[sel, s, :3] = tables.k[s, t, :3] * ratio[:, None]
-    return StaticState(delta, load, compression, k_dynamic, free_count)
+    return StaticState(delta, load, compression, k_dynamic, free_count, unsettled)
+
+
+def _carried(layout: WhitenedLayout, index: np.ndarray, bases: list) -> np.ndarray:
+    """Whether each design's mounts carry the machine: gravity does no work on any of its
+    free motions (else it has no static state, as :func:`_static_coordinates` gives), (D,)."""
+    gravity = layout.gravity
+    scale = 1e-9 * np.linalg.norm(gravity)
+    ok = np.array([not np.any(np.abs(b.T @ gravity) > scale) for b in bases], dtype=bool)
+    return ok[index] if len(bases) else np.zeros(len(index), dtype=bool)
+
+
+def _verified(layout, tables, design, state, rows, translational) -> np.ndarray:
+    """Check the static points of ``rows`` by their residual; solve the failing ones again by
+    the kernel (:mod:`mountopt.batch.verify`), in place. Which of ``rows`` stay unsettled.
+
+    ``design`` is (choice, factor), ``state`` the arrays (delta, compression, k_static)
+    updated in place for the designs the kernel solves.
+    """
+    choice, factor = design
+    delta, compression, k_static = state
+    k_s, k_t = _curve_values(tables, choice[rows], factor[rows], compression[rows], k_static[rows])
+    bad = rows[~equilibrium_met(layout, k_s, k_t, delta[rows])]
+    unsettled = np.zeros(len(rows), dtype=bool)
+    if not bad.size:
+        return unsettled
+    solved_delta, solved = kernel_points(layout, tables, choice[bad], factor[bad])
+    fixed = bad[solved]
+    delta[fixed] = solved_delta[solved]
+    strain = (delta[fixed] @ translational.T).reshape(len(fixed), len(layout.jacobians), 3)
+    compression[fixed] = -strain[..., 1]
+    k_static[fixed] = _secant_update(
+        tables, choice[fixed], factor[fixed], compression[fixed], k_static[fixed]
+    )
+    unsettled[np.searchsorted(rows, bad[~solved])] = True
+    return unsettled
 
 
 def _solve(

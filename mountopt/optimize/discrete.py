@@ -80,6 +80,10 @@ class DiscreteResult:
     candidates : list
         Of a subtree's search (:mod:`mountopt.optimize.parallel`): its best designs with those
         tying the keep-th, before :func:`settle`.
+    unjudged : int
+        Designs screened whose static point was not found to the residual bound
+        (:mod:`mountopt.batch.verify`): neither feasible nor proven infeasible, so with any of
+        them the search proves neither optimality nor infeasibility.
     """
 
     best: np.ndarray | None
@@ -101,6 +105,7 @@ class DiscreteResult:
     response_cut: int = 0
     symmetries: list = field(default_factory=list)
     candidates: list = field(default_factory=list)
+    unjudged: int = 0
 
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
@@ -530,6 +535,8 @@ class TypeSearch:
     def _bookkeep(self, screen: Evaluation, leaves: np.ndarray) -> None:
         """Constraint counts and the designs closest to feasibility."""
         evaluator, result = self.evaluator, self.result
+        if screen.unjudged is not None:
+            result.unjudged += int(screen.unjudged.sum())
         record_violations(result, screen, leaves)
         track_closest(result, screen, leaves, evaluator)
         if self.options.diagnose:

@@ -157,7 +157,14 @@ def merge(top: TypeSearch, parts: list, start: float) -> DiscreteResult:
     out = top.result
     best_score = np.inf
     for part, score in parts:
-        for name in ("evaluated", "feasible", "pruned", "orbits_skipped", "response_cut"):
+        for name in (
+            "evaluated",
+            "feasible",
+            "pruned",
+            "orbits_skipped",
+            "response_cut",
+            "unjudged",
+        ):
             setattr(out, name, getattr(out, name) + getattr(part, name))
         for key, value in part.violations.items():
             out.violations[key] = out.violations.get(key, 0) + value

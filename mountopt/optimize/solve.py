@@ -480,6 +480,7 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
         feasible=search.feasible,
     )
     choice, verified = _best_verified(space, search, positions, say)
+    unjudged = _unjudged_note(search, stats)
     if choice is None and search.timed_out:
         reason = Infeasibility(
             "time limit",
@@ -493,14 +494,16 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
         return _no_design(run, "time_limit", reason)
     if choice is None:
         reason = _diagnosis(space, evaluator, search, objective, robust)
-        if search.ranked or space.has_regions:
-            # designs found but none passed the kernel's re-check, or positions not searched
+        if search.ranked or space.has_regions or unjudged:
+            # designs found but none passed the kernel's re-check, positions not searched, or
+            # designs left unjudged (their static point not found)
             stats["proven"] = False
+            why = "positions were not moved" if space.has_regions else "re-check failed"
             reason = Infeasibility(
                 reason.constraint,
                 reason.message
                 + "; not proven: "
-                + ("positions were not moved" if space.has_regions else "re-check failed"),
+                + (unjudged if unjudged and not search.ranked else why),
                 reason.shortfall,
                 reason.relax,
             )
@@ -517,12 +520,30 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
         )
     if space.has_regions:
         status = "feasible"
+    if unjudged:
+        status = "feasible"
+        notes.append(unjudged)
     margins: dict[str, Any] = {}
     if robust and search.robust_check is not None:
         margins["robust"] = robust_margins(
             LayoutEvaluator(space, positions or None), choice, robust, search.robust_check
         )
     return _result(run, status, choice, positions, verified, notes, margins, robust)
+
+
+def _unjudged_note(search, stats: dict[str, Any]) -> str:
+    """The note for designs whose static point was not found (``DiscreteResult.unjudged``):
+    they may be better than the answer, so nothing is proven ("" when there are none)."""
+    count = getattr(search, "unjudged", 0)
+    if not count:
+        return ""
+    stats["unjudged"] = count
+    stats["proven"] = False
+    return (
+        f"{count} designs not judged: their static point with the force-deflection curves "
+        "was found neither by the batched iteration nor by the kernel's Newton, so "
+        "optimality is not proven"
+    )
 
 
 def _result(

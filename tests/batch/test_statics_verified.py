@@ -1,0 +1,230 @@
+"""Every curve-type static point the engine returns is verified, or it is flagged.
+
+- Property: on random curve designs (single bodies and two-body gensets on stiff joints,
+  ``test_statics_curves._problem``) every static point not flagged ``unsettled`` meets the
+  kernel's own equilibrium test (:meth:`mountopt.dynamics.nonlinear._Balance.converged`, the
+  residual of Σ G_sᵀ f_s(G_s δ) computed element by element with the curves' forces), and
+  the batch's residual bound (:mod:`mountopt.batch.verify`) agrees with it.
+- With Newton and the secant loop switched off, every design goes to the kernel fallback and
+  gets the kernel's point.
+- A constructed design the iteration cannot settle (its load falls on a nearly flat stretch
+  of its curve) gets the kernel's verified answer; when the kernel fails as well the design
+  is flagged, the screen calls it neither feasible nor infeasible, and ``solve`` does not
+  claim ``optimal``.
+- A design whose mounts cannot carry the machine is proven infeasible, not flagged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mountopt.analysis import build_study
+from mountopt.batch import BatchEvaluator, statics, verify
+from mountopt.dynamics.nonlinear import _Balance, operating_point
+from mountopt.model import Catalog
+from mountopt.model.loading import load_problem_dict
+from mountopt.model.machines import box_machine
+from mountopt.optimize import design_space, solve
+
+from .test_statics_curves import _problem
+
+# The kernel's acceptance test: ‖residual‖ ≤ 1e-12 ‖F_g‖ + its round-off floor (the default
+# ``tol`` of ``operating_point``); the batch's bound is the same test (module verify).
+KERNEL_TOL = 1e-12
+# Kernel fallback vs the kernel run on the problem: the same Newton on the same model, built
+# once from the batch's tables and once from the problem; they agree to rounding of the
+# assembly (sums in another order), far below the residual test's 1e-12 relative.
+SAME_KERNEL_RTOL = 1e-10
+
+
+def _kernel_residual_ok(problem, space, groups, delta) -> bool:
+    """The kernel's own test of the static point δ of the design ``groups`` (scale 1)."""
+    study = build_study(problem, types=space.types_of(groups))
+    balance = _Balance(study.model, study.curves, study.model.gravity_load())
+    return balance.converged(balance.at(delta), KERNEL_TOL)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_every_returned_curve_static_point_meets_the_kernels_residual_test(seed):
+    problem = _problem(seed)
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    rng = np.random.default_rng(500 + seed)
+    groups = np.stack([rng.integers(0, n, 400) for n in space.group_sizes], axis=1)
+    choice = space.mount_indices(groups)
+    scale = rng.uniform(0.8, 1.2, size=choice.shape)
+    state = statics.static_state(evaluator.layout, evaluator.candidates, choice, scale)
+    assert not state.unsettled.any()
+    # the batch's bound on all 400 (with rubber scale factors) ...
+    k_s, k_t = statics._curve_values(
+        evaluator.candidates, choice, scale, state.compression, state.stiffness
+    )
+    assert verify.equilibrium_met(evaluator.layout, k_s, k_t, state.coordinates).all()
+    # ... and the kernel's own element-by-element test on designs at scale 1
+    ones = statics.static_state(evaluator.layout, evaluator.candidates, choice[:40])
+    for d in range(40):
+        assert _kernel_residual_ok(problem, space, groups[d], ones.coordinates[d])
+
+
+def test_the_residual_bound_rejects_a_point_a_little_off_equilibrium():
+    problem = _problem(1)  # a two-body genset on 2e8 N/m joints
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    choice = space.mount_indices(np.zeros((1, len(space.group_sizes)), dtype=int))
+    state = statics.static_state(evaluator.layout, evaluator.candidates, choice)
+    tables = evaluator.candidates
+    ok = []
+    for shift in (0.0, 1e-7):  # 1e-7 relative of the static displacement
+        delta = state.coordinates * (1 + shift)
+        strain = delta @ evaluator.layout.jacobians[:, 1].T
+        k_s, k_t = statics._curve_values(
+            tables, choice, np.ones(choice.shape), -strain, state.stiffness
+        )
+        ok.append(bool(verify.equilibrium_met(evaluator.layout, k_s, k_t, delta)[0]))
+        assert ok[-1] == _kernel_residual_ok(
+            problem, space, np.zeros(len(space.group_sizes), int), delta[0]
+        )
+    assert ok == [True, False]
+
+
+def test_with_newton_and_the_secant_off_every_design_gets_the_kernels_point(monkeypatch):
+    problem = _problem(3)
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    rng = np.random.default_rng(3)
+    groups = np.stack([rng.integers(0, n, 12) for n in space.group_sizes], axis=1)
+    choice = space.mount_indices(groups)
+    sent = []
+
+    def spy(*args):
+        sent.append(len(args[2]))
+        return verify.kernel_points(*args)
+
+    monkeypatch.setattr(statics, "_NEWTON_ITERATIONS", 0)
+    monkeypatch.setattr(statics, "_SECANT_ITERATIONS", 1)
+    monkeypatch.setattr(statics, "kernel_points", spy)
+    state = statics.static_state(evaluator.layout, evaluator.candidates, choice)
+    assert sent == [len(choice)]  # one secant step from nominal settles nothing
+    assert not state.unsettled.any()
+    for d in range(len(choice)):
+        study = build_study(problem, types=space.types_of(groups[d]))
+        point = operating_point(study.model, study.curves, study.dynamic_ratios)
+        mounts = [s for s, e in enumerate(study.model.elements) if e.is_mount]
+        expected = point.static.compression[mounts]
+        np.testing.assert_allclose(state.compression[d], expected, rtol=SAME_KERNEL_RTOL, atol=0.0)
+        assert _kernel_residual_ok(problem, space, groups[d], state.coordinates[d])
+
+
+# A curve with a nearly flat stretch (slope 5e-4 N/m between 2 and 6 mm) where each mount's
+# static load (~2,000 N) falls: the tangent Newton step overshoots and the secant F(d)/d
+# iteration crawls, so neither settles some of the designs.
+FLAT = [[0.0, 0.0], [0.002, 2000.0], [0.004, 2000.001], [0.006, 2000.002], [0.008, 8000.0]]
+
+
+def _flat_problem(design: dict | None = None):
+    types = [
+        {
+            "name": "F",
+            "stiffness": [1e5, 2e5, 1e5],
+            "damping": [400.0, 1000.0, 400.0],
+            "force_deflection": FLAT,
+            "load_range": [1.0, 1e6],
+            "price": 1.0,
+            "source": "test",
+        },
+        {
+            "name": "L",
+            "stiffness": [1e5, 5e5, 1e5],
+            "damping": [400.0, 1000.0, 400.0],
+            "load_range": [1.0, 1e6],
+            "price": 1.0,
+            "source": "test",
+        },
+    ]
+    corners = [(-0.9, -0.45), (-0.9, 0.45), (0.9, -0.45), (0.9, 0.45)]
+    data = box_machine(
+        "flat",
+        4 * 2000.0005 / 9.80665,
+        [0.1, 0.3, 0.05],
+        {f"M{i + 1}": [x, 0.0, z] for i, (x, z) in enumerate(corners)},
+        inertia=[[60.0, 0, 0], [0, 150.0, 0], [0, 0, 120.0]],
+        body="frame",
+        types=["F", "L"],
+        speed_range=[25.0, 50.0],
+        design=design or {"objective": "transmissibility"},
+    )
+    catalog = Catalog.from_data([("t.toml", {"family": "T", "types": types})])
+    return load_problem_dict(data, catalog=catalog)
+
+
+def _every_design(space) -> np.ndarray:
+    grids = np.meshgrid(*[np.arange(n) for n in space.group_sizes], indexing="ij")
+    return np.stack([g.ravel() for g in grids], axis=1)
+
+
+def test_a_flat_curve_the_iteration_cannot_settle_gets_the_kernels_verified_point(monkeypatch):
+    problem = _flat_problem()
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    groups = _every_design(space)
+    sent = []
+
+    def spy(layout, tables, choice, factor):
+        sent.extend(map(tuple, choice))
+        return verify.kernel_points(layout, tables, choice, factor)
+
+    monkeypatch.setattr(statics, "kernel_points", spy)
+    choice = space.mount_indices(groups)
+    state = statics.static_state(evaluator.layout, evaluator.candidates, choice)
+    assert sent, "the constructed designs must need the fallback"
+    assert not state.unsettled.any()
+    for d in range(len(groups)):
+        if tables_curved := evaluator.candidates.has_curve(choice[d : d + 1]).any():
+            assert tables_curved
+            assert _kernel_residual_ok(problem, space, groups[d], state.coordinates[d])
+
+
+def _failing_kernel(layout, tables, choice, factor):
+    return np.full((len(choice), layout.n), np.nan), np.zeros(len(choice), dtype=bool)
+
+
+def test_when_the_kernel_fails_too_the_design_is_flagged_and_not_feasible(monkeypatch):
+    problem = _flat_problem()
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    groups = _every_design(space)
+    monkeypatch.setattr(statics, "kernel_points", _failing_kernel)
+    screen = evaluator.screen(groups)
+    assert screen.unjudged.any()
+    assert not (screen.feasible & screen.unjudged).any()
+    # the designs with only linear mounts are never unjudged (no curve, one linear solve)
+    linear = ~evaluator.candidates.has_curve(screen.choice).any(axis=1)
+    assert not screen.unjudged[linear].any()
+
+
+def test_solve_with_an_unjudged_design_does_not_claim_optimal(monkeypatch):
+    problem = _flat_problem()
+    honest = solve(problem)
+    monkeypatch.setattr(statics, "kernel_points", _failing_kernel)
+    result = solve(problem)
+    assert result.search["unjudged"] > 0
+    assert result.search["proven"] is False
+    assert result.status != "optimal"
+    assert "not judged" in (result.message + str(result.infeasibility))
+    if result.status == "feasible":  # the verified design found, not proven best
+        assert result.objective >= honest.objective * (1 - 1e-12)
+    assert honest.status == "optimal"
+    assert "unjudged" not in honest.search
+
+
+def test_a_design_that_cannot_carry_the_machine_is_infeasible_not_unjudged():
+    problem = _problem(0)
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    choice = space.mount_indices(np.zeros((2, len(space.group_sizes)), dtype=int))
+    scale = np.ones(choice.shape)
+    scale[1, :] = 0.0  # no stiffness at all: gravity moves the free body
+    state = statics.static_state(evaluator.layout, evaluator.candidates, choice, scale)
+    assert not state.unsettled.any()
+    assert np.isnan(state.load[1]).all() and np.isfinite(state.load[0]).all()
