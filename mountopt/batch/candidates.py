@@ -15,6 +15,7 @@ import numpy as np
 from ..analysis.build import build_study
 from ..dynamics.frequency_dependent import PropertyTable
 from ..dynamics.nonlinear import ForceDeflectionCurve
+from .curvetable import CurveTable
 
 if TYPE_CHECKING:
     from ..optimize.space import DesignSpace
@@ -99,6 +100,8 @@ class CandidateTables:
         Price per mount (nan without one), (m, T).
     curves : dict
         (mount, candidate) → ForceDeflectionCurve.
+    curve_table : CurveTable
+        The same curves in arrays, evaluated for a whole batch at once.
     tables : dict
         (mount, candidate) → PropertyTable of a frequency-dependent type.
     """
@@ -135,6 +138,7 @@ class CandidateTables:
                     study = build_study(space.problem, {choice.name: kind}, positions)
                     self.tables[(s, t)] = study.tables[mount_elements[s]]
         self.hysteretic = bool(np.any(self.eta))
+        self.curve_table = CurveTable(self.curves, self.k.shape[:2])
 
     def has_curve(self, choice: np.ndarray) -> np.ndarray:
         """Which mounts of each design carry a curve type, (D, m)."""

@@ -340,26 +340,6 @@ def _curve_slope_and_force(
     tables: CandidateTables, choice: np.ndarray, compression: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """F'(d) [N/m] and F(d) [N] of each curve mount at its compression (unscaled), (D, m),
-    and which mounts carry a curve type (D, m); 0 at the other mounts.
-
-    The rows of each (mount, type) are found by one stable sort per mount rather than a
-    boolean scan of the batch per curve."""
-    slope = np.zeros(compression.shape)
-    force = np.zeros(compression.shape)
-    curved = np.zeros(compression.shape, dtype=bool)
-    by_mount: dict[int, list] = {}
-    for (s, t), curve in tables.curves.items():
-        by_mount.setdefault(s, []).append((t, curve))
-    for s, entries in by_mount.items():
-        column = choice[:, s]
-        order = np.argsort(column, kind="stable")
-        ordered = column[order]
-        for t, curve in entries:
-            rows = order[np.searchsorted(ordered, t) : np.searchsorted(ordered, t, "right")]
-            if not rows.size:
-                continue
-            d = compression[rows, s]
-            slope[rows, s] = curve.tangent(d)
-            force[rows, s] = curve.force(d)
-            curved[rows, s] = True
-    return slope, force, curved
+    and which mounts carry a curve type (D, m); 0 at the other mounts (one vectorised pass,
+    :class:`mountopt.batch.curvetable.CurveTable`, bit for bit the curves' own values)."""
+    return tables.curve_table.evaluate(choice, compression)

@@ -59,6 +59,13 @@ class ForceDeflectionCurve:
         self._derivative = self._spline.derivative()
         self._end_slopes = (float(self._derivative(d[0])), float(self._derivative(d[-1])))
 
+    @property
+    def pieces(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[float, float]]:
+        """Breakpoints (P,) [m], cubic coefficients (4, P − 1) and those of the derivative
+        (3, P − 1) in scipy's PPoly layout (highest power first, in d − x_i), and the end
+        slopes [N/m]; for a batched evaluation (:mod:`mountopt.batch.curvetable`)."""
+        return self._spline.x, self._spline.c, self._derivative.c, self._end_slopes
+
     def in_range(self, d: float) -> bool:
         """True when the compression d [m] lies within the given points."""
         return bool(self.deflection[0] <= d <= self.deflection[-1])
