@@ -2,11 +2,12 @@
 
 Linear mounts: one batched solve C δ = F_g. Mounts with a force–deflection curve: batched
 Newton steps with the curve's tangent on the load axis (as the kernel's
-``dynamics.nonlinear.operating_point``), then a batched secant iteration on the load-axis
-stiffness (each curve mount's load-axis value is F(d)/d at its current compression, the other
-axes scaled by the tangent) that accepts a design when one step changes none of its values
-by 1e-13, and iterates on any Newton left unsettled. Only the designs not yet accepted
-iterate (a per-design active set). Every curve-type point is then verified by its
+``dynamics.nonlinear.operating_point``), from the secant at each type's mean load; a point
+Newton settles is final when it meets the residual test. Any other design takes a batched
+secant iteration on the load-axis stiffness from its nominal stiffness (each curve mount's
+load-axis value is F(d)/d at its current compression, the other axes scaled by the tangent)
+that stops when one step changes none of its values by 1e-13. Only the designs not yet
+accepted iterate (a per-design active set). Every curve-type point is then verified by its
 equilibrium residual (:mod:`mountopt.batch.verify`); one that fails is solved again by the
 kernel's damped Newton, and one the kernel cannot solve either is flagged ``unsettled``, never
 returned as if verified. The dynamic stiffness at the
@@ -101,35 +102,23 @@ def static_state(
     free_count = np.array([b.shape[1] for b in bases], dtype=int)[index]
     # Local translations of every mount, G_s δ, as one product: (m·3, n); strains (D, m, 3).
     translational = layout.jacobians[:, :3].reshape(-1, layout.jacobians.shape[-1])
-    if curved.any():
-        k_static = _newton(layout, tables, choice, factor, k_static, (index, bases), translational)
-    delta, compression = _solve(layout, k_static, index, bases, translational)
-    active = np.arange(len(choice)) if curved.any() else np.arange(0)
-    for _ in range(_SECANT_ITERATIONS - 1 if active.size else 0):
-        # Only the designs not yet converged iterate; each stops by its own change.
-        updated = _secant_update(
-            tables, choice[active], factor[active], compression[active], k_static[active]
-        )
-        change = _relative_change(updated, k_static[active])
-        k_static[active] = updated
-        active = active[change >= _SECANT_RTOL]  # nan (not carried) leaves too
-        if not active.size:
-            break
-        delta[active], compression[active] = _solve(
-            layout, k_static[active], index[active], bases, translational
-        )
-    else:
-        if active.size:
-            # the last iteration's secant values, as the batch-wide loop left them
-            k_static[active] = _secant_update(
-                tables, choice[active], factor[active], compression[active], k_static[active]
-            )
     unsettled = np.zeros(len(choice), dtype=bool)
-    if curved.any():
-        rows = np.flatnonzero(curved.any(axis=1) & _carried(layout, index, bases))
-        unsettled[rows] = _verified(
-            layout, tables, (choice, factor), (delta, compression, k_static), rows, translational
+    if not curved.any():
+        delta, compression = _solve(layout, k_static, index, bases, translational)
+    else:
+        start = per_mount(_start_stiffness(layout, tables), choice) * factor[..., None]
+        k_static, delta, compression, settled = _newton(
+            layout, tables, choice, factor, start, (index, bases), translational
         )
+        # A point Newton settled is final when it meets the residual test; every other
+        # design takes the secant iteration from its nominal stiffness (the old rule).
+        accepted = settled & equilibrium_met(layout, k_static, delta)
+        rest = np.flatnonzero(~accepted)
+        k_static[rest] = k_nominal[rest]
+        design, state = (choice, factor), (delta, compression, k_static)
+        _secant(layout, tables, design, state, rest, (index, bases), translational)
+        rows = np.flatnonzero(curved.any(axis=1) & ~accepted & _carried(layout, index, bases))
+        unsettled[rows] = _verified(layout, tables, design, state, rows, translational)
     load = k_static[..., 1] * compression
     k_dynamic = k_nominal.copy()
     for (s, t), curve in tables.curves.items():
@@ -143,6 +132,55 @@ def static_state(
             )
             k_dynamic[sel, s, :3] = tables.k[s, t, :3] * ratio[:, None]
     return StaticState(delta, load, compression, k_dynamic, free_count, unsettled)
+
+
+def _secant(layout, tables, design, state, active, free, translational) -> None:
+    """The secant iteration on the designs ``active``, in place on ``state`` = (delta,
+    compression, k_static): each curve mount's load-axis value F(d)/d at its compression, until
+    one step changes none of a design's values by ``_SECANT_RTOL`` (each design stops on its
+    own) or ``_SECANT_ITERATIONS`` steps; k_static is left at the secant of the last
+    compressions."""
+    (choice, factor), (delta, compression, k_static), (index, bases) = design, state, free
+    if not active.size:
+        return
+    delta[active], compression[active] = _solve(
+        layout, k_static[active], index[active], bases, translational
+    )
+    for _ in range(_SECANT_ITERATIONS - 1):
+        updated = _secant_update(
+            tables, choice[active], factor[active], compression[active], k_static[active]
+        )
+        change = _relative_change(updated, k_static[active])
+        k_static[active] = updated
+        active = active[change >= _SECANT_RTOL]  # nan (not carried) leaves too
+        if not active.size:
+            return
+        delta[active], compression[active] = _solve(
+            layout, k_static[active], index[active], bases, translational
+        )
+    # the last iteration's secant values, as the batch-wide loop left them
+    k_static[active] = _secant_update(
+        tables, choice[active], factor[active], compression[active], k_static[active]
+    )
+
+
+def _start_stiffness(layout: WhitenedLayout, tables: CandidateTables) -> np.ndarray:
+    """Newton's starting stiffness per mount and candidate, (m, T, 6): for a curve type its
+    secant and tangent ratio at the mean load W/m (a closer start than the catalogue
+    values, which saves about one Newton step), the catalogue values elsewhere. Only the
+    start: the answer is the equilibrium, which is unique (every curve increases)."""
+    cache = layout.__dict__.setdefault("_start_cache", {})
+    if id(tables) not in cache:
+        model = layout.model
+        weight = model.gravity * sum(b.mass for b in model.bodies)
+        k = tables.k.copy()
+        for (s, t), curve in tables.curves.items():
+            d = curve.compression_at(weight / len(layout.mount_elements))
+            if d > 1e-12:
+                k[s, t, :3] = tables.k[s, t, :3] * float(curve.tangent(d)) / tables.k[s, t, 1]
+                k[s, t, 1] = float(curve.force(d)) / d
+        cache[id(tables)] = (tables, k)
+    return cache[id(tables)][1]
 
 
 def _carried(layout: WhitenedLayout, index: np.ndarray, bases: list) -> np.ndarray:
@@ -163,8 +201,9 @@ def _verified(layout, tables, design, state, rows, translational) -> np.ndarray:
     """
     choice, factor = design
     delta, compression, k_static = state
-    k_s, k_t = _curve_values(tables, choice[rows], factor[rows], compression[rows], k_static[rows])
-    bad = rows[~equilibrium_met(layout, k_s, k_t, delta[rows])]
+    # k_static is the secant at the compressions of delta (the loop's last update), so
+    # k_static · strain is every curve's force there.
+    bad = rows[~equilibrium_met(layout, k_static[rows], delta[rows])]
     unsettled = np.zeros(len(rows), dtype=bool)
     if not bad.size:
         return unsettled
@@ -209,20 +248,23 @@ def _newton(
     k_static: np.ndarray,
     free: tuple[np.ndarray, list],
     translational: np.ndarray,
-) -> np.ndarray:
-    """Secant stiffness (D, m, 6) near the operating point, by batched Newton steps.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Static points by batched Newton steps from the stiffness ``k_static`` (D, m, 6).
 
     Each step solves C_t δ' = F_g − (C_s − C_t) δ with C_t the tangent stiffness (the load
     axis of each curve mount at F'(d), as in :func:`mountopt.dynamics.nonlinear.operating_point`)
     and C_s the secant one, so the internal force C_s δ is Σ G_sᵀ f_s(G_s δ) exactly. A design
-    leaves when its secant values change by less than ``_SECANT_RTOL``. This is only a warm
-    start: the secant loop of :func:`static_state` then checks every design by the old rule
-    (one secant step changes nothing beyond ``_SECANT_RTOL``) and iterates on any that fail.
-    A design Newton does not settle (budget spent, or a non-finite value) is handed back at
-    its nominal stiffness, so the secant iteration runs on it exactly as without Newton.
+    is settled when its secant values change by less than ``_SECANT_RTOL``; its secant
+    stiffness is then that at the compressions of its δ, so :func:`static_state` can test
+    its residual directly. A design Newton does not settle (budget spent, a singular tangent,
+    or a non-finite value) goes to the secant iteration from its nominal stiffness.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Secant stiffness (D, m, 6), δ (D, n), compressions (D, m) and settled (D,).
     """
     index, bases = free
-    start = k_static
     k_static = k_static.copy()
     delta, compression = _solve(layout, k_static, index, bases, translational)
     active = np.arange(len(choice))
@@ -237,17 +279,20 @@ def _newton(
         if not active.size:
             break
         c_t = layout.stiffness(k_t, whitened=False)
-        excess = layout.stiffness(k_s, whitened=False) - c_t
-        rhs = layout.gravity - np.einsum("dij,dj->di", excess, delta[active])
+        # (C_s − C_t) δ: secant and tangent differ only on the load axes (y), so it is
+        # Σ_s (k_s,y − k_t,y) G_syᵀ (G_sy δ), without assembling C_s.
+        load_axis = layout.jacobians[:, 1]  # (m, n)
+        excess = (k_s[..., 1] - k_t[..., 1]) * (delta[active] @ load_axis.T)
+        rhs = layout.gravity - excess @ load_axis
         try:
             delta[active] = _static_coordinates(layout, c_t, index[active], bases, rhs)
         except np.linalg.LinAlgError:  # a singular tangent (a flat curve): no Newton here
             break
         strain = (delta[active] @ translational.T).reshape(len(active), -1, 3)
         compression[active] = -strain[..., 1]
-    unsettled = np.append(active, np.flatnonzero(~np.isfinite(k_static).all(axis=(1, 2))))
-    k_static[unsettled] = start[unsettled]
-    return k_static
+    settled = np.isfinite(k_static).all(axis=(1, 2)) & np.isfinite(delta).all(axis=1)
+    settled[active] = False
+    return k_static, delta, compression, settled
 
 
 def _free_motions(layout: WhitenedLayout, k_mounts: np.ndarray) -> tuple[np.ndarray, list]:

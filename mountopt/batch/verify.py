@@ -30,7 +30,6 @@ RESIDUAL_TOL = 1e-12
 def residual_bound(
     layout: WhitenedLayout,
     k_secant: np.ndarray,
-    k_tangent: np.ndarray,
     delta: np.ndarray,
     tol: float = RESIDUAL_TOL,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -43,8 +42,6 @@ def residual_bound(
     k_secant : numpy.ndarray
         Per-mount secant stiffness at the compressions of ``delta`` (curve mounts: F(d)/d on
         the load axis, so k_secant · strain is the curve's force), (D, m, 6).
-    k_tangent : numpy.ndarray
-        Per-mount tangent stiffness there, (D, m, 6).
     delta : numpy.ndarray
         Static coordinates, (D, n) [m, rad].
     tol : float
@@ -52,32 +49,32 @@ def residual_bound(
 
     Notes
     -----
-    The bound is tol ‖F_g‖ + 64 n ε (‖C_t‖_F ‖δ‖ + Σ_s ‖G_sᵀ f_s‖ + ‖C₀ δ‖ + ‖F_g‖), the
-    kernel's floor (:func:`mountopt.dynamics.nonlinear._residual_floor`) with the Frobenius
-    norm of the tangent (≥ its 2-norm, at most √n times it) and the joints' forces counted in
-    the sum of element forces.
+    The residual is Σ_sa f_sa g_sa + C₀ δ − F_g with f_sa = k_sa (g_sa · δ), g_sa row a of
+    mount s's Jacobian, C₀ the joints. The bound is tol ‖F_g‖ + 64 n ε (‖C‖ ‖δ‖ + Σ_s ‖G_sᵀ
+    f_s‖ + ‖C₀ δ‖ + ‖F_g‖), the kernel's round-off floor
+    (:func:`mountopt.dynamics.nonlinear._residual_floor`) with two norms replaced by their
+    triangle-inequality upper bounds: ‖C‖ ≤ ‖C₀‖_F + Σ_sa |k_sa| ‖g_sa‖² and
+    ‖G_sᵀ f_s‖ ≤ Σ_a |f_sa| ‖g_sa‖ (a floor at most a few times the kernel's, still of order
+    ε ‖C‖ ‖δ‖, far below any unconverged residual).
     """
-    g = layout.jacobians  # (m, 6, n)
-    strain = np.einsum("san,dn->dsa", g, delta)
-    element = np.einsum("dsa,san->dsn", k_secant * strain, g)  # G_sᵀ f_s, (D, m, n)
+    rows = layout.jacobians.reshape(-1, layout.n)  # (m·6, n)
+    norms = np.linalg.norm(rows, axis=1)
+    k = k_secant.reshape(len(delta), rows.shape[0])
+    force = k * (delta @ rows.T)  # f_sa, (D, m·6)
     joints = delta @ layout.c0.T
-    residual = element.sum(axis=1) + joints - layout.gravity
+    residual = force @ rows + joints - layout.gravity
     load = np.linalg.norm(layout.gravity)
-    tangent = np.linalg.norm(layout.stiffness(k_tangent, whitened=False), axis=(1, 2))
-    n = max(layout.n, 1)
-    magnitude = np.linalg.norm(element, axis=2).sum(axis=1) + np.linalg.norm(joints, axis=1)
-    floor = (
-        64 * n * np.finfo(float).eps * (tangent * np.linalg.norm(delta, axis=1) + magnitude + load)
-    )
+    stiffness = np.linalg.norm(layout.c0) + np.abs(k) @ norms**2
+    magnitude = np.abs(force) @ norms + np.linalg.norm(joints, axis=1)
+    size = np.linalg.norm(delta, axis=1)
+    floor = 64 * max(layout.n, 1) * np.finfo(float).eps * (stiffness * size + magnitude + load)
     return np.linalg.norm(residual, axis=1), tol * max(load, 1.0) + floor
 
 
-def equilibrium_met(
-    layout: WhitenedLayout, k_secant: np.ndarray, k_tangent: np.ndarray, delta: np.ndarray
-) -> np.ndarray:
+def equilibrium_met(layout: WhitenedLayout, k_secant: np.ndarray, delta: np.ndarray) -> np.ndarray:
     """Whether each design's static point meets the residual bound (:func:`residual_bound`),
     (D,); False where any value is not finite."""
-    norm, bound = residual_bound(layout, k_secant, k_tangent, delta)
+    norm, bound = residual_bound(layout, k_secant, delta)
     return np.isfinite(norm) & (norm <= bound)
 
 

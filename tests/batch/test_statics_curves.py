@@ -208,9 +208,12 @@ def test_newton_settles_every_design_without_the_fallback(case):
     nominal = statics.per_mount(tables.k, choice)
     index, bases = statics._free_motions(layout, nominal)
     translational = layout.jacobians[:, :3].reshape(-1, layout.jacobians.shape[-1])
-    k = statics._newton(layout, tables, choice, factor, nominal, (index, bases), translational)
-    # No design was handed back at its nominal stiffness (every mount is a curve mount).
-    assert np.all((k[..., 1] != nominal[..., 1]).all(axis=1))
+    k, delta, _, settled = statics._newton(
+        layout, tables, choice, factor, nominal, (index, bases), translational
+    )
+    # Every design settled (every mount is a curve mount), and meets the residual test.
+    assert settled.all()
+    assert statics.equilibrium_met(layout, k, delta).all()
     _, compression = statics._solve(layout, k, index, bases, translational)
     # The secant loop's acceptance test: one more secant step changes (almost) nothing. The
     # change of a settled design is round-off, up to ~4e-13 with the 2e8 N/m joints (so the

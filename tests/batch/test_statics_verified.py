@@ -56,11 +56,12 @@ def test_every_returned_curve_static_point_meets_the_kernels_residual_test(seed)
     scale = rng.uniform(0.8, 1.2, size=choice.shape)
     state = statics.static_state(evaluator.layout, evaluator.candidates, choice, scale)
     assert not state.unsettled.any()
-    # the batch's bound on all 400 (with rubber scale factors) ...
-    k_s, k_t = statics._curve_values(
+    # the batch's bound on all 400 (with rubber scale factors), with the secant recomputed
+    # from the returned compressions ...
+    k_s, _ = statics._curve_values(
         evaluator.candidates, choice, scale, state.compression, state.stiffness
     )
-    assert verify.equilibrium_met(evaluator.layout, k_s, k_t, state.coordinates).all()
+    assert verify.equilibrium_met(evaluator.layout, k_s, state.coordinates).all()
     # ... and the kernel's own element-by-element test on designs at scale 1
     ones = statics.static_state(evaluator.layout, evaluator.candidates, choice[:40])
     for d in range(40):
@@ -78,10 +79,10 @@ def test_the_residual_bound_rejects_a_point_a_little_off_equilibrium():
     for shift in (0.0, 1e-7):  # 1e-7 relative of the static displacement
         delta = state.coordinates * (1 + shift)
         strain = delta @ evaluator.layout.jacobians[:, 1].T
-        k_s, k_t = statics._curve_values(
+        k_s, _ = statics._curve_values(
             tables, choice, np.ones(choice.shape), -strain, state.stiffness
         )
-        ok.append(bool(verify.equilibrium_met(evaluator.layout, k_s, k_t, delta)[0]))
+        ok.append(bool(verify.equilibrium_met(evaluator.layout, k_s, delta)[0]))
         assert ok[-1] == _kernel_residual_ok(
             problem, space, np.zeros(len(space.group_sizes), int), delta[0]
         )
