@@ -23,6 +23,8 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -134,11 +136,19 @@ def main() -> None:
 MOUNTOPT = str(Path(sys.executable).with_name("mountopt"))
 
 
+#: CPU seconds (user + system) of the last :func:`_timed` run's process and its children.
+LAST_CPU = [0.0]
+
+
 def _timed(args: list[str]) -> tuple[float, dict | None]:
-    """Wall time of one CLI run in a fresh process, and its JSON (None if not JSON)."""
+    """Wall time of one CLI run in a fresh process, and its JSON (None if not JSON); its CPU
+    time (user + system, with its worker processes) goes to ``LAST_CPU``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     clock = time.perf_counter()
     done = subprocess.run([MOUNTOPT, *args], capture_output=True, text=True, check=False)
     seconds = time.perf_counter() - clock
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    LAST_CPU[0] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     try:
         return seconds, json.loads(done.stdout)
     except json.JSONDecodeError:
@@ -181,7 +191,7 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
                     *("--time-limit", str(solve_limit)),
                 ]
             )
-            rows[f"solve --workers {workers}"] = (seconds, out)
+            rows[f"solve --workers {workers}"] = (seconds, out, LAST_CPU[0])
         table = folder / f"{name}.parquet"
         seconds, out = _timed(
             [
@@ -189,22 +199,25 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
                 *("-q", "--limit", str(sweep_limit), "--yes"),
             ]
         )
+        sweep_cpu = LAST_CPU[0]
         size = rows["solve --workers 1"][1]["search"]["designs"]
         swept = min(size, sweep_limit)
         sweep_seconds = seconds * size / swept
         best = None
         if out is not None and out.get("best"):
             best = out["best"][0].get("objective")
-        print(f"== {name}: {size:.3g} designs")
+        print(f"== {name}: {size:.3g} designs (load average {os.getloadavg()[0]:.2f})")
         print(
-            f"  sweep --responses feasible: {seconds:.1f} s on {swept} designs"
+            f"  sweep --responses feasible: {seconds:.1f} s wall, {sweep_cpu:.1f} s CPU on "
+            f"{swept} designs"
             + (f", extrapolated {sweep_seconds:.0f} s" if swept < size else "")
             + f"; best {best}"
         )
-        for label, (t, res) in rows.items():
+        for label, (t, res, cpu) in rows.items():
             s = res["search"] if res else {}
             print(
-                f"  {label}: {t:.1f} s, status {res and res['status']}, objective "
+                f"  {label}: {t:.1f} s wall, {cpu:.1f} s CPU, status {res and res['status']}, "
+                "objective "
                 f"{res and res['objective']}, evaluated {s.get('evaluated')}, cut "
                 f"{s.get('pruned')}, speed-subset cut {s.get('response_cut')}; "
                 f"sweep / solve {sweep_seconds / t:.2f}"

@@ -75,6 +75,9 @@ class Evaluation:
         Designs whose static point was not found to the residual bound (``StaticState``'s
         ``unsettled``), (D,): their flags are not verified, so they are neither feasible nor
         proven infeasible; a search that meets one cannot claim optimality.
+    free_count : numpy.ndarray or None
+        Free motions of each design (``StaticState``'s), (D,), for
+        :meth:`BatchEvaluator.with_frequencies`.
     """
 
     frequency_hz: np.ndarray | None
@@ -92,6 +95,7 @@ class Evaluation:
     stiffness: np.ndarray | None = None
     scale: np.ndarray | None = None
     unjudged: np.ndarray | None = None
+    free_count: np.ndarray | None = None
 
     @property
     def feasible(self) -> np.ndarray:
@@ -324,7 +328,9 @@ class BatchEvaluator:
             or not inertia.available
             or condensed_layout(self.layout) is not None
         ):
-            freq, decoupling = self._frequencies(choice, state, factor, wants_shapes)
+            freq, decoupling = self._frequencies(
+                choice, state.stiffness, state.free_count, factor, wants_shapes
+            )
             iso_ok, ratio = self._isolation(freq)
             if not frequencies:
                 freq = ratio = None  # as documented, whichever way the verdict was found
@@ -362,27 +368,54 @@ class BatchEvaluator:
             state.stiffness,
             factor,
             state.unsettled,
+            state.free_count,
         )
 
+    @property
+    def proves_isolation(self) -> bool:
+        """``screen(frequencies=False)`` takes the isolation verdict from Sylvester's inertia
+        (no decoupling asked for, numba available, no stiff joints to condense)."""
+        design = self.space.problem.design
+        wants_shapes = design.min_decoupling is not None or design.objective == "decoupling"
+        return inertia.available and not wants_shapes and condensed_layout(self.layout) is None
+
+    def with_frequencies(self, screen: Evaluation, rows: np.ndarray) -> Evaluation:
+        """A screen of ``screen(..., frequencies=False)`` with ``frequency_hz`` and
+        ``isolation_ratio`` computed for ``rows`` (indices) and nan for the other designs,
+        from the screen's own static state (nothing is solved again)."""
+        n = self.layout.n
+        freq = np.full((len(screen.load), n), np.nan)
+        ratio = np.full(len(screen.load), np.nan)
+        if len(rows):
+            freq[rows], _ = self._frequencies(
+                screen.choice[rows],
+                screen.stiffness[rows],
+                screen.free_count[rows],
+                screen.scale[rows],
+                False,
+            )
+            ratio[rows] = self._isolation(freq[rows])[1]
+        return replace(screen, frequency_hz=freq, isolation_ratio=ratio)
+
     def _frequencies(
-        self, choice: np.ndarray, state: StaticState, factor: np.ndarray, wants_shapes: bool
+        self,
+        choice: np.ndarray,
+        stiffness: np.ndarray,
+        free_count: np.ndarray,
+        factor: np.ndarray,
+        wants_shapes: bool,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Natural frequencies (D, n) [Hz] and worst decoupling (D,) (nan unless asked for)."""
+        """Natural frequencies (D, n) [Hz] and worst decoupling (D,) (nan unless asked for),
+        from the operating stiffness (D, m, 6) and the free-motion counts (D,)."""
         omega2, shapes = natural_modes(
-            self.layout,
-            self.candidates,
-            choice,
-            state.stiffness,
-            factor,
-            wants_shapes,
-            state.free_count,
+            self.layout, self.candidates, choice, stiffness, factor, wants_shapes, free_count
         )
         decoupling = (
             worst_decoupling(self.layout, shapes) if wants_shapes else np.full(len(choice), np.nan)
         )
         freq = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
         # Free motions (found from the structure) are exactly 0 Hz: the lowest k of each design.
-        freq[np.arange(freq.shape[1])[None, :] < state.free_count[:, None]] = 0.0
+        freq[np.arange(freq.shape[1])[None, :] < free_count[:, None]] = 0.0
         return freq, decoupling
 
     def _isolation_verdict(
@@ -404,8 +437,9 @@ class BatchEvaluator:
         rest = np.flatnonzero(~plain)
         rest = np.union1d(rest, rows[~proven])
         if rest.size:
-            sub = StaticState(*(getattr(state, f.name)[rest] for f in fields(state)))
-            freq, _ = self._frequencies(choice[rest], sub, factor[rest], False)
+            freq, _ = self._frequencies(
+                choice[rest], state.stiffness[rest], state.free_count[rest], factor[rest], False
+            )
             iso_ok[rest] = self._isolation(freq)[0]
         return iso_ok
 

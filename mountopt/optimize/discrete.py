@@ -514,8 +514,8 @@ class TypeSearch:
         leaves = self._canonical(nodes)
         if not len(leaves):
             return
-        evaluator, result = self.evaluator, self.result
-        screen = evaluator.screen(leaves)  # nominal stiffness
+        result = self.result
+        screen = self._screen(leaves)  # nominal stiffness
         self._bookkeep(screen, leaves)
         ok = screen.feasible
         if ok.any() and self.options.use_bounds and not self.options.diagnose:
@@ -523,6 +523,39 @@ class TypeSearch:
         if ok.any():
             self._rank(leaves[ok], screen.take(np.flatnonzero(ok)))
         result.evaluated += len(leaves)
+
+    def _screen(self, leaves: np.ndarray) -> Evaluation:
+        """The screen of a batch of leaves, with the isolation verdict by inertia where the
+        engine proves it (:attr:`~mountopt.batch.BatchEvaluator.proves_isolation`) and the
+        natural frequencies only of the designs whose closest-infeasible bookkeeping reads
+        them (:meth:`_frequency_rows`; nan elsewhere). The flags, hence every cut and the
+        ranking, are those of the full screen; the diagnosis reads every frequency."""
+        evaluator = self.evaluator
+        if self.options.diagnose or not evaluator.proves_isolation:
+            return evaluator.screen(leaves)
+        screen = evaluator.screen(leaves, frequencies=False)
+        return evaluator.with_frequencies(screen, self._frequency_rows(screen))
+
+    def _frequency_rows(self, screen: Evaluation) -> np.ndarray:
+        """The designs whose frequencies :mod:`mountopt.optimize.closest` needs, (indices).
+
+        With one forcing range its window depth enters the distance to feasibility
+        (``infeasibility``) and the nearest rated design (``track_closest``); a design that
+        meets isolation has no frequency in the window, so depth 0 and a distance that is its
+        count of broken static constraints, both exact without its frequencies (nan reads as
+        outside the window). A design failing isolation needs them when it is rated and no
+        rated design at depth 0 is known, or when its static count alone is below the
+        closest distance known (a depth only adds to it, and only a strictly smaller distance
+        replaces the closest). With several ranges neither reads frequencies."""
+        if self.evaluator.study.speed_range_hz is None:
+            return np.zeros(0, dtype=int)
+        failing = ~screen.isolation_ok
+        static = (~screen.load_ok).astype(int) + (~screen.deflection_ok) + (~screen.tilt_ok)
+        need = failing & ~screen.feasible & (static < self.best_score)
+        rated = self.result.closest_rated
+        if rated is None or rated[2] > 0:
+            need |= failing & screen.load_ok
+        return np.flatnonzero(need)
 
     def _canonical(self, leaves: np.ndarray) -> np.ndarray:
         """One design per mirror orbit."""
@@ -548,6 +581,20 @@ class TypeSearch:
             if score[i] < self.best_score:
                 self.best_score = score[i]
                 result.closest = (leaves[i].copy(), screen_row(screen, i))
+        self._complete_rows()
+
+    def _complete_rows(self) -> None:
+        """Give the recorded closest designs their frequencies where the screen left them
+        out (:meth:`_screen`): one full screen of that design."""
+        result = self.result
+        for name in ("closest", "closest_isolated", "closest_rated"):
+            item = getattr(result, name)
+            if item is None or item[1]["frequency_hz"] is None:
+                continue
+            if np.isnan(item[1]["frequency_hz"]).any():
+                full = self.evaluator.screen(item[0][None])
+                item[1]["frequency_hz"] = full.frequency_hz[0]
+                item[1]["isolation_ratio"] = full.isolation_ratio[0]
 
     def _leaf_bound(self, leaves: np.ndarray, ok: np.ndarray, screen: Evaluation) -> np.ndarray:
         """Sound leaf bound (:mod:`mountopt.optimize.leafbound`): the objective on subsets of
