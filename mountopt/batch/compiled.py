@@ -16,7 +16,7 @@ same operations in the same order per speed as one system at a time, so the same
 18 µs instead of 38 µs per 6-coordinate design and 101 speeds (benchmarks/README.md).
 
 ``numba`` is optional: without it :data:`available` is False and the engine uses its numpy
-methods. The function is compiled on first use and cached next to this file.
+methods. The function is compiled on first use and cached on disk (:func:`jit`).
 """
 
 from __future__ import annotations
@@ -33,6 +33,19 @@ except ImportError:  # pragma: no cover
     numba = None
 
 available = numba is not None
+
+
+def jit(function):
+    """``numba.njit`` of ``function`` with numba's on-disk cache, so that a process compiles it
+    only when no earlier one left it compiled (numba writes the cache next to this file, else
+    under ``NUMBA_CACHE_DIR``, else in the user's cache directory); where none of these is
+    writable numba refuses the cache (RuntimeError) and the function is compiled in memory,
+    each process again, rather than failing."""
+    options = {"nogil": True, "error_model": "numpy"}
+    try:
+        return numba.njit(cache=True, **options)(function)
+    except RuntimeError:  # "cannot cache function …: no locator available"
+        return numba.njit(cache=False, **options)(function)
 
 
 def _nanmax(a, b):  # pragma: no cover
@@ -215,7 +228,6 @@ def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
     """
     global _compiled
     if _compiled is None:
-        jit = numba.njit(cache=True, nogil=True, error_model="numpy")
         for name in ("_nanmax", "_assemble", "_factor", "_solve", "_verified", "_projected"):
             globals()[name] = jit(globals()[name])
         _compiled = jit(_kernel)

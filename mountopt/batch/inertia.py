@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .compiled import numba
+from .compiled import jit, numba
 
 __all__ = ["EIGEN_ERROR_FACTOR", "available", "isolation_by_inertia", "negative_pivots"]
 
@@ -144,7 +144,7 @@ def negative_pivots(c_hat: np.ndarray, sigmas: np.ndarray) -> tuple[np.ndarray, 
     """
     global _compiled
     if _compiled is None:
-        _compiled = numba.njit(cache=True, nogil=True, error_model="numpy")(_kernel)
+        _compiled = jit(_kernel)
     sigmas = np.ascontiguousarray(sigmas, dtype=float)
     count = np.zeros((len(c_hat), len(sigmas)), dtype=np.int64)
     proven = np.zeros((len(c_hat), len(sigmas)), dtype=np.bool_)
