@@ -146,7 +146,7 @@ def _vertex_flags(evaluator: BatchEvaluator, rows: np.ndarray, scale: np.ndarray
     if not evaluator.exact_corners or design.min_decoupling is not None:
         e = evaluator.screen(rows, scale, frequencies=False)
         return {
-            "load": e.load_ok,
+            "load": e.load_ok & ~e.unjudged,  # an unverified static point proves nothing
             "defl": e.deflection_ok,
             "tilt": e.tilt_ok,
             "dec": np.ones(len(rows), bool) if e.decoupling_ok is None else e.decoupling_ok,
@@ -161,7 +161,8 @@ def _vertex_flags(evaluator: BatchEvaluator, rows: np.ndarray, scale: np.ndarray
         if tilt_rows:
             tilt = np.maximum(tilt, np.linalg.norm(state.coordinates[:, tilt_rows], axis=1))
     return {
-        "load": np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1),
+        "load": np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]), axis=1)
+        & ~state.unsettled,  # an unverified static point proves nothing
         "defl": ones
         if design.max_static_deflection is None
         else np.all(state.compression <= design.max_static_deflection, axis=1),

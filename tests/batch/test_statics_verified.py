@@ -229,3 +229,23 @@ def test_a_design_that_cannot_carry_the_machine_is_infeasible_not_unjudged():
     state = statics.static_state(evaluator.layout, evaluator.candidates, choice, scale)
     assert not state.unsettled.any()
     assert np.isnan(state.load[1]).all() and np.isfinite(state.load[0]).all()
+
+
+def test_a_tolerance_vertex_without_a_verified_static_point_is_never_robustly_feasible(
+    monkeypatch,
+):
+    from mountopt.batch.tolerance import robust_screen
+
+    problem = _flat_problem()
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    groups = _every_design(space)
+    curved = evaluator.candidates.has_curve(space.mount_indices(groups)).any(axis=1)
+    honest, _ = robust_screen(evaluator, groups, 0.05)
+    assert honest.feasible[curved].any()  # some curve designs are robust when judged
+    monkeypatch.setattr(statics, "_NEWTON_ITERATIONS", 0)
+    monkeypatch.setattr(statics, "_SECANT_ITERATIONS", 1)  # no curve design settles
+    monkeypatch.setattr(statics, "kernel_points", _failing_kernel)
+    check, _ = robust_screen(evaluator, groups, 0.05)
+    assert not check.feasible[curved].any()
+    np.testing.assert_array_equal(check.feasible[~curved], honest.feasible[~curved])
