@@ -317,6 +317,7 @@ class TypeSearch:
         self.best_score = np.inf  # distance to feasibility of the closest infeasible design
         self.done = 0
         self.outside = np.inf  # keep-th best value known to the other searches
+        self._node_cache = None  # the last frequency cut's matrices (_stiffest)
 
     # -- set-up ----------------------------------------------------------------------------------
     def roots(self, depth: int = 0) -> np.ndarray:
@@ -493,10 +494,23 @@ class TypeSearch:
             limit = min(limit, bound * (1 + 2 * TIE))
         if not np.isfinite(limit) or not len(prefixes):
             return np.zeros(len(prefixes), dtype=bool)
-        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
+        lo, hi, lam_top = self._stiffest(prefixes)
         b_lo, b_hi = self._ranges(prefixes, self.b, self.b)
-        lam_top = np.linalg.eigvalsh(self.evaluator._stiffness(hi, whitened=True))[:, -1]
         return self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
+
+    def _stiffest(self, prefixes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Stiffness ranges of ``prefixes`` (:meth:`_ranges`) and the largest eigenvalue of
+        the stiffest completion's Ĉ [rad²/s²], taken from the frequency cut just made on
+        these prefixes' parents' children where it left them (the same matrices)."""
+        cached, self._node_cache = self._node_cache, None
+        if cached is not None:
+            children, cut, lo, hi, lam_hi = cached
+            kept = ~cut
+            if len(prefixes) == int(kept.sum()) and np.array_equal(prefixes, children[kept]):
+                return lo[kept], hi[kept], lam_hi[kept, -1]
+        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
+        lam_top = np.linalg.eigvalsh(self.evaluator._stiffness(hi, whitened=True))[:, -1]
+        return lo, hi, lam_top
 
     def _frequency_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes every completion of which has a natural frequency in the window (Loewner
@@ -505,7 +519,9 @@ class TypeSearch:
         lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
         lam_lo = np.linalg.eigvalsh(evaluator._stiffness(lo, whitened=True))
         lam_hi = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))
-        return inside_a_window(lam_lo, lam_hi, self.windows)
+        cut = inside_a_window(lam_lo, lam_hi, self.windows)
+        self._node_cache = (prefixes, cut, lo, hi, lam_hi)  # for the force cut (_stiffest)
+        return cut
 
     # -- leaves ----------------------------------------------------------------------------------
     def _evaluate(self, nodes: np.ndarray) -> None:
