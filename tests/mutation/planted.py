@@ -164,8 +164,8 @@ FRESH = (
     ),
     Planted(
         "batch: one frequency too many zeroed as a free motion (< -> <=)",
-        "freq[np.arange(freq.shape[1])[None, :] < state.free_count[:, None]] = 0.0",
-        "freq[np.arange(freq.shape[1])[None, :] <= state.free_count[:, None]] = 0.0",
+        "freq[np.arange(freq.shape[1])[None, :] < free_count[:, None]] = 0.0",
+        "freq[np.arange(freq.shape[1])[None, :] <= free_count[:, None]] = 0.0",
         BATCH,
     ),
     Planted(
