@@ -11,6 +11,7 @@ exercised) and with small batches (the closest distance then improves batch by b
   designs with the same distances, and their recorded frequencies equal the full screen's
   to 1e-12 relative (the same eigvalsh of one design against one of a batch: the matrix
   products may differ in the last bits with the batch's shape);
+- the same on 12 random boxes with a ``max_static_deflection`` that some designs break;
 - the search reads fewer frequencies than it screens designs where isolation rarely fails.
 """
 
@@ -20,17 +21,44 @@ import numpy as np
 import pytest
 
 from mountopt.batch import BatchEvaluator
+from mountopt.model.loading import load_problem_dict
+from mountopt.model.machines import box_machine, corner_points
 from mountopt.optimize import design_space
 from mountopt.optimize.discrete import search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
 
-from .test_parallel import _ranked, random_box
+from .small_problems import catalog
+from .test_parallel import _random_types, _ranked, random_box
 
 FREQ_RTOL = 1e-12
 
 
-def _both(seed, monkeypatch, batch):
-    problem, objective, _ = random_box(seed)
+def _deflection_box(seed: int):
+    """A random box as ``random_box`` with a ``max_static_deflection`` that some designs break:
+    a rated design failing isolation may then count more broken static constraints than the
+    closest distance known, and still be the nearest rated one (its frequencies needed)."""
+    rng = np.random.default_rng(1000 + seed)
+    types = _random_types(rng, int(rng.integers(4, 7)))
+    data = box_machine(
+        "box",
+        600.0,
+        [float(rng.uniform(-0.2, 0.2)), 0.45, float(rng.uniform(-0.1, 0.1))],
+        corner_points(0.6, 0.4),
+        size=(1.4, 0.7, 0.9),
+        types=tuple(types),
+        force={"at": [0.3, 0.7, 0.1], "direction": [0.2, 1.0, 0.1]},
+        speed_range=(float(rng.uniform(15, 35)), float(rng.uniform(40, 80))),
+        design={
+            "isolation_ratio": float(rng.uniform(1.2, 1.6)),
+            "objective": "transmissibility",
+            "max_static_deflection": float(rng.uniform(0.002, 0.01)),
+        },
+    )
+    return load_problem_dict(data, catalog=catalog(types)), "transmissibility", rng
+
+
+def _both(seed, monkeypatch, batch, build=random_box):
+    problem, objective, _ = build(seed)
     evaluator = LayoutEvaluator(design_space(problem))
     assert evaluator.proves_isolation
     fast = search_types(evaluator, objective, batch=batch)
@@ -62,6 +90,16 @@ def test_the_verdict_search_equals_the_frequency_search_in_answer_counts_and_clo
         assert getattr(fast, name) == getattr(full, name), name
     assert fast.violations == full.violations
     assert fast.counts == full.counts
+    _same_closest(fast.closest, full.closest, distance=False)
+    _same_closest(fast.closest_isolated, full.closest_isolated, distance=True)
+    _same_closest(fast.closest_rated, full.closest_rated, distance=True)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_with_a_deflection_limit_the_closest_rated_design_is_the_same(seed, monkeypatch):
+    fast, full = _both(seed, monkeypatch, batch=(5, 64)[seed % 2], build=_deflection_box)
+    assert _ranked(fast) == _ranked(full)
+    assert fast.violations == full.violations and fast.counts == full.counts
     _same_closest(fast.closest, full.closest, distance=False)
     _same_closest(fast.closest_isolated, full.closest_isolated, distance=True)
     _same_closest(fast.closest_rated, full.closest_rated, distance=True)
