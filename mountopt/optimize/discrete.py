@@ -9,9 +9,10 @@ enter with the range of their operating stiffness over their load rating, which 
 feasible design respects. For the transmissibility, a node is also cut when a proven lower
 bound of T over its completions above the suspension modes (:mod:`.nodebound`) exceeds the
 incumbent; the children of a node are searched best first for response objectives.
-Leaves are screened in batches (frequencies, static loads), then the objective is computed for
-the feasible ones; with mirror symmetry only one design per orbit is evaluated. Every leaf that
-is not cut is evaluated, so the best one found is the optimum over the whole space.
+Leaves are screened in batches (isolation by Sylvester's inertia where the engine proves it,
+else by the frequencies; static loads), then the objective is computed for the feasible ones;
+with mirror symmetry only one design per orbit is evaluated. Every leaf that is not cut is
+evaluated, so the best one found is the optimum over the whole space.
 """
 
 from __future__ import annotations
