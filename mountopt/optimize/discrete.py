@@ -10,9 +10,10 @@ feasible design respects. For the transmissibility and the floor force, a node i
 when a proven lower bound of T (or of the floor force) over its completions above the
 suspension modes (:mod:`.nodebound`) exceeds the incumbent; the children of a node are
 searched best first for response objectives.
-Leaves are screened in batches (frequencies, static loads), then the objective is computed for
-the feasible ones; with mirror symmetry only one design per orbit is evaluated. Every leaf that
-is not cut is evaluated, so the best one found is the optimum over the whole space.
+Leaves are screened in batches (isolation by Sylvester's inertia where the engine proves it,
+else by the frequencies; static loads), then the objective is computed for the feasible ones;
+with mirror symmetry only one design per orbit is evaluated. Every leaf that is not cut is
+evaluated, so the best one found is the optimum over the whole space.
 """
 
 from __future__ import annotations
@@ -81,6 +82,10 @@ class DiscreteResult:
     candidates : list
         Of a subtree's search (:mod:`mountopt.optimize.parallel`): its best designs with those
         tying the keep-th, before :func:`settle`.
+    unjudged : int
+        Designs screened whose static point was not found to the residual bound
+        (:mod:`mountopt.batch.verify`): neither feasible nor proven infeasible, so with any of
+        them the search proves neither optimality nor infeasibility.
     """
 
     best: np.ndarray | None
@@ -102,6 +107,7 @@ class DiscreteResult:
     response_cut: int = 0
     symmetries: list = field(default_factory=list)
     candidates: list = field(default_factory=list)
+    unjudged: int = 0
 
 
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
@@ -313,6 +319,7 @@ class TypeSearch:
         self.best_score = np.inf  # distance to feasibility of the closest infeasible design
         self.done = 0
         self.outside = np.inf  # keep-th best value known to the other searches
+        self._node_cache = None  # the last frequency cut's matrices (_stiffest)
 
     # -- set-up ----------------------------------------------------------------------------------
     def roots(self, depth: int = 0) -> np.ndarray:
@@ -494,14 +501,27 @@ class TypeSearch:
         cut = np.zeros(len(prefixes), dtype=bool)
         if not (np.isfinite(limit) or np.isfinite(floor)) or not len(prefixes):
             return cut
-        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
+        lo, hi, lam_top = self._stiffest(prefixes)
         b_lo, b_hi = self._ranges(prefixes, self.b, self.b)
-        lam_top = np.linalg.eigvalsh(self.evaluator._stiffness(hi, whitened=True))[:, -1]
         if np.isfinite(limit):
             cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
         if np.isfinite(floor):
             cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top, "floor_force") > floor
         return cut
+
+    def _stiffest(self, prefixes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Stiffness ranges of ``prefixes`` (:meth:`_ranges`) and the largest eigenvalue of
+        the stiffest completion's Ĉ [rad²/s²], taken from the frequency cut just made on
+        these prefixes' parents' children where it left them (the same matrices)."""
+        cached, self._node_cache = self._node_cache, None
+        if cached is not None:
+            children, cut, lo, hi, lam_hi = cached
+            kept = ~cut
+            if len(prefixes) == int(kept.sum()) and np.array_equal(prefixes, children[kept]):
+                return lo[kept], hi[kept], lam_hi[kept, -1]
+        lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
+        lam_top = np.linalg.eigvalsh(self.evaluator._stiffness(hi, whitened=True))[:, -1]
+        return lo, hi, lam_top
 
     def _frequency_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes every completion of which has a natural frequency in the window (Loewner
@@ -510,7 +530,9 @@ class TypeSearch:
         lo, hi = self._ranges(prefixes, self.k_lo, self.k_hi)
         lam_lo = np.linalg.eigvalsh(evaluator._stiffness(lo, whitened=True))
         lam_hi = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))
-        return inside_a_window(lam_lo, lam_hi, self.windows)
+        cut = inside_a_window(lam_lo, lam_hi, self.windows)
+        self._node_cache = (prefixes, cut, lo, hi, lam_hi)  # for the force cut (_stiffest)
+        return cut
 
     # -- leaves ----------------------------------------------------------------------------------
     def _evaluate(self, nodes: np.ndarray) -> None:
@@ -519,8 +541,8 @@ class TypeSearch:
         leaves = self._canonical(nodes)
         if not len(leaves):
             return
-        evaluator, result = self.evaluator, self.result
-        screen = evaluator.screen(leaves)  # nominal stiffness
+        result = self.result
+        screen = self._screen(leaves)  # nominal stiffness
         self._bookkeep(screen, leaves)
         ok = screen.feasible
         if ok.any() and self.options.use_bounds and not self.options.diagnose:
@@ -528,6 +550,39 @@ class TypeSearch:
         if ok.any():
             self._rank(leaves[ok], screen.take(np.flatnonzero(ok)))
         result.evaluated += len(leaves)
+
+    def _screen(self, leaves: np.ndarray) -> Evaluation:
+        """The screen of a batch of leaves, with the isolation verdict by inertia where the
+        engine proves it (:attr:`~mountopt.batch.BatchEvaluator.proves_isolation`) and the
+        natural frequencies only of the designs whose closest-infeasible bookkeeping reads
+        them (:meth:`_frequency_rows`; nan elsewhere). The flags, hence every cut and the
+        ranking, are those of the full screen; the diagnosis reads every frequency."""
+        evaluator = self.evaluator
+        if self.options.diagnose or not evaluator.proves_isolation:
+            return evaluator.screen(leaves)
+        screen = evaluator.screen(leaves, frequencies=False)
+        return evaluator.with_frequencies(screen, self._frequency_rows(screen))
+
+    def _frequency_rows(self, screen: Evaluation) -> np.ndarray:
+        """The designs whose frequencies :mod:`mountopt.optimize.closest` needs, (indices).
+
+        With one forcing range its window depth enters the distance to feasibility
+        (``infeasibility``) and the nearest rated design (``track_closest``); a design that
+        meets isolation has no frequency in the window, so depth 0 and a distance that is its
+        count of broken static constraints, both exact without its frequencies (nan reads as
+        outside the window). A design failing isolation needs them when it is rated and no
+        rated design at depth 0 is known, or when its static count alone is below the
+        closest distance known (a depth only adds to it, and only a strictly smaller distance
+        replaces the closest). With several ranges neither reads frequencies."""
+        if self.evaluator.study.speed_range_hz is None:
+            return np.zeros(0, dtype=int)
+        failing = ~screen.isolation_ok
+        static = (~screen.load_ok).astype(int) + (~screen.deflection_ok) + (~screen.tilt_ok)
+        need = failing & ~screen.feasible & (static < self.best_score)
+        rated = self.result.closest_rated
+        if rated is None or rated[2] > 0:
+            need |= failing & screen.load_ok
+        return np.flatnonzero(need)
 
     def _canonical(self, leaves: np.ndarray) -> np.ndarray:
         """One design per mirror orbit."""
@@ -540,6 +595,8 @@ class TypeSearch:
     def _bookkeep(self, screen: Evaluation, leaves: np.ndarray) -> None:
         """Constraint counts and the designs closest to feasibility."""
         evaluator, result = self.evaluator, self.result
+        if screen.unjudged is not None:
+            result.unjudged += int(screen.unjudged.sum())
         record_violations(result, screen, leaves)
         track_closest(result, screen, leaves, evaluator)
         if self.options.diagnose:
@@ -551,6 +608,20 @@ class TypeSearch:
             if score[i] < self.best_score:
                 self.best_score = score[i]
                 result.closest = (leaves[i].copy(), screen_row(screen, i))
+        self._complete_rows()
+
+    def _complete_rows(self) -> None:
+        """Give the recorded closest designs their frequencies where the screen left them
+        out (:meth:`_screen`): one full screen of that design."""
+        result = self.result
+        for name in ("closest", "closest_isolated", "closest_rated"):
+            item = getattr(result, name)
+            if item is None or item[1]["frequency_hz"] is None:
+                continue
+            if np.isnan(item[1]["frequency_hz"]).any():
+                full = self.evaluator.screen(item[0][None])
+                item[1]["frequency_hz"] = full.frequency_hz[0]
+                item[1]["isolation_ratio"] = full.isolation_ratio[0]
 
     def _leaf_bound(self, leaves: np.ndarray, ok: np.ndarray, screen: Evaluation) -> np.ndarray:
         """Sound leaf bound (:mod:`mountopt.optimize.leafbound`): the objective on subsets of
