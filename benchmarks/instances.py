@@ -22,7 +22,7 @@ from pathlib import Path
 
 from mountopt.model import Catalog
 from mountopt.model.loading import load_problem_dict
-from mountopt.model.machines import box_machine
+from mountopt.model.machines import box_machine, four_joints
 
 __all__ = ["genset", "linear_types", "single_body", "write_files"]
 
@@ -138,16 +138,7 @@ def genset(mounts: int = 6, types: int = 10) -> tuple[dict, list[dict]]:
             "inertia": [[110.0, 0, 0], [0, 260.0, 0], [0, 0, 220.0]],
         }
     )
-    data["joints"] = [
-        {
-            "name": f"J{i + 1}",
-            "bodies": ["engine", "frame"],
-            "at": [x, 0.35, z],
-            "stiffness": [2e8, 2e8, 2e8],
-            "rotational_stiffness": [1e6, 1e6, 1e6],
-        }
-        for i, (x, z) in enumerate([(-0.5, -0.3), (-0.5, 0.3), (0.6, -0.3), (0.6, 0.3)])
-    ]
+    data["joints"] = four_joints(("engine", "frame"), (-0.5, 0.6), (-0.3, 0.3), 0.35)
     data["excitations"] = [
         {
             "name": "unbalance",

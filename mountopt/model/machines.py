@@ -5,8 +5,9 @@ inertia) standing on mounts at given points, loaded by one constant harmonic for
 running-speed range and a ``[design]`` table. The data is what a problem file holds (DESIGN
 §3), so it loads with :func:`mountopt.model.edit.problem_from_dict` (or
 ``Problem.from_dict``) through the same checks as a file, and edits like any other data
-(add a body, joints, other excitations) before it does. The benchmarks and the tests build
-their box machines with it.
+(add a body, joints, other excitations) before it does; :func:`four_joints` writes the joints
+of a second body on the box at the corners of a rectangle (the genset's engine on its frame).
+The benchmarks and the tests build their box machines with them.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-__all__ = ["box_inertia", "box_machine", "corner_points"]
+__all__ = ["box_inertia", "box_machine", "corner_points", "four_joints"]
 
 
 def box_inertia(mass: float, size: Sequence[float]) -> list[list[float]]:
@@ -44,6 +45,58 @@ def corner_points(half_x: float, half_z: float, y: float = 0.0) -> dict[str, lis
     """Four mounts ``M1``–``M4`` at (±half_x, y, ±half_z) [m]: (+,+), (+,−), (−,+), (−,−)."""
     signs = [(1, 1), (1, -1), (-1, 1), (-1, -1)]
     return {f"M{i + 1}": [sx * half_x, y, sz * half_z] for i, (sx, sz) in enumerate(signs)}
+
+
+def four_joints(
+    bodies: Sequence[str],
+    xs: Sequence[float],
+    zs: Sequence[float],
+    y: float,
+    *,
+    stiffness: float = 2e8,
+    rotational_stiffness: float = 1e6,
+) -> list[dict[str, Any]]:
+    """The ``[[joints]]`` data of four joints ``J1``–``J4`` at the corners of a rectangle.
+
+    Parameters
+    ----------
+    bodies : (str, str)
+        The two bodies each joint links, in file order (e.g. ``("engine", "frame")``).
+    xs, zs : (float, float)
+        The rectangle's two x and two z coordinates [m]; the joints are at (x, y, z) for x in
+        `xs`, then z in `zs`: (x₀, z₀), (x₀, z₁), (x₁, z₀), (x₁, z₁).
+    y : float
+        Their common height [m].
+    stiffness : float
+        Translational stiffness on each local axis [N/m]; the default is stiff against
+        mounts of 10⁵–10⁶ N/m.
+    rotational_stiffness : float
+        Rotational stiffness about each local axis [N m/rad].
+
+    Returns
+    -------
+    list of dict
+        One entry per joint (``name``, ``bodies``, ``at``, ``stiffness``,
+        ``rotational_stiffness``), for ``data["joints"]``.
+
+    Examples
+    --------
+    >>> [j["at"] for j in four_joints(("engine", "frame"), (-0.5, 0.6), (-0.3, 0.3), 0.35)]
+    [[-0.5, 0.35, -0.3], [-0.5, 0.35, 0.3], [0.6, 0.35, -0.3], [0.6, 0.35, 0.3]]
+    """
+    corners = [(x, z) for x in xs for z in zs]
+    if len(corners) != 4:
+        raise ValueError("four_joints takes two x and two z coordinates")
+    return [
+        {
+            "name": f"J{i + 1}",
+            "bodies": list(bodies),
+            "at": [x, y, z],
+            "stiffness": [stiffness] * 3,
+            "rotational_stiffness": [rotational_stiffness] * 3,
+        }
+        for i, (x, z) in enumerate(corners)
+    ]
 
 
 def box_machine(

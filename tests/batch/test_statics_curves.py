@@ -24,7 +24,7 @@ from mountopt.dynamics.assembly import STANDARD_GRAVITY
 from mountopt.dynamics.nonlinear import operating_point
 from mountopt.model import Catalog
 from mountopt.model.loading import load_problem_dict
-from mountopt.model.machines import box_machine
+from mountopt.model.machines import box_machine, four_joints
 from mountopt.optimize import design_space
 
 PROBLEMS = 8
@@ -94,16 +94,7 @@ def _problem(seed: int):
                 "inertia": [[110.0, 0, 0], [0, 260.0, 0], [0, 0, 220.0]],
             }
         )
-        data["joints"] = [
-            {
-                "name": f"J{i + 1}",
-                "bodies": ["engine", "frame"],
-                "at": [x, 0.35, z],
-                "stiffness": [2e8, 2e8, 2e8],
-                "rotational_stiffness": [1e6, 1e6, 1e6],
-            }
-            for i, (x, z) in enumerate([(-0.5, -0.3), (-0.5, 0.3), (0.6, -0.3), (0.6, 0.3)])
-        ]
+        data["joints"] = four_joints(("engine", "frame"), (-0.5, 0.6), (-0.3, 0.3), 0.35)
     catalog = Catalog.from_data([("test.toml", {"family": "T", "types": types})])
     return load_problem_dict(data, catalog=catalog)
 

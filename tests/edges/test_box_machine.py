@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from mountopt.model.edit import problem_from_dict, problem_to_dict
-from mountopt.model.machines import box_inertia, box_machine, corner_points
+from mountopt.model.machines import box_inertia, box_machine, corner_points, four_joints
 
 from ..optimize import small_problems as sp
 from . import mirror_box as mb
@@ -128,6 +128,30 @@ def test_corner_points_and_one_of_size_or_inertia():
         box_machine("x", 1.0, [0, 0, 0], {}, size=(1, 1, 1), inertia=[[1, 0, 0]] * 3)
     with pytest.raises(ValueError, match="exactly one of size and inertia"):
         box_machine("x", 1.0, [0, 0, 0], {})
+
+
+def test_four_joints_are_the_gensets_as_stored_and_take_two_by_two_corners():
+    """The genset's joints as stored before the helper (equal dicts), x-major corner order."""
+    stored = BEFORE["genset()"][0]["joints"]
+    assert four_joints(("engine", "frame"), (-0.5, 0.6), (-0.3, 0.3), 0.35) == stored
+    soft = four_joints(
+        ("a", "b"), (1.0, 2.0), (3.0, 4.0), 0.5, stiffness=7.0, rotational_stiffness=9.0
+    )
+    assert [j["at"] for j in soft] == [
+        [1.0, 0.5, 3.0],
+        [1.0, 0.5, 4.0],
+        [2.0, 0.5, 3.0],
+        [2.0, 0.5, 4.0],
+    ]
+    assert [j["name"] for j in soft] == ["J1", "J2", "J3", "J4"]
+    assert all(
+        j["stiffness"] == [7.0] * 3
+        and j["rotational_stiffness"] == [9.0] * 3
+        and j["bodies"] == ["a", "b"]
+        for j in soft
+    )
+    with pytest.raises(ValueError, match="two x and two z"):
+        four_joints(("a", "b"), (1.0,), (3.0, 4.0), 0.5)
 
 
 def test_a_box_machine_loads_with_a_shipped_catalogue_and_analyses():
