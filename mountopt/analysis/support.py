@@ -24,11 +24,13 @@ from .build import build_study
 if TYPE_CHECKING:
     from ..dynamics import SystemMatrices
     from ..model import Problem
-    from .build import Study
+    from .build import FloorCase, Study
     from .statics import StaticSummary
 
 __all__ = [
     "HeldReaction",
+    "banded_floor_cases",
+    "floor_band_warning",
     "floor_band_warnings",
     "free_motion_warnings",
     "held_reaction",
@@ -72,19 +74,52 @@ def floor_band_warnings(study: Study, model: Model, matrices: SystemMatrices) ->
     if not _judges_floor_band(study):
         return []
     out = []
-    for case in study.floor_excitations:
-        if case.spectrum is not None or case.quantity == "displacement":
-            continue
+    for case in banded_floor_cases(study):
         freq, u = point_floor_motion(study, model, matrices, case)
-        if int(np.argmax(u)) == 0:
-            out.append(
-                f"floor excitation {case.name!r}: as written, the largest floor motion of the "
-                f"design point lies at the band's lower end, {freq[0]:g} Hz, where a constant "
-                f"{case.quantity} means a large floor displacement that the machine simply "
-                "follows; set [design] objective_band = [f1, f2] to judge the designs where "
-                "they isolate"
-            )
+        line = floor_band_warning(case, freq, u, as_written=True)
+        if line is not None:
+            out.append(line)
     return out
+
+
+def banded_floor_cases(study: Study) -> list[FloorCase]:
+    """The floor excitations under a constant floor velocity or acceleration (no spectrum,
+    not a displacement amplitude): the only ones whose floor motion can peak at the band's
+    lower end because the floor displacement grows towards 0 Hz."""
+    return [
+        c for c in study.floor_excitations if c.spectrum is None and c.quantity != "displacement"
+    ]
+
+
+def floor_band_warning(
+    case: FloorCase, freq_hz: np.ndarray, motion: np.ndarray, as_written: bool
+) -> str | None:
+    """The floor-band warning of one floor excitation, or None when its largest floor motion
+    does not lie at the grid's lowest frequency; the one text of ``analyze``, ``sweep`` and
+    ``solve`` (:func:`floor_band_warnings`, the engine's ``floor_band_warnings``).
+
+    Parameters
+    ----------
+    case : FloorCase
+        The floor excitation (its ``name`` and ``quantity`` are named).
+    freq_hz : numpy.ndarray
+        The judging grid, ascending [Hz].
+    motion : numpy.ndarray
+        The design point's floor motion on that grid [m] (any positive multiple will do:
+        only where its maximum lies matters).
+    as_written : bool
+        The design is the problem's as written (``analyze``, ``model_warnings``), not one
+        that ``solve`` chose: the text says so.
+    """
+    if int(np.argmax(motion)) != 0:
+        return None
+    which = "as written, the" if as_written else "the"
+    return (
+        f"floor excitation {case.name!r}: {which} largest floor motion of the design point "
+        f"lies at the band's lower end, {freq_hz[0]:g} Hz, where a constant {case.quantity} "
+        "means a large floor displacement that the machine simply follows; set [design] "
+        "objective_band = [f1, f2] to judge the designs where they isolate"
+    )
 
 
 @dataclass(frozen=True)
@@ -236,7 +271,7 @@ def _judges_floor_band(study: Study) -> bool:
         return False
     if design.objective != "floor_motion" and design.max_floor_motion is None:
         return False
-    return any(c.spectrum is None and c.quantity != "displacement" for c in study.floor_excitations)
+    return bool(banded_floor_cases(study))
 
 
 def _written_state(study: Study) -> list[str]:

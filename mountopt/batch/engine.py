@@ -634,6 +634,8 @@ class BatchEvaluator:
         group_choice : numpy.ndarray
             One design's per-group candidate indices, (n_groups,) or (1, n_groups).
         """
+        from ..analysis.support import banded_floor_cases, floor_band_warning
+
         design = self.space.problem.design
         if self.layout.point_hat is None or design.objective_band is not None:
             return []
@@ -641,21 +643,14 @@ class BatchEvaluator:
         b = per_mount(self.candidates.b, choice)
         eta = per_mount(self.candidates.eta, choice)
         out = []
-        for case in self.study.floor_excitations:
-            if case.spectrum is not None or case.quantity == "displacement":
-                continue
+        for case in banded_floor_cases(self.study):
             freq = self.floor_grid(case)
             omega = 2 * np.pi * freq
             z = self.kernel.mount_coefficients(choice, k, b, eta, factor, omega)
             absolute = self.kernel.floor_motion(case, z, omega)[0] * case.displacement(freq)
-            if int(np.argmax(absolute)) == 0:
-                out.append(
-                    f"floor excitation {case.name!r}: the largest floor motion of the design "
-                    f"point lies at the band's lower end, {freq[0]:g} Hz, where a constant "
-                    f"{case.quantity} means a large floor displacement that the machine simply "
-                    "follows; set [design] objective_band = [f1, f2] to judge the designs "
-                    "where they isolate"
-                )
+            line = floor_band_warning(case, freq, absolute, as_written=False)
+            if line is not None:
+                out.append(line)
         return out
 
     # -- tolerance -------------------------------------------------------------------------------

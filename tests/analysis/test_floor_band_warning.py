@@ -73,3 +73,21 @@ def test_the_cli_analyze_and_sweep_print_it(tmp_path):
     swept = runner.invoke(app, ["sweep", str(path), "--out", str(tmp_path / "s.csv")])
     assert swept.exit_code == 0, swept.output
     assert "warning: floor excitation 'tram': as written" in swept.output
+
+
+def test_one_text_names_the_case_and_warns_only_at_the_lower_end():
+    """The shared text of analyze and the engine: a warning only when the maximum is the
+    grid's first point, "as written" only for the design as written."""
+    from types import SimpleNamespace
+
+    from mountopt.analysis.support import floor_band_warning
+
+    case = SimpleNamespace(name="tram", quantity="velocity")
+    freq = np.array([0.2, 1.0, 5.0])
+    assert floor_band_warning(case, freq, np.array([1.0, 3.0, 2.0]), as_written=True) is None
+    assert floor_band_warning(case, freq, np.array([1.0, 2.0, 3.0]), as_written=False) is None
+    chosen = floor_band_warning(case, freq, np.array([3.0, 2.0, 1.0]), as_written=False)
+    written = floor_band_warning(case, freq, np.array([3.0, 2.0, 1.0]), as_written=True)
+    assert chosen.startswith("floor excitation 'tram': the largest floor motion")
+    assert "lower end, 0.2 Hz" in chosen and "constant velocity" in chosen
+    assert written == chosen.replace("'tram': the", "'tram': as written, the")
