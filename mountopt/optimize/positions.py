@@ -5,8 +5,10 @@ inside their placement regions to minimise the largest floor-force ratio over th
 speeds (the ``"transmissibility"`` objective of DESIGN §5), subject to "every suspension
 frequency ≤ ω_max", the mounts' static load ranges and a static-deflection limit.
 
-The NLP (built in :class:`mountopt.symbolic.PositionProgram`) is the epigraph form
-min t s.t. ratio²(Ω_j) ≤ t² on a coarse speed grid, with the frequency limit written as
+The NLP is the constant-force case of the one continuous program,
+:class:`mountopt.symbolic.running.RunningProgram` (no tilt group, ``"norm"`` columns of the
+excitations on a speed grid): the epigraph form min t s.t. ratio²(Ω_j) ≤ t² on a coarse
+speed grid, with the frequency limit written as
 A(p) = L Lᵀ, A the whitened slack matrix of :meth:`SymbolicMounts.frequency_slack` and L an
 auxiliary lower-triangular matrix with a non-negative diagonal (OPTIMISATION-NOTES: the
 formulation that stays reliable at repeated eigenvalues, where λ_max formulations fail). The
@@ -57,6 +59,9 @@ OBJECTIVE_POINTS = 101
 #: Relative tolerance of the kernel re-check and of the grid refinement [-].
 CHECK_TOLERANCE = 1e-6
 MAX_REFINE_ROUNDS = 5
+#: IPOPT's tolerance of the position program, kept from before the one program
+#: (:class:`~mountopt.symbolic.running.RunningProgram`'s default, the joint program's, is 1e-10).
+IPOPT_TOL = 1e-9
 
 Status = Literal["optimal", "feasible", "infeasible", "failed"]
 
@@ -448,6 +453,7 @@ class _Setup:
     ipopt_options: dict | None
     objective_scale: float = 1.0
     method: str = "ldl"
+    order: tuple[int, ...] | None = None
     solver_time: float = 0.0
     iterations: int = 0
 
@@ -472,40 +478,50 @@ class _Setup:
         return trial, float(floor_force_curves(trial, self.loads, self.objective_speeds).max())
 
     def scale_objective(self, first: np.ndarray) -> None:
-        """τ's scale from the first start, and the symbolic solve the damping allows."""
+        """τ's scale from the first start, the symbolic solve the damping allows, and its
+        pivot order (the model's design at the running range's low end, first excitation)."""
         _, value = self.evaluate(first)
         self.objective_scale = max(value, 1e-12)
         from .joint import solve_method
 
         self.method = solve_method(self.trial(first))
+        if self.method == "ldl":
+            q, amplitude = self.loads[0]
+            low = self.symbolic.floor_force_data(q, amplitude, [2.0 * np.pi * self.speeds_hz[0]])
+            self.order = self.symbolic.pivot_order(low[:, 0])
 
     def program(self, grid_hz: np.ndarray):
-        """The epigraph NLP on a speed grid (:class:`mountopt.symbolic.PositionProgram`)."""
-        from ..symbolic import PositionProgram
+        """The epigraph NLP on a speed grid: :class:`mountopt.symbolic.running.RunningProgram`
+        with the excitations' ``"norm"`` columns at the grid's speeds and no tilt group."""
+        from ..symbolic.running import ForceColumns, RunningProgram
 
+        omega = 2.0 * np.pi * np.atleast_1d(np.asarray(grid_hz, dtype=float))
+        data = np.hstack([self.symbolic.floor_force_data(q, a, omega) for q, a in self.loads])
+        columns = ForceColumns(data, "norm")
         max_tilt, tilt_rows, max_ratio = self.limits
-        use_ranges = bool(np.isfinite(self.ranges).any())
-        return PositionProgram(
+        return RunningProgram(
             self.symbolic,
             self.centre,
             self.half,
+            (),
+            np.zeros((0, 2)),
             self.stiffness,
             self.damping,
-            self.loads,
-            2.0 * np.pi * grid_hz,
-            self.omega_max,
+            columns,
             self.objective_scale,
-            self.ranges if use_ranges else None,
-            self.max_static_deflection,
+            self.omega_max,
+            ratio_limit=None
+            if max_ratio is None
+            else (columns, max_ratio * (1.0 - CHECK_TOLERANCE)),
+            load_ranges=self.ranges,
+            max_static_deflection=self.max_static_deflection,
+            tilt_limit=None if max_tilt is None else (max_tilt, tilt_rows),
             method=self.method,
-            pivot_speed=2.0 * np.pi * self.speeds_hz[0],
+            order=self.order,
+            options={"tol": IPOPT_TOL, **(self.ipopt_options or {})},
             # An expanded (SX) NLP costs ~0.25 s more to build and solves ~5× faster
             # (measured on the 6-DOF test problems): worth it when several starts reuse it.
             casadi_options={"expand": True} if self.starts > 1 else None,
-            options=self.ipopt_options,
-            max_tilt=max_tilt,
-            tilt_rows=tilt_rows,
-            max_ratio=None if max_ratio is None else max_ratio * (1.0 - CHECK_TOLERANCE),
         )
 
     def solve(self, nlp, x0):
@@ -548,8 +564,8 @@ def _refine(setup: _Setup, outcome, grid: np.ndarray, refine: bool):
             break
         grid = _add_peaks(grid, speeds, on_101, on_grid)
         nlp = setup.program(grid)
-        x0 = outcome.x.copy()
-        x0[nlp.n_z] = nlp.grid_ratio(x0[: nlp.n_z]) / setup.objective_scale
+        x0 = outcome.x.copy()  # (z, τ, L): no angle
+        x0[nlp.n_z] = nlp.value(x0[: nlp.n_z], np.zeros(0)) / setup.objective_scale
         outcome = setup.solve(nlp, x0)  # warm: the previous solution, τ feasible on the grid
     note = (
         f"refinement stopped after {MAX_REFINE_ROUNDS} rounds: the 101-point maximum exceeds "

@@ -5,6 +5,6 @@ derivatives import it, never ``mountopt`` itself.
 """
 
 from .model import SymbolicMounts
-from .program import PositionProgram
+from .running import RunningProgram
 
-__all__ = ["PositionProgram", "SymbolicMounts"]
+__all__ = ["RunningProgram", "SymbolicMounts"]

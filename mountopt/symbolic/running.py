@@ -1,8 +1,13 @@
-"""IPOPT over mount positions and tilt angles together, under the running cases.
+"""IPOPT over mount positions and tilt angles together: the one program of the continuous step.
 
-The program of the continuous step when the excitations go beyond constant forces (a rotating
-unbalance, a torque, amplitudes over speed, several orders and operating ranges) or the mounts'
-tilt angles are free. The types are fixed (stiffness, damping and loss factors of the model).
+The types are fixed (stiffness, damping and loss factors of the model). Two callers build it:
+
+- :func:`mountopt.optimize.joint.optimise_jointly`, under the running cases (a rotating
+  unbalance, a torque, amplitudes over speed, several orders and operating ranges), with the
+  tilt angles free or not, on every case's 101 speeds;
+- :func:`mountopt.optimize.positions.optimise_positions`, the constant-force special case:
+  positions only (no tilt group), ``"norm"`` columns of constant forces on a speed grid that
+  it refines, ``max_transmissibility`` as a ``ratio_limit`` on those same columns.
 
 Variables x = (z, u, τ, L):
 
@@ -140,7 +145,11 @@ class RunningProgram:
     order : sequence of int, optional
         Pivot order of ``"ldl"``.
     options : dict, optional
-        Extra IPOPT options (without the ``ipopt.`` prefix).
+        Extra IPOPT options (without the ``ipopt.`` prefix); they override the defaults
+        (``tol`` 1e-10, ``max_iter`` 500).
+    casadi_options : dict, optional
+        Options of ``casadi.nlpsol`` itself, e.g. ``{"expand": True}``: an SX expansion
+        costs time to build and solves faster, worth it when several starts reuse it.
     """
 
     def __init__(
@@ -162,6 +171,7 @@ class RunningProgram:
         method: Literal["ldl", "qr"] = "ldl",
         order: Sequence[int] | None = None,
         options: dict | None = None,
+        casadi_options: dict | None = None,
     ):
         m = mounts.n_free
         if bool(groups) != mounts.tilted:
@@ -200,7 +210,7 @@ class RunningProgram:
         g, lbg, ubg = self._objective_rows(self._gram, objective.kind, tau)
         if ratio_limit is not None:
             columns, limit = ratio_limit
-            gram = self._gram_of(columns)
+            gram = self._gram if columns is objective else self._gram_of(columns)
             g.append((gram[0, :] + gram[1, :]).T / float(limit) ** 2)
             lbg.append(np.full(columns.data.shape[1], -np.inf))
             ubg.append(np.ones(columns.data.shape[1]))
@@ -214,7 +224,7 @@ class RunningProgram:
 
         x = ca.vertcat(z, u, tau, lvec)
         self._bounds(np.asarray(angle_bounds, dtype=float).reshape(self.n_u, 2), lbg, ubg)
-        self._build_solver(x, tau, ca.vertcat(*g), options)
+        self._build_solver(x, tau, ca.vertcat(*g), options, casadi_options)
 
     def _bounds(self, angle_bounds: np.ndarray, lbg, ubg) -> None:
         """Variable bounds (z in [−1, 1], the angles', τ ≥ 0, diag L ≥ 0) and row bounds."""
@@ -229,11 +239,10 @@ class RunningProgram:
         )
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
 
-    def _build_solver(self, x: ca.MX, tau: ca.MX, g: ca.MX, options: dict | None) -> None:
-        #: (x) -> g, the constraint rows (for derivative checks).
-        self.constraints = ca.Function("g", [x], [g])
-        #: (x) -> ∂g/∂x, CasADi's exact Jacobian (what IPOPT is given).
-        self.jacobian = ca.Function("jac_g", [x], [ca.jacobian(g, x)])
+    def _build_solver(
+        self, x: ca.MX, tau: ca.MX, g: ca.MX, options: dict | None, casadi_options: dict | None
+    ) -> None:
+        self._x, self._g = x, g
         opts = {
             "print_time": False,
             "ipopt.print_level": 0,
@@ -243,7 +252,18 @@ class RunningProgram:
         }
         for key, value in (options or {}).items():
             opts[f"ipopt.{key}"] = value
+        opts.update(casadi_options or {})
         self._solver = ca.nlpsol("running", "ipopt", {"x": x, "f": tau, "g": g}, opts)
+
+    @property
+    def constraints(self) -> ca.Function:
+        """(x) -> g, the constraint rows (for derivative checks; built on first use)."""
+        return ca.Function("g", [self._x], [self._g])
+
+    @property
+    def jacobian(self) -> ca.Function:
+        """(x) -> ∂g/∂x, CasADi's exact Jacobian (what IPOPT is given; built on first use)."""
+        return ca.Function("jac_g", [self._x], [ca.jacobian(self._g, self._x)])
 
     # ------------------------------------------------------------------------ building
     def _gram_of(self, columns: ForceColumns) -> ca.MX:
@@ -327,11 +347,12 @@ class RunningProgram:
             np.sqrt(np.max(half + np.sqrt(np.maximum(0.25 * (pp - qq) ** 2 + pq**2, 0.0))))
         )
 
-    def initial_point(self, positions: np.ndarray, angles: np.ndarray) -> np.ndarray:
-        """Variables at positions (m, 3) and group angles (n_g,): τ feasible, L from A ⪰ 0."""
+    def initial_point(self, positions: np.ndarray, angles: np.ndarray | None = None) -> np.ndarray:
+        """Variables at positions (m, 3) and group angles (n_g,) [rad] (default: the model's):
+        τ feasible, L from A ⪰ 0."""
         z = self.scaled(positions)
         u = np.clip(
-            np.asarray(angles, dtype=float),
+            np.zeros(self.n_u) if angles is None else np.asarray(angles, dtype=float),
             self._lbx[self.n_z : self.n_z + self.n_u],
             self._ubx[self.n_z : self.n_z + self.n_u],
         )

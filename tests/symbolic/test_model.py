@@ -315,7 +315,6 @@ def test_casadi_only_in_the_symbolic_package():
     assert sorted(importers) == [
         "mountopt/symbolic/focal.py",
         "mountopt/symbolic/model.py",
-        "mountopt/symbolic/program.py",
         "mountopt/symbolic/running.py",
     ]
     code = (
