@@ -60,19 +60,11 @@ def test_mounts_on_a_line_are_reported_as_a_free_rotation():
 def test_stiff_joints_next_to_soft_mounts_keep_low_modes_accurate():
     # 1e12 N/m joints, 1e5 N/m mounts: the suspension modes equal those of the merged body to
     # about k_mount/k_joint = 1e-7 (tolerance 1e-6; round-off ε·cond ≈ 1e-9).
-    from mountopt.dynamics import Model, combine_bodies, undamped_modes
+    from mountopt.dynamics import undamped_modes
 
-    from ..dynamics.reference_models import two_bodies_on_mounts
+    from ..dynamics.reference_models import joined_and_merged
 
-    joined = two_bodies_on_mounts(joint_stiffness=1e12)
-    from dataclasses import replace
-
-    soft = tuple(
-        replace(e, stiffness=e.stiffness * 1e5 / e.stiffness.max()) if e.is_mount else e
-        for e in joined.elements
-    )
-    joined = replace(joined, elements=soft)
-    merged = Model((combine_bodies("m", list(joined.bodies)),), joined.mounts)
+    joined, merged = joined_and_merged(1e12)
     a, b = assemble(joined), assemble(merged)
     f_joined = undamped_modes(a.mass, a.stiffness).frequency_hz[:6]
     f_merged = undamped_modes(b.mass, b.stiffness).frequency_hz

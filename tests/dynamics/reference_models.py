@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mountopt.dynamics import ElasticElement, Model, box_body
+from mountopt.dynamics import ElasticElement, Model, box_body, combine_bodies
 
 
 def box_on_four_mounts(
@@ -53,3 +53,22 @@ def two_bodies_on_mounts(joint_stiffness: float = 1e12, damping_scale: float = 1
         for i, (x, z) in enumerate([(-0.65, 0.2), (-0.65, -0.2), (-0.15, 0.2), (-0.15, -0.2)])
     ]
     return Model((base, head), tuple(mounts + joints))
+
+
+def joined_and_merged(joint_stiffness: float, mount_stiffness: float = 1e5) -> tuple[Model, Model]:
+    """:func:`two_bodies_on_mounts` with soft mounts, and the same mounts under one body.
+
+    Each mount's stiffness is scaled so that its largest axis is ``mount_stiffness`` [N/m]:
+    the joined machine's suspension modes then differ from the merged body's by about
+    mount_stiffness / joint_stiffness.
+    """
+    from dataclasses import replace
+
+    joined = two_bodies_on_mounts(joint_stiffness=joint_stiffness)
+    soft = tuple(
+        replace(e, stiffness=e.stiffness * mount_stiffness / e.stiffness.max()) if e.is_mount else e
+        for e in joined.elements
+    )
+    joined = replace(joined, elements=soft)
+    merged = Model((combine_bodies("m", list(joined.bodies)),), joined.mounts)
+    return joined, merged

@@ -69,22 +69,13 @@ def test_torque_roll_axis_is_the_inertia_weighted_axis():
 
 
 def _machine_vs_merged(joint_stiffness):
-    from dataclasses import replace
-
-    from mountopt.dynamics import Model, combine_bodies
     from mountopt.dynamics.decoupling import machine_ked
 
-    from .reference_models import two_bodies_on_mounts
+    from .reference_models import joined_and_merged
 
-    joined = two_bodies_on_mounts(joint_stiffness=joint_stiffness)
     # soft mounts (1e5 N/m largest axis): k_mount / k_joint = 1e-7, the modes' distance from
     # rigid motion of the merged body
-    soft = tuple(
-        replace(e, stiffness=e.stiffness * 1e5 / e.stiffness.max()) if e.is_mount else e
-        for e in joined.elements
-    )
-    joined = replace(joined, elements=soft)
-    merged = Model((combine_bodies("m", list(joined.bodies)),), joined.mounts)
+    joined, merged = joined_and_merged(joint_stiffness)
     a, b = assemble(joined), assemble(merged)
     modes_j = undamped_modes(a.mass, a.stiffness)
     modes_m = undamped_modes(b.mass, b.stiffness)
