@@ -13,6 +13,8 @@ import pytest
 
 from mountopt.model import InputError, load_catalogs, load_problem
 
+from ..fuzz.properties import NOISE
+
 HERE = Path(__file__).parent
 BAD_PROBLEMS = sorted((HERE / "bad_problems").glob("*.toml"))
 BAD_CATALOGS = sorted((HERE / "bad_catalogs").glob("*.toml"))
@@ -41,15 +43,7 @@ def check(err: InputError, fixture: Path, default_file: Path) -> None:
     )
     if "expect-message" in expected:
         assert expected["expect-message"] in err.message, str(err)
-    for noise in (
-        "pydantic",
-        "errors.pydantic.dev",
-        "For further information",
-        "Value error",
-        "function-after",
-        "function-before",
-        "Input should",
-    ):
+    for noise in NOISE:  # the fuzzer's list of what leaks from pydantic
         assert noise not in str(err), str(err)
 
 
