@@ -27,7 +27,8 @@ import numpy as np
 from ..dynamics.assembly import assemble
 from ..dynamics.inclination import roll_coupling, roll_motion, translational_rows
 from ..dynamics.modes import undamped_modes
-from .model import SymbolicMounts, psd_factor
+from .factor import slack_factor
+from .model import SymbolicMounts
 
 __all__ = ["RollProgram", "RollResult", "decouple_roll"]
 
@@ -142,24 +143,16 @@ class RollProgram:
         x = ca.vertcat(t, p)
         lbx = [np.asarray(angle_bounds, float)[:, 0], np.asarray(position_bounds)[..., 0].ravel()]
         ubx = [np.asarray(angle_bounds, float)[:, 1], np.asarray(position_bounds)[..., 1].ravel()]
-        self._tril = None
+        self._factor = None
         if omega_max is not None:
             slack = self.mounts.frequency_slack(omega_max)(p, stiffness, t)
-            n_a = slack.shape[0]
-            rows_l, cols_l = np.tril_indices(n_a)
-            lvec = ca.SX.sym("L", len(rows_l))
-            lower = ca.SX.zeros(n_a, n_a)
-            for i, (r, q) in enumerate(zip(rows_l, cols_l, strict=True)):
-                lower[int(r), int(q)] = lvec[i]
-            product = ca.mtimes(lower, lower.T)
-            for r, q in zip(rows_l, cols_l, strict=True):
-                g.append(slack[int(r), int(q)] - product[int(r), int(q)])
-                lbg.append(0.0)
-                ubg.append(0.0)
-            x = ca.vertcat(x, lvec)
-            lbx.append(np.where(rows_l == cols_l, 0.0, -np.inf))
-            ubx.append(np.full(len(rows_l), np.inf))
-            self._tril = (rows_l, cols_l)
+            self._factor = factor = slack_factor(slack)
+            g.append(factor.rows)
+            lbg.extend([0.0] * factor.rows.shape[0])
+            ubg.extend([0.0] * factor.rows.shape[0])
+            x = ca.vertcat(x, factor.variables)
+            lbx.append(factor.lower_bounds)
+            ubx.append(factor.upper_bounds)
             self._slack = ca.Function("slack", [p, t], [slack])
         self.n_t, self.n_p = m, 3 * m
         self._lbx, self._ubx = np.concatenate(lbx), np.concatenate(ubx)
@@ -182,8 +175,8 @@ class RollProgram:
         p = np.asarray(positions, float).ravel()
         t = np.asarray(angles, float)
         x = [t, p]
-        if self._tril is not None:
-            x.append(psd_factor(np.array(self._slack(p, t)))[self._tril])
+        if self._factor is not None:
+            x.append(self._factor.start(np.array(self._slack(p, t))))
         return np.concatenate(x)
 
     def solve(self, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool, str, int]:

@@ -36,7 +36,7 @@ import scipy.linalg
 
 from ..dynamics.assembly import Model
 
-__all__ = ["SymbolicMounts", "psd_factor"]
+__all__ = ["SymbolicMounts"]
 
 
 def _element_sum(jacobians: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -697,16 +697,6 @@ class SymbolicMounts:
         point = ca.Function("floor_force_point", [*square, *maps, data], [out])
         self._points[key] = point
         return point
-
-
-def psd_factor(slack: np.ndarray, floor: float = 1e-6) -> np.ndarray:
-    """Lower Cholesky factor of a symmetric matrix projected onto {A ⪰ floor·I}.
-
-    The starting L of the slack formulation A(p) = L Lᵀ (OPTIMISATION-NOTES) at a point where
-    A may be indefinite: A's eigenvalues below ``floor`` are raised to it.
-    """
-    values, vectors = np.linalg.eigh(0.5 * (slack + slack.T))
-    return np.linalg.cholesky((vectors * np.maximum(values, floor)) @ vectors.T)
 
 
 def _complex_symmetric_solve(

@@ -51,7 +51,8 @@ from typing import Literal
 import casadi as ca
 import numpy as np
 
-from .model import SymbolicMounts, psd_factor
+from .factor import slack_factor
+from .model import SymbolicMounts
 
 __all__ = ["SMOOTHING", "ForceColumns", "RunningOutcome", "RunningProgram"]
 
@@ -182,6 +183,26 @@ class RunningProgram:
         self._moving = np.flatnonzero(self._half.ravel() > 0.0)
         self.n_z, self.n_u = len(self._moving), len(groups)
         z, u, tau = ca.MX.sym("z", self.n_z), ca.MX.sym("u", self.n_u), ca.MX.sym("tau")
+        self._design = self._design_of(z, u, groups, stiffness, damping)
+        self._objective_kind = objective.kind
+        self._gram = self._gram_of(objective)
+        self._value = ca.Function("gram", [z, u], [self._gram])
+        if objective_scale is None:
+            objective_scale = self.value(self.scaled(mounts.positions0), np.zeros(self.n_u))
+        self._t0 = max(float(objective_scale), 1e-300)
+
+        g, lbg, ubg = self._objective_rows(self._gram, objective.kind, tau)
+        self._ratio_rows(objective, ratio_limit, g, lbg, ubg)
+        lvec = self._frequency_rows(omega_max, z, u, g, lbg, ubg)
+        self._static_rows(load_ranges, max_static_deflection, tilt_limit, g, lbg, ubg)
+        self._bounds(np.asarray(angle_bounds, dtype=float).reshape(self.n_u, 2), lbg, ubg)
+        x = ca.vertcat(z, u, tau, lvec)
+        self._build_solver(x, tau, ca.vertcat(*g), options, casadi_options)
+
+    def _design_of(self, z: ca.MX, u: ca.MX, groups, stiffness, damping) -> tuple:
+        """(p, k, b, angles): positions p = centre + half ∘ z, each free mount's relative
+        angle its group's u (``[]`` without groups), stiffness and damping as constants."""
+        m = self._mounts.n_free
         spread = ca.DM(
             ca.Sparsity.triplet(
                 3 * m, self.n_z, [int(i) for i in self._moving], list(range(self.n_z))
@@ -199,44 +220,15 @@ class RunningProgram:
             angles = [ca.mtimes(share, u)]
         k = ca.DM(np.asarray(stiffness, dtype=float).ravel())
         b = ca.DM(np.asarray(damping, dtype=float).ravel())
-        self._design = (p, k, b, angles)
-        self._objective_kind = objective.kind
-        self._gram = self._gram_of(objective)
-        self._value = ca.Function("gram", [z, u], [self._gram])
-        if objective_scale is None:
-            objective_scale = self.value(self.scaled(mounts.positions0), np.zeros(self.n_u))
-        self._t0 = max(float(objective_scale), 1e-300)
-
-        g, lbg, ubg = self._objective_rows(self._gram, objective.kind, tau)
-        if ratio_limit is not None:
-            columns, limit = ratio_limit
-            gram = self._gram if columns is objective else self._gram_of(columns)
-            g.append((gram[0, :] + gram[1, :]).T / float(limit) ** 2)
-            lbg.append(np.full(columns.data.shape[1], -np.inf))
-            ubg.append(np.ones(columns.data.shape[1]))
-        self._tril = None
-        lvec = ca.MX.sym("L", 0)
-        if omega_max is not None:
-            slack = mounts.frequency_slack(omega_max)(p, k, *angles)
-            lvec = self._slack_rows(slack, g, lbg, ubg)
-            self._slack = ca.Function("slack", [z, u], [slack])
-        self._static_rows(load_ranges, max_static_deflection, tilt_limit, g, lbg, ubg)
-
-        x = ca.vertcat(z, u, tau, lvec)
-        self._bounds(np.asarray(angle_bounds, dtype=float).reshape(self.n_u, 2), lbg, ubg)
-        self._build_solver(x, tau, ca.vertcat(*g), options, casadi_options)
+        return p, k, b, angles
 
     def _bounds(self, angle_bounds: np.ndarray, lbg, ubg) -> None:
         """Variable bounds (z in [−1, 1], the angles', τ ≥ 0, diag L ≥ 0) and row bounds."""
-        lower_l = (
-            np.array([])
-            if self._tril is None
-            else np.where(self._tril[0] == self._tril[1], 0.0, -np.inf)
-        )
+        factor = self._factor
+        lower_l = np.array([]) if factor is None else factor.lower_bounds
+        upper_l = np.array([]) if factor is None else factor.upper_bounds
         self._lbx = np.concatenate([-np.ones(self.n_z), angle_bounds[:, 0], [0.0], lower_l])
-        self._ubx = np.concatenate(
-            [np.ones(self.n_z), angle_bounds[:, 1], [np.inf], np.full(len(lower_l), np.inf)]
-        )
+        self._ubx = np.concatenate([np.ones(self.n_z), angle_bounds[:, 1], [np.inf], upper_l])
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
 
     def _build_solver(
@@ -285,21 +277,31 @@ class RunningProgram:
         radius = ca.sqrt(((pp - qq) / 2) ** 2 + pq**2 + SMOOTHING**2)
         return [(pp + qq) / 2 + radius - tau**2], [np.full(count, -np.inf)], [np.zeros(count)]
 
-    def _slack_rows(self, slack, g, lbg, ubg) -> ca.MX:
-        """A(p, t) = L Lᵀ on the lower triangle; returns the entries of L."""
-        n_a = slack.shape[0]
-        rows, cols = np.tril_indices(n_a)
-        lvec = ca.MX.sym("L", len(rows))
-        flat = [int(i + j * n_a) for i, j in zip(rows, cols, strict=True)]
-        placement = ca.DM(
-            ca.Sparsity.triplet(n_a * n_a, len(rows), flat, list(range(len(rows)))), 1.0
-        )
-        lower = ca.reshape(ca.mtimes(placement, lvec), n_a, n_a)
-        g.append(ca.vec(slack)[flat] - ca.vec(ca.mtimes(lower, lower.T))[flat])
-        lbg.append(np.zeros(len(rows)))
-        ubg.append(np.zeros(len(rows)))
-        self._tril = (rows, cols)
-        return lvec
+    def _ratio_rows(self, objective: ForceColumns, ratio_limit, g, lbg, ubg) -> None:
+        """|F|² / limit² ≤ 1 on the limit's ``norm`` columns (the objective's Gram entries
+        when they are the objective's own columns)."""
+        if ratio_limit is None:
+            return
+        columns, limit = ratio_limit
+        gram = self._gram if columns is objective else self._gram_of(columns)
+        g.append((gram[0, :] + gram[1, :]).T / float(limit) ** 2)
+        lbg.append(np.full(columns.data.shape[1], -np.inf))
+        ubg.append(np.ones(columns.data.shape[1]))
+
+    def _frequency_rows(self, omega_max, z, u, g, lbg, ubg) -> ca.MX:
+        """A(p, t) = L Lᵀ on the lower triangle (:func:`~.factor.slack_factor`) when ω_max is
+        given; returns L's entries (none without)."""
+        self._factor = None
+        if omega_max is None:
+            return ca.MX.sym("L", 0)
+        p, k, _, angles = self._design
+        slack = self._mounts.frequency_slack(omega_max)(p, k, *angles)
+        self._slack = ca.Function("slack", [z, u], [slack])
+        self._factor = slack_factor(slack)
+        g.append(self._factor.rows)
+        lbg.append(np.zeros(len(self._factor.tril[0])))
+        ubg.append(np.zeros(len(self._factor.tril[0])))
+        return self._factor.variables
 
     def _static_rows(self, load_ranges, max_static_deflection, tilt_limit, g, lbg, ubg) -> None:
         """Load ranges, static deflection and static tilt, each scaled by its limit."""
@@ -358,8 +360,8 @@ class RunningProgram:
         )
         tau = self.value(z, u) / self._t0 * (1 + 1e-6)
         x = [z, u, [tau]]
-        if self._tril is not None:
-            x.append(psd_factor(np.array(self._slack(z, u)))[self._tril])
+        if self._factor is not None:
+            x.append(self._factor.start(np.array(self._slack(z, u))))
         return np.concatenate(x)
 
     def solve(self, x0: np.ndarray) -> RunningOutcome:
