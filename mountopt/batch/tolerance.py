@@ -145,12 +145,14 @@ def _vertex_flags(evaluator: BatchEvaluator, rows: np.ndarray, scale: np.ndarray
     design = evaluator.space.problem.design
     if not evaluator.exact_corners or design.min_decoupling is not None:
         e = evaluator.screen(rows, scale, frequencies=False)
+        unjudged = np.zeros(len(rows), bool) if e.unjudged is None else e.unjudged
         return {
-            "load": e.load_ok & ~e.unjudged,  # an unverified static point proves nothing
+            "load": e.load_ok & ~unjudged,  # an unverified static point proves nothing
             "defl": e.deflection_ok,
             "tilt": e.tilt_ok,
             "dec": np.ones(len(rows), bool) if e.decoupling_ok is None else e.decoupling_ok,
             "iso": e.isolation_ok,
+            "unjudged": unjudged,
         }
     state = evaluator.operating_point(rows, scale)
     choice = evaluator.space.mount_indices(rows)
@@ -169,16 +171,20 @@ def _vertex_flags(evaluator: BatchEvaluator, rows: np.ndarray, scale: np.ndarray
         "tilt": ones if design.max_tilt is None else tilt <= design.max_tilt,
         "dec": ones,
         "iso": ones,  # proven separately by the uniform corners
+        "unjudged": state.unsettled.copy(),
     }
 
 
 def _all_vertices_ok(
     evaluator: BatchEvaluator, choices: np.ndarray, factors: np.ndarray
 ) -> dict[str, np.ndarray]:
-    """Per design: each constraint met at every vertex (batched over designs × vertices)."""
+    """Per design: each constraint met at every vertex (batched over designs × vertices), and
+    ``unjudged``: some vertex's static point not verified (then no flag of the design is a
+    proof, so its robust verdict is left open)."""
     d, v = len(choices), len(factors)
     keys = ("load", "defl", "tilt", "dec", "iso")
     ok = {key: np.ones(d, dtype=bool) for key in keys}
+    ok["unjudged"] = np.zeros(d, dtype=bool)
     per_call = max(1, BATCH // v)
     for start in range(0, d, per_call):
         part = choices[start : start + per_call]
@@ -187,6 +193,8 @@ def _all_vertices_ok(
         flags = _vertex_flags(evaluator, rows, scale)
         for key in keys:
             ok[key][start : start + len(part)] = flags[key].reshape(len(part), v).all(axis=1)
+        unjudged = flags["unjudged"].reshape(len(part), v).any(axis=1)
+        ok["unjudged"][start : start + len(part)] = unjudged
     return ok
 
 
@@ -221,6 +229,7 @@ def robust_screen(
     alive = nominal.feasible.copy()  # only these can be robustly feasible
     rows = np.flatnonzero(alive)
     flags = {key: np.zeros(len(gc), dtype=bool) for key in ("iso", "load", "defl", "tilt", "dec")}
+    unjudged = np.zeros(len(gc), dtype=bool) if nominal.unjudged is None else nominal.unjudged
     if rows.size:
         sub = gc[rows]
         ok = _all_vertices_ok(evaluator, sub, factors)
@@ -233,6 +242,8 @@ def robust_screen(
                 ok["iso"] &= ~np.any((stiff >= lo) & (soft <= hi), axis=1)
         for key in flags:
             flags[key][rows] = ok[key]
+        unjudged = unjudged.copy()
+        unjudged[rows] |= ok["unjudged"]
     dead = ~alive
     flags["iso"][dead] = nominal.isolation_ok[dead]
     flags["load"][dead] = nominal.load_ok[dead]
@@ -249,6 +260,7 @@ def robust_screen(
         decoupling_ok=None
         if nominal.decoupling_ok is None
         else flags["dec"] & nominal.decoupling_ok,
+        unjudged=unjudged if unjudged.any() else nominal.unjudged,
     )
     return evaluation, check
 

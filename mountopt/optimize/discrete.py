@@ -762,6 +762,8 @@ def _robust_entrants(result, evaluator, leaves, values, ranked, keep, robust, ch
             break
         part = leaves[start : start + chunk]
         check, result.robust_check = robust_screen(evaluator, part, robust)
+        if check.unjudged is not None:  # nominal-feasible, but a vertex left unverified
+            result.unjudged += int(check.unjudged.sum())
         kept_leaves.extend(part[check.feasible])
         kept_values.extend(values[start : start + chunk][check.feasible].tolist())
     if not kept_values:

@@ -249,3 +249,48 @@ def test_a_tolerance_vertex_without_a_verified_static_point_is_never_robustly_fe
     check, _ = robust_screen(evaluator, groups, 0.05)
     assert not check.feasible[curved].any()
     np.testing.assert_array_equal(check.feasible[~curved], honest.feasible[~curved])
+
+
+def _kernel_failing_off_nominal(real):
+    """The kernel fallback, failing wherever a stiffness factor is not 1 (the tolerance
+    vertices) and solving the nominal designs as the real one does."""
+
+    def kernel(layout, tables, choice, factor):
+        points, solved = real(layout, tables, choice, factor)
+        off = np.any(np.asarray(factor) != 1.0, axis=1)
+        points = np.where(off[:, None], np.nan, points)
+        return points, solved & ~off
+
+    return kernel
+
+
+def test_a_robust_verdict_left_open_by_a_vertex_is_unjudged_and_solve_does_not_claim_optimal(
+    monkeypatch,
+):
+    """Nominal points verified, every curve vertex unsettled: the robust screen calls those
+    designs unjudged (not robust, not proven non-robust), and the robust solve neither claims
+    ``optimal`` nor returns a design it could not verify."""
+    problem = _flat_problem()
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    groups = _every_design(space)
+    curved = evaluator.candidates.has_curve(space.mount_indices(groups)).any(axis=1)
+    honest = solve(problem, robust=0.05)
+    assert honest.status == "optimal"
+    monkeypatch.setattr(statics, "_NEWTON_ITERATIONS", 0)
+    monkeypatch.setattr(statics, "_SECANT_ITERATIONS", 1)  # every curve point to the kernel
+    monkeypatch.setattr(
+        statics, "kernel_points", _kernel_failing_off_nominal(statics.kernel_points)
+    )
+    nominal = evaluator.screen(groups)
+    assert not nominal.unjudged.any()  # the nominal points are the kernel's, verified
+    check, _ = evaluator.robust_screen(groups, 0.05)
+    alive = nominal.feasible & curved
+    assert alive.any()
+    assert check.unjudged[alive].all() and not check.feasible[alive].any()
+    assert not check.unjudged[~curved].any()
+    result = solve(problem, robust=0.05)
+    assert result.search["unjudged"] > 0
+    assert result.status != "optimal" and result.search["proven"] is False
+    if result.status == "feasible":  # a design robust without a curve vertex, not proven best
+        assert result.objective >= honest.objective * (1 - 1e-12)
