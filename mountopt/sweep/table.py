@@ -92,6 +92,7 @@ _RESERVED = {
     "tilt_ok",
     "response_ok",
     "decoupling_ok",
+    "static_verified",
 }
 
 
@@ -393,6 +394,8 @@ def _columns(plan: SweepPlan, space: DesignSpace) -> list[str]:
     cols += ["tilt_ok", "response_ok"]
     if plan.problem.design.min_decoupling is not None:
         cols.append("decoupling_ok")
+    if _has_curves(space):
+        cols.append("static_verified")
     return cols
 
 
@@ -403,6 +406,12 @@ def _has_floor(problem: Problem) -> bool:
 def _has_decoupling(problem: Problem) -> bool:
     design = problem.design
     return design.min_decoupling is not None or design.objective == "decoupling"
+
+
+def _has_curves(space: DesignSpace) -> bool:
+    """Some candidate has a force-deflection curve: its static point is iterated, and a design
+    whose point is not verified is neither feasible nor infeasible (column ``static_verified``)."""
+    return any(c.force_deflection is not None for m in space.mounts for c in m.candidates)
 
 
 def _has_prices(space: DesignSpace) -> bool:
@@ -558,6 +567,9 @@ def _evaluate_chunk(plan: SweepPlan, index: int) -> pa.Table:
     columns["response_ok"] = response_ok
     if design.min_decoupling is not None:
         columns["decoupling_ok"] = screen.decoupling_ok
+    if _has_curves(ctx.space):
+        unjudged = np.zeros(count, bool) if screen.unjudged is None else screen.unjudged
+        columns["static_verified"] = ~unjudged  # False: feasible is False, not a verdict
     return pa.table(
         {
             k: (v if isinstance(v, pa.Array) else pa.array(np.ascontiguousarray(v)))

@@ -123,7 +123,7 @@ def test_with_newton_and_the_secant_off_every_design_gets_the_kernels_point(monk
 FLAT = [[0.0, 0.0], [0.002, 2000.0], [0.004, 2000.001], [0.006, 2000.002], [0.008, 8000.0]]
 
 
-def _flat_problem(design: dict | None = None):
+def _flat_problem(design: dict | None = None, curve: bool = True):
     types = [
         {
             "name": "F",
@@ -155,6 +155,8 @@ def _flat_problem(design: dict | None = None):
         speed_range=[25.0, 50.0],
         design=design or {"objective": "transmissibility"},
     )
+    if not curve:
+        del types[0]["force_deflection"]
     catalog = Catalog.from_data([("t.toml", {"family": "T", "types": types})])
     return load_problem_dict(data, catalog=catalog)
 
@@ -294,3 +296,26 @@ def test_a_robust_verdict_left_open_by_a_vertex_is_unjudged_and_solve_does_not_c
     assert result.status != "optimal" and result.search["proven"] is False
     if result.status == "feasible":  # a design robust without a curve vertex, not proven best
         assert result.objective >= honest.objective * (1 - 1e-12)
+
+
+def test_the_sweep_table_says_which_static_points_are_not_verified(monkeypatch):
+    """A design the kernel could not settle is ``feasible`` False with ``static_verified``
+    False (left open, not judged infeasible); every other row is verified and keeps the
+    honest table's values. Linear-only spaces carry no such column."""
+    from mountopt import sweep
+
+    problem = _flat_problem()
+    honest = sweep(problem, progress=False, yes=True)
+    assert honest["static_verified"].all()
+    monkeypatch.setattr(statics, "_NEWTON_ITERATIONS", 0)
+    monkeypatch.setattr(statics, "_SECANT_ITERATIONS", 1)  # every curve point to the kernel
+    monkeypatch.setattr(statics, "kernel_points", _failing_kernel)
+    table = sweep(problem, progress=False, yes=True)
+    curved = (table[["M1", "M2", "M3", "M4"]] == "F").any(axis=1).to_numpy()
+    assert curved.any() and (~curved).any()
+    assert not table["static_verified"][curved].any()
+    assert not table["feasible"][curved].any()
+    assert table["static_verified"][~curved].all()
+    np.testing.assert_array_equal(table["feasible"][~curved], honest["feasible"][~curved])
+    linear = _flat_problem(curve=False)
+    assert "static_verified" not in sweep(linear, progress=False, yes=True).columns
