@@ -283,7 +283,9 @@ def feasible_share(
     dict
         ``tolerance``, ``samples`` (uniform draws), ``corners`` (vertices included),
         ``corners_feasible``, ``feasible_share`` over draws and corners together [-], and
-        ``uniform_share`` over the draws alone [-].
+        ``uniform_share`` over the draws alone [-], and ``unjudged``: the mount sets whose
+        static point was not verified (curve types, very rare), counted as not feasible, so
+        with any the shares are lower bounds.
     """
     m = len(evaluator.space.mounts)
     rng = np.random.default_rng(seed)
@@ -292,12 +294,14 @@ def feasible_share(
     corners = 1.0 - tolerance + 2.0 * tolerance * vertices
     factors = np.vstack([draws, corners])
     ok = np.empty(len(factors), dtype=bool)
+    unjudged = np.zeros(len(factors), dtype=bool)
     choice = np.atleast_2d(group_choice)
     for start in range(0, len(factors), BATCH):
         part = factors[start : start + BATCH]
-        ok[start : start + len(part)] = evaluator.screen(
-            np.repeat(choice, len(part), axis=0), part, frequencies=False
-        ).feasible
+        screen = evaluator.screen(np.repeat(choice, len(part), axis=0), part, frequencies=False)
+        ok[start : start + len(part)] = screen.feasible
+        if screen.unjudged is not None:
+            unjudged[start : start + len(part)] = screen.unjudged
     return {
         "tolerance": tolerance,
         "samples": samples,
@@ -305,4 +309,5 @@ def feasible_share(
         "corners_feasible": int(ok[samples:].sum()),
         "feasible_share": float(ok.mean()),
         "uniform_share": float(ok[:samples].mean()) if samples else None,
+        "unjudged": int(unjudged.sum()),
     }

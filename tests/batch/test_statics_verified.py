@@ -319,3 +319,27 @@ def test_the_sweep_table_says_which_static_points_are_not_verified(monkeypatch):
     np.testing.assert_array_equal(table["feasible"][~curved], honest["feasible"][~curved])
     linear = _flat_problem(curve=False)
     assert "static_verified" not in sweep(linear, progress=False, yes=True).columns
+
+
+def test_the_yield_counts_the_mount_sets_it_could_not_judge(monkeypatch):
+    """``feasible_share`` of a curve design: every draw judged normally (``unjudged`` 0);
+    with the kernel failing off nominal, every draw and corner is unjudged, none counted
+    feasible, and the count says so."""
+    from mountopt.batch.tolerance import feasible_share
+
+    problem = _flat_problem()
+    space = design_space(problem)
+    evaluator = BatchEvaluator(space)
+    groups = _every_design(space)
+    curved = evaluator.candidates.has_curve(space.mount_indices(groups)).any(axis=1)
+    design = groups[np.flatnonzero(curved & evaluator.screen(groups).feasible)[0]]
+    honest = feasible_share(evaluator, design, 0.05, samples=50)
+    assert honest["unjudged"] == 0 and honest["feasible_share"] > 0
+    monkeypatch.setattr(statics, "_NEWTON_ITERATIONS", 0)
+    monkeypatch.setattr(statics, "_SECANT_ITERATIONS", 1)
+    monkeypatch.setattr(
+        statics, "kernel_points", _kernel_failing_off_nominal(statics.kernel_points)
+    )
+    share = feasible_share(evaluator, design, 0.05, samples=50)
+    assert share["unjudged"] == 50 + share["corners"]
+    assert share["feasible_share"] == 0.0
