@@ -42,6 +42,14 @@ def robust_margins(
     out: dict[str, Any] = {"tolerance": tolerance, "static_scenarios": check.vertices}
     out.update(check.describe())
     speed = evaluator.study.speed_range_hz
+    windows = evaluator.isolation_windows
+    if speed is None and windows:  # several forcing ranges: one window each
+        f_soft, f_stiff = soft.frequency_hz[0], stiff.frequency_hz[0]
+        # a mode's frequency lies in [f_soft, f_stiff] over the box (Loewner order); its gap
+        # to a window is how far that interval stays below or above it
+        gaps = [np.maximum(lo - f_stiff, f_soft - hi) for lo, hi in windows]
+        out["windows_hz"] = [[float(lo), float(hi)] for lo, hi in windows]
+        out["guaranteed_margin_hz"] = float(np.min(gaps)) if len(f_soft) else None
     if speed is not None:
         lo = speed[0] / evaluator.study.isolation_ratio
         hi = speed[1] * evaluator.study.isolation_ratio

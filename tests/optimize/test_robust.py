@@ -187,3 +187,34 @@ def test_loads_of_one_axis_mounts_peak_at_a_vertex_of_the_tolerance_box():
         span = np.abs(corner).max()
         assert np.all(inner <= corner.max(axis=0) + 1e-9 * span)
         assert np.all(inner >= corner.min(axis=0) - 1e-9 * span)
+
+
+def test_the_guaranteed_margin_with_several_ranges_is_the_kernels_over_every_window():
+    """Two forcing ranges: ``margins.robust`` lists both windows and the guaranteed margin is
+    the least gap between a mode's frequency interval over the box (the kernel at every
+    stiffness ×0.85 and ×1.15, Loewner order) and any window [f_lo/√2, f_hi·√2], computed
+    here from the ranges by hand."""
+    from mountopt import Problem
+
+    data = box_problem(objective="cost", types=PRICED).to_dict()
+    data["operation"] = [
+        {"name": "low", "speed_range": [25.0, 35.0]},
+        {"name": "high", "speed_range": [50.0, 60.0]},
+    ]
+    problem = Problem.from_dict(data, base_dir=".")
+    result = solve(problem, robust=0.15)
+    assert result.status == "optimal"
+    robust = result.margins["robust"]
+    r = np.sqrt(2.0)
+    windows = [(25.0 / r, 35.0 * r), (50.0 / r, 60.0 * r)]
+    np.testing.assert_allclose(robust["windows_hz"], windows, rtol=1e-12)
+    soft, stiff = (
+        np.array([mode.frequency_hz for mode in analyze_study(study).modes])
+        for study in (
+            build_study(problem, types=_scaled_types(problem, result, f)) for f in (0.85, 1.15)
+        )
+    )
+    gap = min(np.min(np.maximum(lo - stiff, soft - hi)) for lo, hi in windows)
+    assert gap > 0  # robustly isolated
+    # the engine's frequencies against the kernel's: both eigvalsh of the same matrices
+    np.testing.assert_allclose(robust["guaranteed_margin_hz"], gap, rtol=1e-8, atol=1e-9)
