@@ -265,7 +265,10 @@ def render_solve(result, console: Console) -> None:
     colour = {"optimal": "green", "feasible": "yellow", "infeasible": "red"}.get(
         result.status, "yellow"
     )  # time_limit: nothing proven
-    console.print(f"[bold {colour}]{result.status}[/bold {colour}]: {escape(result.message)}")
+    label = result.status
+    if result.status == "infeasible" and result.search.get("proven") is False:
+        label += " (not proven)"  # e.g. designs left unjudged, positions not searched
+    console.print(f"[bold {colour}]{label}[/bold {colour}]: {escape(result.message)}")
     if result.infeasibility is not None:
         inf = result.infeasibility
         console.print(f"constraint that cannot be met: {inf.constraint}")

@@ -343,3 +343,23 @@ def test_the_yield_counts_the_mount_sets_it_could_not_judge(monkeypatch):
     share = feasible_share(evaluator, design, 0.05, samples=50)
     assert share["unjudged"] == 50 + share["corners"]
     assert share["feasible_share"] == 0.0
+
+
+def test_no_verified_design_with_designs_unjudged_is_not_called_proven_infeasible(monkeypatch):
+    """Every linear-only design breaks the deflection limit (4 mm on 5·10⁵ N/m under 2 kN >
+    3 mm) and every design with the curve type is left unjudged (kernel failing): nothing is
+    proven, so ``search.proven`` is false and the text view says "infeasible (not proven)"."""
+    from rich.console import Console
+
+    from mountopt.report.tables import render_solve
+
+    problem = _flat_problem({"objective": "transmissibility", "max_static_deflection": 0.003})
+    monkeypatch.setattr(statics, "_NEWTON_ITERATIONS", 0)
+    monkeypatch.setattr(statics, "_SECANT_ITERATIONS", 1)
+    monkeypatch.setattr(statics, "kernel_points", _failing_kernel)
+    result = solve(problem)
+    assert result.status == "infeasible" and not result.mounts
+    assert result.search["proven"] is False and result.search["unjudged"] > 0
+    console = Console(record=True, width=200)
+    render_solve(result, console)
+    assert console.export_text().startswith("infeasible (not proven): ")
