@@ -30,12 +30,18 @@ import random
 import subprocess
 import sys
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from scores import Stratum, pooled, wilson
 
 ROOT = Path(__file__).resolve().parents[2]
 MUTANTS = ROOT / "mutants"
 MUTMUT = [sys.executable, "-m", "mutmut"]
 EQUIVALENT = Path(__file__).with_name("equivalent.toml")
+SAMPLE = "sample.json"  # in mutants/: the randomly drawn mutants, with the seed of their draw
+FIRST = "first-verdicts.json"  # in mutants/: each mutant's first verdict
 
 #: The modules the issue asks to cover, in the order of priority.
 MODULES = (
@@ -84,9 +90,31 @@ def load_meta(path: str) -> dict:
     return json.loads(meta.read_text()) if meta.exists() else {"exit_code_by_key": {}}
 
 
-def reset(path: str, fresh: bool) -> list[str]:
+def load_json(name: str) -> dict:
+    path = MUTANTS / name
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def save_json(name: str, data: dict) -> None:
+    (MUTANTS / name).write_text(json.dumps(data, indent=1, sort_keys=True))
+
+
+def record_first_verdicts(paths: list[str]) -> dict[str, int]:
+    """Keep the first verdict ever given to each mutant (``mutants/first-verdicts.json``), so
+    the report can tell the mutants the suite killed from the survivors new tests killed."""
+    first = load_json(FIRST)
+    for path in paths:
+        for key, code in load_meta(path)["exit_code_by_key"].items():
+            if code not in NOT_RUN:
+                first.setdefault(key, code)
+    if MUTANTS.exists():
+        save_json(FIRST, first)
+    return first
+
+
+def reset(path: str, fresh: bool, only: set[str] | None = None) -> list[str]:
     """Forget the survivors (or, fresh, every verdict) of one file, so they run again; their
-    names."""
+    names. ``only``: forget only the survivors among these names."""
     meta_path = MUTANTS / (path + ".meta")
     if not meta_path.exists():
         return []
@@ -94,6 +122,8 @@ def reset(path: str, fresh: bool) -> list[str]:
     codes = meta["exit_code_by_key"]
     names = []
     for key, code in codes.items():
+        if only is not None and key not in only:
+            continue
         if code is not None and (fresh or code not in KILLED):
             codes[key] = None
             names.append(key)
@@ -119,33 +149,88 @@ def equivalents() -> dict[tuple[str, str, str], str]:
     return table
 
 
-def report(paths: list[str]) -> tuple[str, list[str]]:
-    """Markdown table of the scores and the list of unexplained survivors."""
-    known = equivalents()
-    rows = ["| module | mutants | killed | survived | equivalent | not run | score |",
-            "|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
-    open_survivors = []
-    for path in paths:
-        codes = load_meta(path)["exit_code_by_key"]
-        if not codes:
+@dataclass
+class Tally:
+    """The verdicts of one module's counted mutants (all of them when run in full, else the
+    random sample's)."""
+
+    mutants: int
+    counted: int = 0
+    killed_first: int = 0
+    killed_since: int = 0
+    equivalent: int = 0
+    open: int = 0
+    pending: int = 0  # in the sample, not yet run: counted as not killed
+
+
+def tally(path: str, first: dict[str, int], drawn: set[str], known, open_out: list) -> Tally:
+    """Count one module; append its unexplained survivors (with their diff) to ``open_out``."""
+    codes = load_meta(path)["exit_code_by_key"]
+    full = all(c not in NOT_RUN for c in codes.values())
+    t = Tally(mutants=len(codes))
+    for name, code in sorted(codes.items()):
+        if not full and name not in drawn:
             continue
-        killed = sum(c in KILLED for c in codes.values())
-        not_run = sum(c in NOT_RUN for c in codes.values())
-        survivors = [k for k, c in codes.items() if c not in KILLED and c not in NOT_RUN]
-        equivalent = 0
-        for name in survivors:
+        t.counted += 1
+        if code in NOT_RUN:
+            t.pending += 1
+        elif code in KILLED:
+            if first.get(name, code) in KILLED:
+                t.killed_first += 1
+            else:
+                t.killed_since += 1
+        else:
             removed, added = diff_of(name)
             if (path, removed, added) in known:
-                equivalent += 1
+                t.equivalent += 1
             else:
-                why = " (no selected test calls it)" if codes[name] in NO_TESTS else ""
-                open_survivors.append(f"{name}{why}\n    - {removed}\n    + {added}")
-        judged = len(codes) - not_run - equivalent
-        score = f"{100.0 * killed / judged:.1f} %" if judged else "–"
-        run = "full" if not not_run else f"sampled, {len(codes) - not_run} of {len(codes)}"
+                t.open += 1
+                why = " (no selected test calls it)" if code in NO_TESTS else ""
+                open_out.append(f"{name}{why}\n    - {removed}\n    + {added}")
+    return t
+
+
+def score_cells(t: Tally) -> tuple[str, str]:
+    """The score and its 95 % Wilson interval (none when every mutant was run)."""
+    judged = t.counted - t.equivalent
+    if not judged:
+        return "–", "–"
+    killed = t.killed_first + t.killed_since
+    score = f"{killed}/{judged} = {100.0 * killed / judged:.1f} %"
+    if t.counted == t.mutants and not t.pending:
+        return score, "exact (full run)"
+    lo, hi = wilson(killed, judged)
+    return score, f"[{100 * lo:.1f}, {100 * hi:.1f}] %"
+
+
+def report(paths: list[str]) -> tuple[str, list[str]]:
+    """Markdown table of the scores and the list of unexplained survivors."""
+    known, first, drawn = equivalents(), record_first_verdicts(paths), set(load_json(SAMPLE))
+    rows = ["| module | mutants | counted | killed by the suite | survivors killed since | "
+            "equivalent | open survivors | pending | score of non-equivalent | "
+            "95 % interval (Wilson) |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]  # fmt: skip
+    open_survivors: list[str] = []
+    strata = []
+    for path in paths:
+        t = tally(path, first, drawn, known, open_survivors)
+        if not t.counted:
+            continue
+        score, interval = score_cells(t)
+        run = "full" if t.counted == t.mutants else "sample"
         rows.append(
-            f"| `{path}` | {len(codes)} | {killed} | {len(survivors)} | {equivalent} | "
-            f"{not_run} | {score} ({run}) |"
+            f"| `{path}` | {t.mutants} | {t.counted} ({run}) | {t.killed_first} | "
+            f"{t.killed_since} | {t.equivalent} | {t.open} | {t.pending} | {score} | {interval} |"
+        )
+        strata.append(Stratum(t.mutants, t.counted, t.equivalent, t.killed_first + t.killed_since))
+    if any(s.judged for s in strata):
+        p, lo, hi = pooled(strata)
+        n = sum(s.sampled for s in strata)
+        rows.append(
+            f"\nPooled over the {len(strata)} modules above ({n} mutants counted of "
+            f"{sum(s.mutants for s in strata)}; stratified, weighted by each module's estimated "
+            f"non-equivalent mutants): **{100 * p:.1f} %**, 95 % interval "
+            f"[{100 * lo:.1f}, {100 * hi:.1f}] % (Wilson at the effective sample size)."
         )
     return "\n".join(rows), open_survivors
 
@@ -165,16 +250,27 @@ def generate(env: dict) -> None:
     subprocess.run(command, cwd=ROOT, env=env, check=False, capture_output=True)
 
 
-def sample(paths: list[str], size: int, seed: int, again: set[str]) -> list[str]:
-    """Per file, ``size`` of its mutants never run (not in ``again``), drawn with a fixed
-    seed."""
+def sample(paths: list[str], size: int, seed: int) -> list[str]:
+    """Per file, ``size`` more of its mutants drawn at random (a fixed seed) among those not
+    yet in the sample, whatever their verdict: the union of such draws is a simple random
+    sample of the file's mutants. Recorded in ``mutants/sample.json``; the names to run."""
     rng = random.Random(seed)
+    drawn = load_json(SAMPLE)
     names = []
     for path in paths:
         codes = load_meta(path)["exit_code_by_key"]
-        open_names = sorted(k for k, c in codes.items() if c in NOT_RUN and k not in again)
-        names += rng.sample(open_names, min(size, len(open_names)))
+        rest = sorted(k for k in codes if k not in drawn)
+        for name in rng.sample(rest, min(size, len(rest))):
+            drawn[name] = seed
+            if codes[name] in NOT_RUN:
+                names.append(name)
+    save_json(SAMPLE, drawn)
     return names
+
+
+def run_mutmut(names: list[str], env: dict) -> None:
+    command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", *names]
+    subprocess.run(command, cwd=ROOT, env=env, check=False)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -184,22 +280,35 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--report-only", action="store_true", help="print the scores only")
     parser.add_argument("--sample", type=int, help="mutants drawn per file (seeded)")
     parser.add_argument("--seed", type=int, default=0, help="seed of --sample")
+    parser.add_argument("--mutant", action="append", help="run this mutant (repeatable)")
     args = parser.parse_args(argv)
     paths = [str(Path(f)) for f in args.files] or list(MODULES)
     unknown = [p for p in paths if p not in MODULES]
     if unknown:
         print(f"not covered by the mutation configuration: {', '.join(unknown)}")
         return 2
-    env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONDONTWRITEBYTECODE="1")
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join([str(ROOT), str(Path(__file__).parent)]),
+        PYTHONDONTWRITEBYTECODE="1",
+        PYTEST_PLUGINS="mutation_order",  # fastest tests first in a mutant run
+    )
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
     if not args.report_only:
-        if args.sample is not None:
-            generate(env)
-        again = [name for path in paths for name in reset(path, args.fresh)]
-        names = [module_name(p) + ".*" for p in paths]
-        if args.sample is not None:  # the survivors and fresh ones asked for again, and a sample
-            names = again + sample(paths, args.sample, args.seed, set(again))
-        command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", *names]
-        subprocess.run(command, cwd=ROOT, env=env, check=False)
+        generate(env)
+        record_first_verdicts(paths)
+        if args.mutant:  # named mutants only (survivors of them forgotten first)
+            names = set(args.mutant)
+            again = [n for p in paths for n in reset(p, args.fresh, names)]
+            run_mutmut(sorted(names), env)
+        elif args.sample is not None:  # the sample's survivors again, and a new draw
+            drawn = set(load_json(SAMPLE))
+            again = [n for p in paths for n in reset(p, args.fresh, drawn)]
+            run_mutmut(again + sample(paths, args.sample, args.seed), env)
+        else:
+            for path in paths:
+                reset(path, args.fresh)
+            run_mutmut([module_name(p) + ".*" for p in paths], env)
     table, survivors = report(paths)
     print(table)
     if survivors:
