@@ -1,24 +1,33 @@
 """Mutation testing of the kernel and the optimiser with mutmut (`make mutate`; not in CI).
 
-    python tests/mutation/mutate.py [FILE ...] [--fresh] [--report-only] [--sample N [--seed S]]
+    python tests/mutation/mutate.py [FILE ...] [--fresh] [--report-only]
+                                    [--sample N [--seed S]] [--mutant NAME ...]
 
 FILE: source files to mutate (default: every module of ``MODULES`` below). The run is
 incremental: mutmut keeps its verdicts in ``mutants/`` and re-tests only the mutants of
 functions that changed; this driver also re-tests the survivors of the files asked for (a new
 test may kill them) unless ``--report-only``. ``--fresh`` forgets every verdict of those files.
 
-``--sample N`` runs, per file, N of its mutants drawn at random with a fixed seed (``--seed``,
-default 0) among those without a verdict: for a module too large to finish in the time at
-hand. The report then says "sampled" and counts the mutants not run; a sample's score is not
-the module's.
+``--sample N`` draws, per file, N more of its mutants at random (``random.Random(seed)``, over
+the sorted names not yet drawn, whatever their verdict) and runs those without a verdict,
+with the sample's survivors again. The drawn names are kept in ``mutants/sample.json``; the
+union of the draws of several seeds is a simple random sample of each file. ``--mutant``
+runs the named mutants (e.g. survivors a new test should kill); they count in a module's
+score only if the module was run in full or they were drawn.
 
 Each mutant runs only the tests that call the mutated function (mutmut's stats run finds
-them), in a forked child, niced, one at a time (the machine's 2 cores are shared).
+them), in a forked child, niced, one at a time (the machine's 2 cores are shared), fastest
+tests first (``mutation_order.py``; mutmut stops at the first failure).
 
-The report gives, per module, mutants, killed, survivors, those of the survivors listed in
-``equivalent.toml`` (with the reason each cannot change behaviour) and the score
-killed / (mutants − equivalent). A survivor that is neither killed nor listed is printed
-with its diff: kill it with a test, or list it with a reason.
+The report gives, per module: mutants; counted (all when every mutant has a verdict, else
+the random sample); of those, killed at their first run ("killed by the suite"), survivors
+killed since (first verdicts are kept in ``mutants/first-verdicts.json``), survivors listed
+in ``equivalent.toml`` (with the reason each cannot change behaviour), open survivors, and
+pending (drawn, not yet run: counted as not killed). The score is killed / (counted −
+equivalent); for a sample, with its 95 % Wilson interval on the module's score, and a
+pooled stratified estimate over the modules (``scores.py``). A sample's score is never the
+module's. A survivor that is neither killed nor listed is printed with its diff: kill it
+with a test, or list it with a reason.
 """
 
 from __future__ import annotations
@@ -297,18 +306,21 @@ def main(argv: list[str] | None = None) -> int:
     if not args.report_only:
         generate(env)
         record_first_verdicts(paths)
-        if args.mutant:  # named mutants only (survivors of them forgotten first)
-            names = set(args.mutant)
-            again = [n for p in paths for n in reset(p, args.fresh, names)]
-            run_mutmut(sorted(names), env)
-        elif args.sample is not None:  # the sample's survivors again, and a new draw
+        names: list[str] = []
+        if args.mutant:  # named mutants (their survivors forgotten first)
+            for path in paths:
+                reset(path, args.fresh, set(args.mutant))
+            names += sorted(set(args.mutant))
+        if args.sample is not None:  # the sample's survivors again, and a new draw
             drawn = set(load_json(SAMPLE))
-            again = [n for p in paths for n in reset(p, args.fresh, drawn)]
-            run_mutmut(again + sample(paths, args.sample, args.seed), env)
-        else:
+            names += [n for p in paths for n in reset(p, args.fresh, drawn)]
+            names += sample(paths, args.sample, args.seed)
+        if not args.mutant and args.sample is None:
             for path in paths:
                 reset(path, args.fresh)
-            run_mutmut([module_name(p) + ".*" for p in paths], env)
+            names = [module_name(p) + ".*" for p in paths]
+        if names:
+            run_mutmut(sorted(set(names)), env)
     table, survivors = report(paths)
     print(table)
     if survivors:
