@@ -72,6 +72,7 @@ MODULES = (
     "mountopt/dynamics/excitation.py",
     "mountopt/dynamics/inclination.py",
     "mountopt/batch/candidates.py",
+    "mountopt/batch/condensed.py",
     "mountopt/batch/engine.py",
     "mountopt/batch/layout.py",
     "mountopt/batch/modes.py",
