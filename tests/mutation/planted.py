@@ -38,6 +38,7 @@ class Planted:
     old: str
     new: str
     tests: tuple[str, ...]
+    module: str | None = None  # the file (a mutmut mutant's), when the text is not unique
 
 
 BUGS = (
@@ -264,7 +265,11 @@ FRESH = (
 KNOWN_FAILING: tuple[str, ...] = ()
 
 
-def locate(text: str, tree: Path) -> Path | None:
+def locate(text: str, tree: Path, module: str | None = None) -> Path | None:
+    """The one file holding ``text`` (once, when ``module`` names the file to look in)."""
+    if module is not None:
+        path = tree / module
+        return path if path.exists() and path.read_text().count(text) == 1 else None
     hits = [p for p in (tree / "mountopt").rglob("*.py") if text in p.read_text()]
     return hits[0] if len(hits) == 1 else None
 
@@ -279,7 +284,7 @@ def check(bug: Planted) -> str:
     with tempfile.TemporaryDirectory(prefix="planted-") as tmp:
         tree = Path(tmp)
         copy_tree(tree)
-        path = locate(bug.old, tree)
+        path = locate(bug.old, tree, bug.module)
         if path is None:
             return "code changed"
         path.write_text(path.read_text().replace(bug.old, bug.new, 1))
@@ -302,7 +307,8 @@ def mutant_bug(name: str, tests: list[str]) -> Planted:
     from mutate import diff_of  # the driver's reading of `mutmut show`
 
     removed, added = diff_of(name)
-    return Planted(name, removed, added, tuple(tests))
+    module = name.split(".x", 1)[0].replace(".", "/") + ".py"  # mountopt.a.b.x_f__mutmut_1
+    return Planted(name, removed, added, tuple(tests), module)
 
 
 def main(argv: list[str] | None = None) -> int:
