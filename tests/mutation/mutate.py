@@ -86,6 +86,9 @@ MODULES = (
 #: mutmut's exit codes of a mutant whose tests failed, or ran out of their CPU-time limit (a
 #: multiple of the clean run's, so the load does not cause it: mutmut counts it as killed).
 KILLED = {1, 3, 24, -24, 36, 152, 255}
+#: Of those, the CPU-time limit: (clean time of its tests + 1 s) x 15 x 2 (mutmut's
+#: timeout_multiplier and timeout_constant), a hang or a slowdown of more than 30x.
+TIMEOUT = {24, -24, 36, 152, 255}
 NO_TESTS = {5, 33}  # no selected test calls the mutated function: counted as surviving
 SURVIVED = 0
 NOT_RUN = {None, 2}
@@ -171,6 +174,7 @@ class Tally:
     equivalent: int = 0
     open: int = 0
     pending: int = 0  # in the sample, not yet run: counted as not killed
+    timeout: int = 0  # of the killed, by the CPU-time limit
 
 
 def tally(path: str, first: dict[str, int], drawn: set[str], known, open_out: list) -> Tally:
@@ -185,6 +189,7 @@ def tally(path: str, first: dict[str, int], drawn: set[str], known, open_out: li
         if code in NOT_RUN:
             t.pending += 1
         elif code in KILLED:
+            t.timeout += code in TIMEOUT
             if first.get(name, code) in KILLED:
                 t.killed_first += 1
             else:
@@ -229,7 +234,8 @@ def report(paths: list[str]) -> tuple[str, list[str]]:
         score, interval = score_cells(t)
         run = "full" if t.counted == t.mutants else "sample"
         rows.append(
-            f"| `{path}` | {t.mutants} | {t.counted} ({run}) | {t.killed_first} | "
+            f"| `{path}` | {t.mutants} | {t.counted} ({run}) | {t.killed_first}"
+            f"{f' ({t.timeout} by the time limit)' if t.timeout else ''} | "
             f"{t.killed_since} | {t.equivalent} | {t.open} | {t.pending} | {score} | {interval} |"
         )
         strata.append(Stratum(t.mutants, t.counted, t.equivalent, t.killed_first + t.killed_since))
