@@ -52,3 +52,37 @@ def test_the_yield_of_vertices_alone_has_no_uniform_share():
     got = tolerance.feasible_share(evaluator, np.array([1, 0, 1, 2]), 0.2, samples=0)
     assert got["uniform_share"] is None
     assert got["feasible_share"] == got["corners_feasible"] / 16
+
+
+def test_the_evaluators_yield_is_the_tolerance_modules():
+    evaluator = BatchEvaluator(design_space(box_problem()))
+    choice = np.array([0, 2, 0, 1])
+    direct = tolerance.feasible_share(evaluator, choice, 0.25, samples=30, seed=9)
+    assert evaluator.feasible_share(choice, 0.25, 30, 9) == direct
+    assert evaluator.feasible_share(choice, 0.25, 30, 10) != direct  # the seed is passed on
+
+
+def test_operating_stiffness_and_floor_force_are_the_screens_and_the_running_responses():
+    # The per-mount static state of operating_stiffness against the screen's (both from
+    # batch/statics: exactly the same floats), and floor_force against running_responses
+    # with and without a chunk and a given screen (the kernel check of running_responses is
+    # batch/test_ranges_mutants.py).
+    evaluator = BatchEvaluator(design_space(box_problem()))
+    choices = np.array(list(itertools.product(range(3), repeat=4)))[::4]
+    screen = evaluator.screen(choices)
+    mounts = evaluator.space.mount_indices(choices)
+    scale = np.linspace(0.8, 1.2, 4)
+    stiffness, load, compression = evaluator.operating_stiffness(mounts)
+    np.testing.assert_array_equal(load, screen.load)
+    np.testing.assert_array_equal(compression, screen.compression)
+    assert stiffness.shape == (len(choices), 4, 6)
+    assert evaluator.last_static.shape[0] == len(choices)
+    scaled = evaluator.screen(choices, scale)
+    _, load_s, _ = evaluator.operating_stiffness(mounts, np.tile(scale, (len(choices), 1)))
+    np.testing.assert_array_equal(load_s, scaled.load)
+    assert not np.array_equal(load_s, load)
+    reference = evaluator.running_responses(choices).floor_force
+    assert np.all(np.isfinite(reference))
+    np.testing.assert_array_equal(evaluator.floor_force(choices), reference)
+    np.testing.assert_array_equal(evaluator.floor_force(choices, 3), reference)
+    np.testing.assert_array_equal(evaluator.floor_force(choices, screen=screen), reference)
