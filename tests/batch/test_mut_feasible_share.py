@@ -60,6 +60,9 @@ def test_the_evaluators_yield_is_the_tolerance_modules():
     direct = tolerance.feasible_share(evaluator, choice, 0.25, samples=30, seed=9)
     assert evaluator.feasible_share(choice, 0.25, 30, 9) == direct
     assert evaluator.feasible_share(choice, 0.25, 30, 10) != direct  # the seed is passed on
+    # the same defaults (1000 draws, seed 0) on both
+    defaults = tolerance.feasible_share(evaluator, choice, 0.25)
+    assert evaluator.feasible_share(choice, 0.25) == defaults
 
 
 def test_operating_stiffness_and_floor_force_are_the_screens_and_the_running_responses():
