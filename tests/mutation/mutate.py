@@ -321,6 +321,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.sample is not None:  # the sample's survivors again, and a new draw
             drawn = set(load_json(SAMPLE))
             names += [n for p in paths for n in reset(p, args.fresh, drawn)]
+            names += [  # drawn before, not yet run (a run stopped early)
+                k
+                for p in paths
+                for k, c in load_meta(p)["exit_code_by_key"].items()
+                if k in drawn and c in NOT_RUN
+            ]
             names += sample(paths, args.sample, args.seed)
         if not args.mutant and args.sample is None:
             for path in paths:
