@@ -1,0 +1,78 @@
+"""The mutation report's counting (``tests/mutation/mutate.py``): which mutants a sampled
+module's score counts, killed first or since, equivalent, open and pending."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "mutation"))
+import mutate
+from scores import wilson
+
+MOD = "mountopt/dynamics/fake.py"
+
+
+def _setup(tmp_path, monkeypatch, codes, drawn, first):
+    (tmp_path / "mountopt/dynamics").mkdir(parents=True)
+    (tmp_path / (MOD + ".meta")).write_text(json.dumps({"exit_code_by_key": codes}))
+    (tmp_path / mutate.SAMPLE).write_text(json.dumps(dict.fromkeys(drawn, 1)))
+    (tmp_path / mutate.FIRST).write_text(json.dumps(first))
+    monkeypatch.setattr(mutate, "MUTANTS", tmp_path)
+    # the survivors' diffs: "eq" ones match an equivalent.toml entry
+    monkeypatch.setattr(mutate, "diff_of", lambda name: ("old", "eq" if "eq" in name else name))
+    known = {(MOD, "old", "eq"): "reason"}
+    return known
+
+
+def test_a_sampled_module_counts_its_drawn_mutants_only(tmp_path, monkeypatch):
+    codes = {
+        "k1": 1, "k2": 1, "t1": -24, "since": 1, "eq1": 0, "open1": 0, "none1": 33,
+        "pend": None, "undrawn_killed": 1, "undrawn_open": 0, "never": None,
+    }  # fmt: skip
+    drawn = ["k1", "k2", "t1", "since", "eq1", "open1", "none1", "pend"]
+    first = {"since": 0}  # survived at its first run, killed since
+    known = _setup(tmp_path, monkeypatch, codes, drawn, first)
+    first = mutate.record_first_verdicts([MOD])
+    assert first["since"] == 0 and first["k1"] == 1 and "pend" not in first
+    out: list[str] = []
+    t = mutate.tally(MOD, first, set(drawn), known, out)
+    assert (t.mutants, t.counted) == (11, 8)
+    assert (t.killed_first, t.killed_since, t.timeout) == (3, 1, 1)
+    assert (t.equivalent, t.open, t.pending) == (1, 2, 1)
+    assert len(out) == 2 and any("no selected test calls it" in line for line in out)
+    score, interval = mutate.score_cells(t)
+    assert score == "4/7 = 57.1 %"  # pending counts as not killed
+    lo, hi = wilson(4, 7)
+    assert interval == f"[{100 * lo:.1f}, {100 * hi:.1f}] %"
+
+
+def test_a_module_run_in_full_counts_every_mutant_exactly(tmp_path, monkeypatch):
+    codes = {"a": 1, "b": 1, "c": 0, "eq": 0}
+    known = _setup(tmp_path, monkeypatch, codes, ["a"], {})
+    t = mutate.tally(MOD, mutate.record_first_verdicts([MOD]), {"a"}, known, [])
+    assert (t.counted, t.killed_first, t.equivalent, t.open) == (4, 2, 1, 1)
+    assert mutate.score_cells(t) == ("2/3 = 66.7 %", "exact (full run)")
+
+
+def test_a_new_draw_takes_only_names_not_drawn_and_records_them(tmp_path, monkeypatch):
+    codes = {f"m{i}": (1 if i < 5 else None) for i in range(20)}
+    _setup(tmp_path, monkeypatch, codes, ["m0", "m7"], {})
+    run = mutate.sample([MOD], 6, seed=3)
+    drawn = json.loads((tmp_path / mutate.SAMPLE).read_text())
+    new = set(drawn) - {"m0", "m7"}
+    assert len(new) == 6 and len(drawn) == 8
+    assert set(run) == {n for n in new if codes[n] is None}  # a drawn verdict is reused
+    assert (
+        mutate.sample([MOD], 100, seed=4)
+        and len(json.loads((tmp_path / mutate.SAMPLE).read_text())) == 20
+    )
+
+
+@pytest.mark.parametrize("code", sorted(mutate.KILLED))
+def test_every_kill_code_is_killed_and_the_timeouts_are_among_them(code):
+    assert code not in mutate.NO_TESTS and code != mutate.SURVIVED
+    assert mutate.TIMEOUT <= mutate.KILLED
