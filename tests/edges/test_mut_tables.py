@@ -28,3 +28,18 @@ def test_integer_rows_are_stored_and_interpolated_as_floats():
     at = [12.5, 75.0, 199.0]
     for got, want in zip(ints.at(at), floats.at(at), strict=True):
         np.testing.assert_array_equal(got, want)
+
+
+def test_between_the_last_two_points_the_table_follows_its_interpolant_and_beyond_it_stays():
+    # scipy's PCHIP through the same points is the reference between the points; outside,
+    # the table holds its end values (DESIGN: tables are not extrapolated).
+    from scipy.interpolate import PchipInterpolator
+
+    f = np.array([10.0, 50.0, 200.0])
+    k = np.array([[1e5, 1e5, 2e5], [1.2e5, 1.2e5, 2.6e5], [1.5e5, 1.5e5, 3.3e5]])
+    table = PropertyTable.from_rows(f, k)
+    ref = PchipInterpolator(f, k, axis=0)
+    inside = np.array([60.0, 120.0, 199.0])
+    # the same interpolant on the same points: a few ulps
+    np.testing.assert_allclose(table.at(inside)[0], ref(inside), rtol=1e-14)
+    np.testing.assert_allclose(table.at([5.0, 400.0])[0], k[[0, -1]], rtol=1e-14)
