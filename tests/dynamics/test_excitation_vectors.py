@@ -60,3 +60,16 @@ def test_a_moment_on_held_rotations_keeps_the_kept_ones():
     # kept per body: x, z, ry -> the ry column of body 1 is position 5; rx, rz drop out
     load = moment_load(_model(("x", "z", "ry")), 1, np.array([7.0, 8.0, 9.0]))
     np.testing.assert_array_equal(load, [0, 0, 0, 0, 0, 8.0, 0, 0, 0])
+
+
+def test_a_torque_excitation_loads_its_body_rotations_with_its_vector():
+    from mountopt.dynamics.excitation import HarmonicExcitation
+
+    torque = HarmonicExcitation(
+        "crank", "torque", 1, np.zeros(3), np.array([0.0, 0.0, 1.0]), order=2.0, amplitude=50.0
+    )
+    load = torque.unit_load(_model())
+    expected = np.zeros(18, dtype=complex)
+    expected[6 + 5] = 1.0  # body 1, rz: per unit amplitude [N m per N m]
+    np.testing.assert_array_equal(load, expected)
+    assert load.dtype == complex
