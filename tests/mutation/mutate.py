@@ -1,24 +1,33 @@
 """Mutation testing of the kernel and the optimiser with mutmut (`make mutate`; not in CI).
 
-    python tests/mutation/mutate.py [FILE ...] [--fresh] [--report-only] [--sample N [--seed S]]
+    python tests/mutation/mutate.py [FILE ...] [--fresh] [--report-only]
+                                    [--sample N [--seed S]] [--mutant NAME ...]
 
 FILE: source files to mutate (default: every module of ``MODULES`` below). The run is
 incremental: mutmut keeps its verdicts in ``mutants/`` and re-tests only the mutants of
 functions that changed; this driver also re-tests the survivors of the files asked for (a new
 test may kill them) unless ``--report-only``. ``--fresh`` forgets every verdict of those files.
 
-``--sample N`` runs, per file, N of its mutants drawn at random with a fixed seed (``--seed``,
-default 0) among those without a verdict: for a module too large to finish in the time at
-hand. The report then says "sampled" and counts the mutants not run; a sample's score is not
-the module's.
+``--sample N`` draws, per file, N more of its mutants at random (``random.Random(seed)``, over
+the sorted names not yet drawn, whatever their verdict) and runs those without a verdict,
+with the sample's survivors again. The drawn names are kept in ``mutants/sample.json``; the
+union of the draws of several seeds is a simple random sample of each file. ``--mutant``
+runs the named mutants (e.g. survivors a new test should kill); they count in a module's
+score only if the module was run in full or they were drawn.
 
 Each mutant runs only the tests that call the mutated function (mutmut's stats run finds
-them), in a forked child, niced, one at a time (the machine's 2 cores are shared).
+them), in a forked child, niced, one at a time (the machine's 2 cores are shared), fastest
+tests first (``mutation_order.py``; mutmut stops at the first failure).
 
-The report gives, per module, mutants, killed, survivors, those of the survivors listed in
-``equivalent.toml`` (with the reason each cannot change behaviour) and the score
-killed / (mutants − equivalent). A survivor that is neither killed nor listed is printed
-with its diff: kill it with a test, or list it with a reason.
+The report gives, per module: mutants; counted (all when every mutant has a verdict, else
+the random sample); of those, killed at their first run ("killed by the suite"), survivors
+killed since (first verdicts are kept in ``mutants/first-verdicts.json``), survivors listed
+in ``equivalent.toml`` (with the reason each cannot change behaviour), open survivors, and
+pending (drawn, not yet run: counted as not killed). The score is killed / (counted −
+equivalent); for a sample, with its 95 % Wilson interval on the module's score, and a
+pooled stratified estimate over the modules (``scores.py``). A sample's score is never the
+module's. A survivor that is neither killed nor listed is printed with its diff: kill it
+with a test, or list it with a reason.
 """
 
 from __future__ import annotations
@@ -30,12 +39,18 @@ import random
 import subprocess
 import sys
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from scores import Stratum, pooled, wilson
 
 ROOT = Path(__file__).resolve().parents[2]
 MUTANTS = ROOT / "mutants"
 MUTMUT = [sys.executable, "-m", "mutmut"]
 EQUIVALENT = Path(__file__).with_name("equivalent.toml")
+SAMPLE = "sample.json"  # in mutants/: the randomly drawn mutants, with the seed of their draw
+FIRST = "first-verdicts.json"  # in mutants/: each mutant's first verdict
 
 #: The modules the issue asks to cover, in the order of priority.
 MODULES = (
@@ -57,6 +72,7 @@ MODULES = (
     "mountopt/dynamics/excitation.py",
     "mountopt/dynamics/inclination.py",
     "mountopt/batch/candidates.py",
+    "mountopt/batch/condensed.py",
     "mountopt/batch/engine.py",
     "mountopt/batch/layout.py",
     "mountopt/batch/modes.py",
@@ -70,6 +86,9 @@ MODULES = (
 #: mutmut's exit codes of a mutant whose tests failed, or ran out of their CPU-time limit (a
 #: multiple of the clean run's, so the load does not cause it: mutmut counts it as killed).
 KILLED = {1, 3, 24, -24, 36, 152, 255}
+#: Of those, the CPU-time limit: (clean time of its tests + 1 s) x 15 x 2 (mutmut's
+#: timeout_multiplier and timeout_constant), a hang or a slowdown of more than 30x.
+TIMEOUT = {24, -24, 36, 152, 255}
 NO_TESTS = {5, 33}  # no selected test calls the mutated function: counted as surviving
 SURVIVED = 0
 NOT_RUN = {None, 2}
@@ -84,9 +103,31 @@ def load_meta(path: str) -> dict:
     return json.loads(meta.read_text()) if meta.exists() else {"exit_code_by_key": {}}
 
 
-def reset(path: str, fresh: bool) -> list[str]:
+def load_json(name: str) -> dict:
+    path = MUTANTS / name
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def save_json(name: str, data: dict) -> None:
+    (MUTANTS / name).write_text(json.dumps(data, indent=1, sort_keys=True))
+
+
+def record_first_verdicts(paths: list[str]) -> dict[str, int]:
+    """Keep the first verdict ever given to each mutant (``mutants/first-verdicts.json``), so
+    the report can tell the mutants the suite killed from the survivors new tests killed."""
+    first = load_json(FIRST)
+    for path in paths:
+        for key, code in load_meta(path)["exit_code_by_key"].items():
+            if code not in NOT_RUN:
+                first.setdefault(key, code)
+    if MUTANTS.exists():
+        save_json(FIRST, first)
+    return first
+
+
+def reset(path: str, fresh: bool, only: set[str] | None = None) -> list[str]:
     """Forget the survivors (or, fresh, every verdict) of one file, so they run again; their
-    names."""
+    names. ``only``: forget only the survivors among these names."""
     meta_path = MUTANTS / (path + ".meta")
     if not meta_path.exists():
         return []
@@ -94,6 +135,8 @@ def reset(path: str, fresh: bool) -> list[str]:
     codes = meta["exit_code_by_key"]
     names = []
     for key, code in codes.items():
+        if only is not None and key not in only:
+            continue
         if code is not None and (fresh or code not in KILLED):
             codes[key] = None
             names.append(key)
@@ -119,33 +162,91 @@ def equivalents() -> dict[tuple[str, str, str], str]:
     return table
 
 
-def report(paths: list[str]) -> tuple[str, list[str]]:
-    """Markdown table of the scores and the list of unexplained survivors."""
-    known = equivalents()
-    rows = ["| module | mutants | killed | survived | equivalent | not run | score |",
-            "|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
-    open_survivors = []
-    for path in paths:
-        codes = load_meta(path)["exit_code_by_key"]
-        if not codes:
+@dataclass
+class Tally:
+    """The verdicts of one module's counted mutants (all of them when run in full, else the
+    random sample's)."""
+
+    mutants: int
+    counted: int = 0
+    killed_first: int = 0
+    killed_since: int = 0
+    equivalent: int = 0
+    open: int = 0
+    pending: int = 0  # in the sample, not yet run: counted as not killed
+    timeout: int = 0  # of the killed, by the CPU-time limit
+
+
+def tally(path: str, first: dict[str, int], drawn: set[str], known, open_out: list) -> Tally:
+    """Count one module; append its unexplained survivors (with their diff) to ``open_out``."""
+    codes = load_meta(path)["exit_code_by_key"]
+    full = all(c not in NOT_RUN for c in codes.values())
+    t = Tally(mutants=len(codes))
+    for name, code in sorted(codes.items()):
+        if not full and name not in drawn:
             continue
-        killed = sum(c in KILLED for c in codes.values())
-        not_run = sum(c in NOT_RUN for c in codes.values())
-        survivors = [k for k, c in codes.items() if c not in KILLED and c not in NOT_RUN]
-        equivalent = 0
-        for name in survivors:
+        t.counted += 1
+        if code in NOT_RUN:
+            t.pending += 1
+        elif code in KILLED:
+            t.timeout += code in TIMEOUT
+            if first.get(name, code) in KILLED:
+                t.killed_first += 1
+            else:
+                t.killed_since += 1
+        else:
             removed, added = diff_of(name)
             if (path, removed, added) in known:
-                equivalent += 1
+                t.equivalent += 1
             else:
-                why = " (no selected test calls it)" if codes[name] in NO_TESTS else ""
-                open_survivors.append(f"{name}{why}\n    - {removed}\n    + {added}")
-        judged = len(codes) - not_run - equivalent
-        score = f"{100.0 * killed / judged:.1f} %" if judged else "–"
-        run = "full" if not not_run else f"sampled, {len(codes) - not_run} of {len(codes)}"
+                t.open += 1
+                why = " (no selected test calls it)" if code in NO_TESTS else ""
+                open_out.append(f"{name}{why}\n    - {removed}\n    + {added}")
+    return t
+
+
+def score_cells(t: Tally) -> tuple[str, str]:
+    """The score and its 95 % Wilson interval (none when every mutant was run)."""
+    judged = t.counted - t.equivalent
+    if not judged:
+        return "–", "–"
+    killed = t.killed_first + t.killed_since
+    score = f"{killed}/{judged} = {100.0 * killed / judged:.1f} %"
+    if t.counted == t.mutants and not t.pending:
+        return score, "exact (full run)"
+    lo, hi = wilson(killed, judged)
+    return score, f"[{100 * lo:.1f}, {100 * hi:.1f}] %"
+
+
+def report(paths: list[str]) -> tuple[str, list[str]]:
+    """Markdown table of the scores and the list of unexplained survivors."""
+    known, first, drawn = equivalents(), record_first_verdicts(paths), set(load_json(SAMPLE))
+    rows = ["| module | mutants | counted | killed by the suite | survivors killed since | "
+            "equivalent | open survivors | pending | score of non-equivalent | "
+            "95 % interval (Wilson) |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]  # fmt: skip
+    open_survivors: list[str] = []
+    strata = []
+    for path in paths:
+        t = tally(path, first, drawn, known, open_survivors)
+        if not t.counted:
+            continue
+        score, interval = score_cells(t)
+        run = "full" if t.counted == t.mutants else "sample"
         rows.append(
-            f"| `{path}` | {len(codes)} | {killed} | {len(survivors)} | {equivalent} | "
-            f"{not_run} | {score} ({run}) |"
+            f"| `{path}` | {t.mutants} | {t.counted} ({run}) | {t.killed_first}"
+            f"{f' ({t.timeout} by the time limit)' if t.timeout else ''} | "
+            f"{t.killed_since} | {t.equivalent} | {t.open} | {t.pending} | {score} | {interval} |"
+        )
+        strata.append(Stratum(t.mutants, t.counted, t.equivalent, t.killed_first + t.killed_since))
+    if any(s.judged for s in strata):
+        p, lo, hi = pooled(strata)
+        n = sum(s.sampled for s in strata)
+        rows.append(
+            f"\nPooled over the {len(strata)} modules above ({n} mutants counted of "
+            f"{sum(s.mutants for s in strata)}; stratified, weighted by each module's estimated "
+            f"non-equivalent mutants): **{100 * p:.1f} %**, 95 % interval "
+            f"[{100 * lo:.1f}, {100 * hi:.1f}] % (Wilson at the effective sample size)."
         )
     return "\n".join(rows), open_survivors
 
@@ -165,16 +266,27 @@ def generate(env: dict) -> None:
     subprocess.run(command, cwd=ROOT, env=env, check=False, capture_output=True)
 
 
-def sample(paths: list[str], size: int, seed: int, again: set[str]) -> list[str]:
-    """Per file, ``size`` of its mutants never run (not in ``again``), drawn with a fixed
-    seed."""
+def sample(paths: list[str], size: int, seed: int) -> list[str]:
+    """Per file, ``size`` more of its mutants drawn at random (a fixed seed) among those not
+    yet in the sample, whatever their verdict: the union of such draws is a simple random
+    sample of the file's mutants. Recorded in ``mutants/sample.json``; the names to run."""
     rng = random.Random(seed)
+    drawn = load_json(SAMPLE)
     names = []
     for path in paths:
         codes = load_meta(path)["exit_code_by_key"]
-        open_names = sorted(k for k, c in codes.items() if c in NOT_RUN and k not in again)
-        names += rng.sample(open_names, min(size, len(open_names)))
+        rest = sorted(k for k in codes if k not in drawn)
+        for name in rng.sample(rest, min(size, len(rest))):
+            drawn[name] = seed
+            if codes[name] in NOT_RUN:
+                names.append(name)
+    save_json(SAMPLE, drawn)
     return names
+
+
+def run_mutmut(names: list[str], env: dict) -> None:
+    command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", *names]
+    subprocess.run(command, cwd=ROOT, env=env, check=False)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -184,22 +296,44 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--report-only", action="store_true", help="print the scores only")
     parser.add_argument("--sample", type=int, help="mutants drawn per file (seeded)")
     parser.add_argument("--seed", type=int, default=0, help="seed of --sample")
+    parser.add_argument("--mutant", action="append", help="run this mutant (repeatable)")
     args = parser.parse_args(argv)
     paths = [str(Path(f)) for f in args.files] or list(MODULES)
     unknown = [p for p in paths if p not in MODULES]
     if unknown:
         print(f"not covered by the mutation configuration: {', '.join(unknown)}")
         return 2
-    env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONDONTWRITEBYTECODE="1")
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join([str(ROOT), str(Path(__file__).parent)]),
+        PYTHONDONTWRITEBYTECODE="1",
+        PYTEST_PLUGINS="mutation_order",  # fastest tests first in a mutant run
+    )
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
     if not args.report_only:
-        if args.sample is not None:
-            generate(env)
-        again = [name for path in paths for name in reset(path, args.fresh)]
-        names = [module_name(p) + ".*" for p in paths]
-        if args.sample is not None:  # the survivors and fresh ones asked for again, and a sample
-            names = again + sample(paths, args.sample, args.seed, set(again))
-        command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", *names]
-        subprocess.run(command, cwd=ROOT, env=env, check=False)
+        generate(env)
+        record_first_verdicts(paths)
+        names: list[str] = []
+        if args.mutant:  # named mutants (their survivors forgotten first)
+            for path in paths:
+                reset(path, args.fresh, set(args.mutant))
+            names += sorted(set(args.mutant))
+        if args.sample is not None:  # the sample's survivors again, and a new draw
+            drawn = set(load_json(SAMPLE))
+            names += [n for p in paths for n in reset(p, args.fresh, drawn)]
+            names += [  # drawn before, not yet run (a run stopped early)
+                k
+                for p in paths
+                for k, c in load_meta(p)["exit_code_by_key"].items()
+                if k in drawn and c in NOT_RUN
+            ]
+            names += sample(paths, args.sample, args.seed)
+        if not args.mutant and args.sample is None:
+            for path in paths:
+                reset(path, args.fresh)
+            names = [module_name(p) + ".*" for p in paths]
+        if names:
+            run_mutmut(sorted(set(names)), env)
     table, survivors = report(paths)
     print(table)
     if survivors:
