@@ -183,14 +183,14 @@ FRESH = (
     ),
     Planted(
         "search: frequency cut on overlap with the window, not containment",
-        "return np.any((lam_lo >= window[0]) & (lam_hi <= window[1]), axis=1)",
-        "return np.any((lam_hi >= window[0]) & (lam_lo <= window[1]), axis=1)",
+        "cut |= np.any((lam_lo >= w0) & (lam_hi <= w1), axis=1)",
+        "cut |= np.any((lam_hi >= w0) & (lam_lo <= w1), axis=1)",
         SEARCH,
     ),
     Planted(
         "search: window in rad/s compared with eigenvalues in (rad/s)^2",
-        "self.window = ((2 * np.pi * speed[0] / ratio) ** 2, (2 * np.pi * speed[1] * ratio) ** 2)",
-        "self.window = (2 * np.pi * speed[0] / ratio, 2 * np.pi * speed[1] * ratio)",
+        "return (2 * np.pi * np.asarray(windows, dtype=float)) ** 2",
+        "return 2 * np.pi * np.asarray(windows, dtype=float)",
         SEARCH,
     ),
     Planted(
@@ -213,8 +213,8 @@ FRESH = (
     ),
     Planted(
         "search: leaf bound cuts ties (> -> >=, margin dropped)",
-        "cut |= force > threshold * (1 + 2 * TIE)",
-        "cut |= force >= threshold",
+        "out[self.objective] = min(out[self.objective], threshold * (1 + 2 * TIE))",
+        "out[self.objective] = min(out[self.objective], threshold)",
         SEARCH,
     ),
     Planted(
@@ -332,7 +332,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.only and args.only not in bug.name:
             continue
         verdict = check(bug)
-        missed += verdict == "NOT CAUGHT"
+        # a bug whose line is no longer in the code tests nothing: update its entry
+        missed += verdict in ("NOT CAUGHT", "code changed")
         print(f"{bug.name}: {verdict}", flush=True)
     return 1 if missed else 0
 
