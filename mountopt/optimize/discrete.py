@@ -8,7 +8,8 @@ whole interval lies inside an isolation window (one per forcing range). Nonlinea
 enter with the range of their operating stiffness over their load rating, which every
 feasible design respects. For the transmissibility and the floor force, a node is also cut
 when a proven lower bound of T (or of the floor force) over its completions above the
-suspension modes (:mod:`.nodebound`) exceeds the incumbent; the children of a node are
+suspension modes (:mod:`.nodebound`; for T also :mod:`.centrebound`, the expansion about the
+node's centre completion) exceeds the incumbent; the children of a node are
 searched best first for response objectives.
 Leaves are screened in batches (isolation by Sylvester's inertia where the engine proves it,
 else by the frequencies; static loads), then the objective is computed for the feasible ones;
@@ -24,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .centrebound import centre_bound
 from .closest import (
     diagnose_leaves,
     infeasibility,
@@ -505,6 +507,9 @@ class TypeSearch:
         b_lo, b_hi = self._ranges(prefixes, self.b, self.b)
         if np.isfinite(limit):
             cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
+            rest = np.flatnonzero(~cut)  # the expansion about each node's centre (tighter)
+            boxes = (lo[rest], hi[rest], b_lo[rest], b_hi[rest])
+            cut[rest] = centre_bound(self.evaluator, self.force.q, boxes, lam_top[rest]) > limit
         if np.isfinite(floor):
             cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top, "floor_force") > floor
         return cut
