@@ -22,7 +22,11 @@ f₀ is the centre design's floor force, exactly (G₀ is symmetric, so QG₀ = 
    :mod:`.nodebound`, step 1: Re xᴴ(Ω²I − W)x = Ω²‖x‖² − xᴴK̂x ≥ σ‖x‖², whatever B̂).
 2. −Ĥ ⪯ Σ_j δk_j ĝ_jĝ_jᵀ ⪯ Ĥ with Ĥ = Σ_j h_j ĝ_jĝ_jᵀ ⪰ 0, so the stiffness part of Δ has
    norm ≤ λ_max(Ĥ); likewise the damping part ≤ λ_max(D̂), D̂ = Σ_j d_j ĝ_jĝ_jᵀ; hence
-   ‖Δ‖ ≤ ρ = λ_max(Ĥ) + Ω·λ_max(D̂), and ‖R‖ ≤ Ω²‖QG₀‖_F ρ²‖F̂‖/σ² (‖QG₀‖₂ ≤ ‖QG₀‖_F).
+   ‖Δ‖ ≤ ρ = λ_max(Ĥ) + Ω·λ_max(D̂), and ‖R‖ ≤ Ω²‖QG₀‖_F ρ²‖GF̂‖/σ (‖QG₀‖₂ ≤ ‖QG₀‖_F),
+   with ‖GF̂‖ ≤ ‖F̂‖/σ, and, from GF̂ = G₀F̂ + G₀ΔGF̂ (so ‖GF̂‖ ≤ ‖G₀F̂‖ + (ρ/σ)‖GF̂‖),
+   ‖GF̂‖ ≤ ‖G₀F̂‖/(1 − ρ/σ) when ρ < σ: the centre's own response, known exactly.
+   (The cheaper ρ = Σ_j (h_j + Ωd_j)‖ĝ_j‖², by the triangle inequality, is also sound but
+   cut less on ``heavy``: 495 k leaves screened instead of 395 k, 1.9× the time.)
 3. For the unit vector u = f₀/|f₀| and every completion,
    |f₀ + Σ_j(δk_j + iΩδb_j)v_j| ≥ Re uᴴ(…) ≥ |f₀| − Σ_j (h_j|Re uᴴv_j| + Ωd_j|Im uᴴv_j|)
    (each δ ranges over its interval independently: a superset of the completions).
@@ -63,6 +67,7 @@ def centre_bound(
     boxes: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     lam_top: np.ndarray,
     speeds: tuple[int, ...] = SPEEDS,
+    limit: float = np.inf,
 ) -> np.ndarray:
     """A lower bound of T over every completion of each node, (N,) (0 where none holds).
 
@@ -80,6 +85,10 @@ def centre_bound(
         λ_max(K̂_hi) of each node, (N,) [rad²/s²].
     speeds : tuple of int
         Indices into the running speeds at which the bound is evaluated.
+    limit : float
+        A node whose bound exceeds ``limit`` at some speed is not evaluated at the later
+        speeds (for a cut only the comparison with ``limit`` matters; its value is still a
+        lower bound, above ``limit``).
     """
     k_lo, k_hi, b_lo, b_hi = boxes
     best = np.zeros(len(k_lo))
@@ -103,7 +112,7 @@ def centre_bound(
             continue
         w2 = float(omega[index]) ** 2
         sigma = w2 - lam_top
-        ok = sigma >= SIGMA_MIN * w2
+        ok = (sigma >= SIGMA_MIN * w2) & ~(best > limit)
         if not ok.any():
             continue
         system = w2 * np.eye(n) - stiff0[ok] - 1j * np.sqrt(w2) * damp0[ok]
@@ -113,7 +122,8 @@ def centre_bound(
         g_load = np.matmul(g, g0f)  # ĝ_jᵀG₀F̂, (N, J, E)
         q_norm = np.sqrt((g0q.real**2 + g0q.imag**2).sum(axis=(1, 2)))  # ‖QG₀‖_F
         rho = spread[ok, 0] + np.sqrt(w2) * spread[ok, 1]
-        rest_unit = w2 * q_norm * rho**2 / sigma[ok] ** 2
+        gamma = 1.0 / sigma[ok]  # ‖G₀‖, ‖G‖ ≤ 1/σ (step 1)
+        shrink = np.where(rho * gamma < 1.0, 1.0 - rho * gamma, 0.0)
         for e in range(n_loads):
             f0 = q @ loads[e] - w2 * (g0f[:, :, e] @ q.T)  # (N, 3)
             size = np.linalg.norm(f0, axis=1)
@@ -123,7 +133,12 @@ def centre_bound(
             linear = (hk[ok] * np.abs(along.real)).sum(axis=1) + np.sqrt(w2) * (
                 db[ok] * np.abs(along.imag)
             ).sum(axis=1)
-            rest = rest_unit * np.linalg.norm(loads[e])
+            # ‖GF̂‖ ≤ min(‖F̂‖/σ, ‖G₀F̂‖/(1 − ρ/σ)) (step 2)
+            response = np.linalg.norm(loads[e]) * gamma
+            centre = np.linalg.norm(g0f[:, :, e], axis=1)
+            safe = np.where(shrink > 0, shrink, 1.0)
+            response = np.minimum(response, np.where(shrink > 0, centre / safe, np.inf))
+            rest = w2 * q_norm * rho**2 * gamma * response
             value = np.where(size > 0, _combine(size, linear, rest), 0.0) / lay.amplitudes[e]
             best[ok] = np.maximum(best[ok], value)
     return best

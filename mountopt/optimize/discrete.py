@@ -509,7 +509,8 @@ class TypeSearch:
             cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
             rest = np.flatnonzero(~cut)  # the expansion about each node's centre (tighter)
             boxes = (lo[rest], hi[rest], b_lo[rest], b_hi[rest])
-            cut[rest] = centre_bound(self.evaluator, self.force.q, boxes, lam_top[rest]) > limit
+            bound = centre_bound(self.evaluator, self.force.q, boxes, lam_top[rest], limit=limit)
+            cut[rest] = bound > limit
         if np.isfinite(floor):
             cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top, "floor_force") > floor
         return cut

@@ -153,7 +153,7 @@ def test_search_with_the_centre_bound_equals_enumeration_and_cuts_more(monkeypat
         assert found.objective == pytest.approx(plain.objective, rel=1e-12, abs=0.0)
         assert found.evaluated + found.pruned + found.orbits_skipped == evaluator.space.size
         with monkeypatch.context() as patch:
-            patch.setattr(discrete, "centre_bound", lambda ev, q, boxes, lam: 0 * lam)
+            patch.setattr(discrete, "centre_bound", lambda ev, q, boxes, lam, limit: 0 * lam)
             without = search_types(evaluator, "transmissibility", batch=16)
         assert without.objective == found.objective
         more += found.pruned - without.pruned
