@@ -33,6 +33,14 @@ f₀ is the centre design's floor force, exactly (G₀ is symmetric, so QG₀ = 
 4. |f| ≥ step 3 − ‖R‖'s bound, and T, the maximum over the speeds and the excitations of
    |f|/A, is at least the largest of these over the speeds and excitations used.
 
+**The floor force.** The ``floor_force`` objective is the maximum of peak(f) =
+max_t |Re(f e^{iΩt})| (:mod:`.nodebound`, "The floor force"), a norm with peak(v) ≤ |v|, so
+peak(f) ≥ peak(f₀ + Σ_j(…)v_j) − ‖R‖. For every real unit u and phase θ,
+peak(v) ≥ uᵀRe(e^{iθ}v) = Re ũᴴv with ũ = e^{−iθ}u (a unit vector of ℂ³). Take θ where f₀'s
+ellipse has its semi-major axis (tan 2θ = −2a·b/(|a|² − |b|²), f₀ = a + ib) and u along
+r = Re(e^{iθ}f₀): then Re ũᴴf₀ = |r| = peak(f₀), and step 3 applies with this ũ in place of
+f₀/|f₀|, in newtons (no division by A). Any θ would be sound; this one makes the centre exact.
+
 **Where it helps.** The bound of :mod:`.nodebound` expands about K̂ = 0 and loses the
 cancellation between the applied and the inertia force (f is a few per cent of the force
 for an isolated machine), so near the modes its remainder swamps it. Here the centre's
@@ -68,8 +76,10 @@ def centre_bound(
     lam_top: np.ndarray,
     speeds: tuple[int, ...] = SPEEDS,
     limit: float = np.inf,
+    quantity: str = "transmissibility",
 ) -> np.ndarray:
-    """A lower bound of T over every completion of each node, (N,) (0 where none holds).
+    """A lower bound of T (or of the floor force) over every completion of each node, (N,)
+    (0 where none holds).
 
     Parameters
     ----------
@@ -89,7 +99,12 @@ def centre_bound(
         A node whose bound exceeds ``limit`` at some speed is not evaluated at the later
         speeds (for a cut only the comparison with ``limit`` matters; its value is still a
         lower bound, above ``limit``).
+    quantity : {"transmissibility", "floor_force"}
+        T [-], or the ``floor_force`` objective [N] (section "The floor force"; only where
+        :attr:`.nodebound.ForceBound.floor_active`: the bound's speeds on the objective's grid).
     """
+    if quantity not in ("transmissibility", "floor_force"):
+        raise ValueError(f"no centre bound on {quantity!r}")
     k_lo, k_hi, b_lo, b_hi = boxes
     best = np.zeros(len(k_lo))
     if not len(k_lo):
@@ -126,8 +141,7 @@ def centre_bound(
         shrink = np.where(rho * gamma < 1.0, 1.0 - rho * gamma, 0.0)
         for e in range(n_loads):
             f0 = q @ loads[e] - w2 * (g0f[:, :, e] @ q.T)  # (N, 3)
-            size = np.linalg.norm(f0, axis=1)
-            u = f0 / np.where(size > 0, size, 1.0)[:, None]
+            size, u = _direction(f0, quantity)
             # uᴴv_j = −Ω²(ĝ_jᵀG₀F̂)·uᴴ(QG₀ĝ_j), (N, J)
             along = -w2 * g_load[:, :, e] * np.matmul(qg_axis, u.conj()[:, :, None])[:, :, 0]
             linear = (hk[ok] * np.abs(along.real)).sum(axis=1) + np.sqrt(w2) * (
@@ -139,9 +153,26 @@ def centre_bound(
             safe = np.where(shrink > 0, shrink, 1.0)
             response = np.minimum(response, np.where(shrink > 0, centre / safe, np.inf))
             rest = w2 * q_norm * rho**2 * gamma * response
-            value = np.where(size > 0, _combine(size, linear, rest), 0.0) / lay.amplitudes[e]
+            value = np.where(size > 0, _combine(size, linear, rest), 0.0)
+            if quantity == "transmissibility":
+                value = value / lay.amplitudes[e]
             best[ok] = np.maximum(best[ok], value)
     return best
+
+
+def _direction(f0: np.ndarray, quantity: str) -> tuple[np.ndarray, np.ndarray]:
+    """(Re ũᴴf₀, ũ) per node: ũ = f₀/|f₀| for T; for the floor force ũ = e^{−iθ}r/|r| with
+    r = Re(e^{iθ}f₀) at the phase θ of the ellipse's semi-major axis, so that
+    Re ũᴴf₀ = |r| = peak(f₀) (module docstring, "The floor force")."""
+    if quantity == "transmissibility":
+        size = np.linalg.norm(f0, axis=1)
+        return size, f0 / np.where(size > 0, size, 1.0)[:, None]
+    a, b = f0.real, f0.imag  # |Re(e^{iθ}f₀)|² = |a cos θ − b sin θ|², largest at θ below
+    theta = 0.5 * np.arctan2(-2.0 * (a * b).sum(axis=1), (a * a).sum(axis=1) - (b * b).sum(axis=1))
+    r = a * np.cos(theta)[:, None] - b * np.sin(theta)[:, None]
+    size = np.linalg.norm(r, axis=1)
+    u = r / np.where(size > 0, size, 1.0)[:, None] * np.exp(-1j * theta)[:, None]
+    return size, u
 
 
 def _combine(size: np.ndarray, linear: np.ndarray, rest: np.ndarray) -> np.ndarray:

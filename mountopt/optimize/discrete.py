@@ -513,6 +513,17 @@ class TypeSearch:
             cut[rest] = bound > limit
         if np.isfinite(floor):
             cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top, "floor_force") > floor
+            rest = np.flatnonzero(~cut)
+            boxes = (lo[rest], hi[rest], b_lo[rest], b_hi[rest])
+            bound = centre_bound(
+                self.evaluator,
+                self.force.q,
+                boxes,
+                lam_top[rest],
+                limit=floor,
+                quantity="floor_force",
+            )
+            cut[rest] = bound > floor
         return cut
 
     def _stiffest(self, prefixes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -28,12 +28,20 @@ from mountopt.optimize import centrebound, design_space, discrete
 from mountopt.optimize.centrebound import centre_bound
 from mountopt.optimize.discrete import SearchOptions, TypeSearch, search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
+from mountopt.optimize.nodebound import ForceBound
 
 from .test_nodebound import _machine
 from .test_nodebound_remainder import _coupled_machine
 
 
-def _nodes(evaluator, depth: int, count: int, rng):
+def _truth(evaluator, designs, quantity: str) -> np.ndarray:
+    """Each design's T, or its floor force as the objective reads it (all 101 speeds)."""
+    if quantity == "floor_force":
+        return evaluator.floor_force(designs)
+    return evaluator.responses(designs)[0]
+
+
+def _nodes(evaluator, depth: int, count: int, rng, quantity: str = "transmissibility"):
     """Random prefixes of ``depth`` groups, their boxes and λ_max(K̂_hi), and the true
     smallest T over each one's completions (every completion on all 101 speeds)."""
     search = TypeSearch(evaluator, SearchOptions("transmissibility"))
@@ -48,19 +56,21 @@ def _nodes(evaluator, depth: int, count: int, rng):
     designs = np.hstack(
         [np.repeat(prefixes, len(rest), axis=0), np.tile(rest, (len(prefixes), 1))]
     ).astype(np.int64)
-    force, _ = evaluator.responses(designs)
+    force = _truth(evaluator, designs, quantity)
     truth = force.reshape(len(prefixes), len(rest)).min(axis=1)
     return search, (lo, hi, b_lo, b_hi), lam, truth
 
 
-def _all_nodes(seeds=range(9), depths=(1, 2, 3, 4), count=500):
+def _all_nodes(seeds=range(9), depths=(1, 2, 3, 4), count=500, quantity="transmissibility"):
     for seed in seeds:
         problem, rng = _machine(seed)
         evaluator = LayoutEvaluator(design_space(problem))
+        if quantity == "floor_force" and not ForceBound(evaluator).floor_active:
+            continue
         for depth in depths:
             if depth > len(evaluator.space.group_sizes):
                 continue
-            search, boxes, lam, truth = _nodes(evaluator, depth, count, rng)
+            search, boxes, lam, truth = _nodes(evaluator, depth, count, rng, quantity)
             yield seed, depth, evaluator, search, boxes, lam, truth
 
 
@@ -94,12 +104,12 @@ def test_dropping_the_linear_spread_gives_a_false_bound(monkeypatch):
     assert worst > 1.0 + 1e-6
 
 
-def _every_node(evaluator):
+def _every_node(evaluator, quantity="transmissibility"):
     """(boxes, λ_max(K̂_hi), min T over the completions) of every prefix of every depth."""
     search = TypeSearch(evaluator, SearchOptions("transmissibility"))
     sizes = [int(n) for n in search.sizes]
     everything = np.array(list(itertools.product(*map(range, sizes))), dtype=np.int64)
-    force, _ = evaluator.responses(everything)
+    force = _truth(evaluator, everything, quantity)
     for depth in range(1, len(sizes)):
         prefixes = np.array(list(itertools.product(*map(range, sizes[:depth]))), dtype=np.int64)
         lo, hi = search._ranges(prefixes, search.k_lo, search.k_hi)
@@ -153,8 +163,62 @@ def test_search_with_the_centre_bound_equals_enumeration_and_cuts_more(monkeypat
         assert found.objective == pytest.approx(plain.objective, rel=1e-12, abs=0.0)
         assert found.evaluated + found.pruned + found.orbits_skipped == evaluator.space.size
         with monkeypatch.context() as patch:
-            patch.setattr(discrete, "centre_bound", lambda ev, q, boxes, lam, limit: 0 * lam)
+            patch.setattr(discrete, "centre_bound", lambda ev, q, boxes, lam, **kw: 0 * lam)
             without = search_types(evaluator, "transmissibility", batch=16)
         assert without.objective == found.objective
         more += found.pruned - without.pruned
     assert more > 0
+
+
+def test_floor_force_centre_bound_never_exceeds_the_best_completion():
+    """The ``floor_force`` form (peak of the ellipse, in newtons) on the random machines and on
+    every node of the coupled ones; and with its linear spread dropped it is false."""
+    checked = positive = 0
+    for seed, depth, evaluator, search, boxes, lam, truth in _all_nodes(
+        range(6), quantity="floor_force", count=200
+    ):
+        bound = centre_bound(evaluator, search.force.q, boxes, lam, quantity="floor_force")
+        # every completion's floor force from the engine: 1e-12 relative for its rounding
+        assert np.all(bound <= truth * (1 + 1e-12)), (seed, depth, np.max(bound / truth))
+        checked += len(bound)
+        positive += int((bound > 0).sum())
+    for seed in (*range(10), *REST_DECIDES):
+        evaluator = _coupled_machine(seed)
+        if not ForceBound(evaluator).floor_active:
+            continue
+        for search, boxes, lam, truth in _every_node(evaluator, "floor_force"):
+            bound = centre_bound(evaluator, search.force.q, boxes, lam, quantity="floor_force")
+            assert np.all(bound <= truth * (1 + 1e-12)), seed
+            checked += len(bound)
+    assert checked > 1500
+    assert positive > 0.3 * checked
+
+
+def test_floor_force_centre_bound_without_its_spread_is_false(monkeypatch):
+    _drop(monkeypatch, "linear")
+    worst = 0.0
+    for _, _, evaluator, search, boxes, lam, truth in _all_nodes(
+        range(4), (1, 2), 150, quantity="floor_force"
+    ):
+        bound = centre_bound(evaluator, search.force.q, boxes, lam, quantity="floor_force")
+        worst = max(worst, float(np.max(bound / truth)))
+    assert worst > 1.0 + 1e-6
+
+
+def test_floor_force_centre_is_exact_for_a_zero_box():
+    """With lo = hi (a complete design) the spread and the remainder vanish and the bound at
+    the bound's speeds is the design's own peak floor force there: ≤ its objective, and
+    equal to it at every speed: a wrong phase θ (a flipped sign, the real part alone) gives
+    less than the ellipse's semi-major axis and fails."""
+    problem, rng = _machine(0)
+    evaluator = LayoutEvaluator(design_space(problem))
+    search, boxes, lam, truth = _nodes(
+        evaluator, len(evaluator.space.group_sizes), 50, rng, "floor_force"
+    )
+    bound = centre_bound(evaluator, search.force.q, boxes, lam, quantity="floor_force")
+    assert np.all(bound <= truth * (1 + 1e-12))
+    every = tuple(range(len(evaluator.speed_omega)))
+    full = centre_bound(evaluator, search.force.q, boxes, lam, speeds=every, quantity="floor_force")
+    # the bound takes off its rounding margin (ROUNDING = 1e-9 of |f₀|); two direct solves
+    # of the same well-conditioned system agree to ~1e-14
+    np.testing.assert_allclose(full, truth, rtol=2 * centrebound.ROUNDING)
