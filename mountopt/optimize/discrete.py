@@ -8,8 +8,8 @@ whole interval lies inside an isolation window (one per forcing range). Nonlinea
 enter with the range of their operating stiffness over their load rating, which every
 feasible design respects. For the transmissibility and the floor force, a node is also cut
 when a proven lower bound of T (or of the floor force) over its completions above the
-suspension modes (:mod:`.nodebound`; for T also :mod:`.centrebound`, the expansion about the
-node's centre completion) exceeds the incumbent; the children of a node are
+suspension modes (:mod:`.nodebound`, and :mod:`.centrebound`, the expansion about the node's
+centre completion, tight near the modes) exceeds the incumbent; the children of a node are
 searched best first for response objectives.
 Leaves are screened in batches (isolation by Sylvester's inertia where the engine proves it,
 else by the frequencies; static loads), then the objective is computed for the feasible ones;
@@ -490,7 +490,8 @@ class TypeSearch:
     def _force_cut(self, prefixes: np.ndarray) -> np.ndarray:
         """Prefixes whose every completion has T above the keep-th best or above
         ``max_transmissibility``, or the floor force above the keep-th best
-        (:mod:`mountopt.optimize.nodebound`; strict, with margin)."""
+        (:mod:`mountopt.optimize.nodebound`, then :mod:`mountopt.optimize.centrebound` on the
+        prefixes it leaves; strict, with margin)."""
         limit = np.inf
         if self.options.objective == "transmissibility":
             limit = self.threshold() * (1 + 2 * TIE)
@@ -505,25 +506,17 @@ class TypeSearch:
             return cut
         lo, hi, lam_top = self._stiffest(prefixes)
         b_lo, b_hi = self._ranges(prefixes, self.b, self.b)
-        if np.isfinite(limit):
-            cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top) > limit
-            rest = np.flatnonzero(~cut)  # the expansion about each node's centre (tighter)
-            boxes = (lo[rest], hi[rest], b_lo[rest], b_hi[rest])
-            bound = centre_bound(self.evaluator, self.force.q, boxes, lam_top[rest], limit=limit)
-            cut[rest] = bound > limit
-        if np.isfinite(floor):
-            cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top, "floor_force") > floor
+        for quantity, value in (("transmissibility", limit), ("floor_force", floor)):
+            if not np.isfinite(value):
+                continue
+            cut |= self.force.lower_bound(lo, hi, b_lo, b_hi, lam_top, quantity) > value
+            # then the expansion about each node's centre (tighter near the modes) on the rest
             rest = np.flatnonzero(~cut)
             boxes = (lo[rest], hi[rest], b_lo[rest], b_hi[rest])
-            bound = centre_bound(
-                self.evaluator,
-                self.force.q,
-                boxes,
-                lam_top[rest],
-                limit=floor,
-                quantity="floor_force",
+            q, lam = self.force.q, lam_top[rest]
+            cut[rest] = (
+                centre_bound(self.evaluator, q, boxes, lam, limit=value, quantity=quantity) > value
             )
-            cut[rest] = bound > floor
         return cut
 
     def _stiffest(self, prefixes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
