@@ -169,6 +169,13 @@ def heavy() -> tuple[dict, list[dict]]:
     return data, types
 
 
+def heavy_floor() -> tuple[dict, list[dict]]:
+    """:func:`heavy` with the ``floor_force`` objective (the centre bound's floor form)."""
+    data, types = heavy()
+    data["design"]["objective"] = "floor_force"
+    return data, types
+
+
 def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
     """Time solve (1 and 2 workers) against the screened sweep on each instance."""
     sys.path.insert(0, str(Path(__file__).parent))
@@ -185,6 +192,7 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
             6, 10, isolation_binds=False, objective="floor_force"
         ),
         "big-floor": lambda: instances.single_body(8, 10, objective="floor_force"),
+        "heavy-floor": heavy_floor,
     }
     folder = Path(tempfile.mkdtemp())
     for name in names:
@@ -233,7 +241,9 @@ def cli_targets(names: list[str], sweep_limit: int, solve_limit: float) -> None:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--cli", nargs="*", help="instances: free, big, heavy, genset, free-floor, big-floor"
+        "--cli",
+        nargs="*",
+        help="instances: free, big, heavy, genset, free-floor, big-floor, heavy-floor",
     )
     parser.add_argument("--sweep-limit", type=int, default=10**6)
     parser.add_argument("--solve-limit", type=float, default=1800.0)
