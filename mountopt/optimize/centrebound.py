@@ -1,4 +1,5 @@
-"""A node bound on the floor-force ratio T by expansion about the node's centre completion.
+"""Node bounds on the floor-force ratio T and on the floor force, by expansion about the
+node's centre completion.
 
 Notation as in :mod:`.nodebound` (whitened, W = K̂ + iΩB̂, f = QWy, (W − Ω²I)y = F̂, Q the
 resultant operator checked there). With G = (Ω²I − W)⁻¹, W(W − Ω²I)⁻¹ = I + Ω²(W − Ω²I)⁻¹
