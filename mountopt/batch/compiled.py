@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BACKWARD_TOL", "available", "direct_responses"]
+__all__ = ["BACKWARD_TOL", "available", "direct_responses", "direct_vectors"]
 
 BACKWARD_TOL = 1e-12
 
@@ -100,13 +100,13 @@ def _factor(zr, zi, ar, ai, inv_r, inv_i, tr, ti):  # pragma: no cover
                     ai[r, c, f] -= tr[f] * ai[c, k, f] + ti[f] * ar[c, k, f]
 
 
-def _solve(ar, ai, inv_r, inv_i, load, yr, yi):  # pragma: no cover
-    """y = L⁻ᵀ D⁻¹ L⁻¹ q for a real load q at every speed, into (yr, yi) (n, F)."""
+def _solve(ar, ai, inv_r, inv_i, load, load_i, yr, yi):  # pragma: no cover
+    """y = L⁻ᵀ D⁻¹ L⁻¹ q for a load q = load + i·load_i at every speed, into (yr, yi) (n, F)."""
     n, n_freq = ar.shape[0], ar.shape[2]
     for r in range(n):
         for f in range(n_freq):
             yr[r, f] = load[r]
-            yi[r, f] = 0.0
+            yi[r, f] = load_i[r]
         for c in range(r):
             for f in range(n_freq):
                 yr[r, f] -= ar[r, c, f] * yr[c, f] - ai[r, c, f] * yi[c, f]
@@ -123,13 +123,14 @@ def _solve(ar, ai, inv_r, inv_i, load, yr, yi):  # pragma: no cover
                 yi[r, f] -= ar[c, r, f] * yi[c, f] + ai[c, r, f] * yr[c, f]
 
 
-def _verified(zr, zi, load, yr, yi, zmax, ymax, rmax, sr, si):  # pragma: no cover
+def _verified(zr, zi, load, load_i, yr, yi, zmax, ymax, rmax, sr, si):  # pragma: no cover
     """Whether every speed's solution passes ‖Zy − q‖ ≤ BACKWARD_TOL (n ‖Z‖ ‖y‖ + ‖q‖)
-    (max-norms of |re| + |im|; nan fails). ``sr``, ``si``: work arrays (F,)."""
+    (max-norms of |re| + |im|; nan fails), q = load + i·load_i. ``sr``, ``si``: work arrays
+    (F,)."""
     n, n_freq = zr.shape[0], zr.shape[2]
     qmax = 0.0
     for r in range(n):
-        qmax = _nanmax(qmax, abs(load[r]))
+        qmax = _nanmax(qmax, abs(load[r]) + abs(load_i[r]))
     for f in range(n_freq):
         ymax[f] = 0.0
         rmax[f] = 0.0
@@ -137,7 +138,7 @@ def _verified(zr, zi, load, yr, yi, zmax, ymax, rmax, sr, si):  # pragma: no cov
         for f in range(n_freq):
             ymax[f] = _nanmax(ymax[f], abs(yr[r, f]) + abs(yi[r, f]))
             sr[f] = -load[r]
-            si[f] = 0.0
+            si[f] = -load_i[r]
         for c in range(n):
             for f in range(n_freq):
                 sr[f] += zr[r, c, f] * yr[c, f] - zi[r, c, f] * yi[c, f]
@@ -185,6 +186,7 @@ def _kernel(kh, hh, bh, pk, pb, point, loads, omega, force, disp, ok):  # pragma
     tr, ti, acc = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
     zmax, ymax, rmax = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
     zero = np.zeros((3, n))
+    no_imag = np.zeros(n)
     point_r = point if has_point else zero
     for i in range(d):
         _assemble(kh, hh, bh, i, omega, zr, zi, zmax)
@@ -193,15 +195,75 @@ def _kernel(kh, hh, bh, pk, pb, point, loads, omega, force, disp, ok):  # pragma
         pb_r, pb_i = pb[i].real.copy(), pb[i].imag.copy()
         good = True
         for e in range(n_exc):
-            _solve(ar, ai, inv_r, inv_i, loads[e], yr, yi)
-            good &= _verified(zr, zi, loads[e], yr, yi, zmax, ymax, rmax, tr, ti)
+            _solve(ar, ai, inv_r, inv_i, loads[e], no_imag, yr, yi)
+            good &= _verified(zr, zi, loads[e], no_imag, yr, yi, zmax, ymax, rmax, tr, ti)
             _projected(pk_r, pk_i, pb_r, pb_i, omega, yr, yi, force[i], e, tr, ti, acc)
             if has_point:
                 _projected(point_r, zero, zero, zero, omega, yr, yi, disp[i], e, tr, ti, acc)
         ok[i] = good
 
 
+def _components(op_r, op_i, opb_r, opb_i, omega, yr, yi, out_r, out_i, e):  # pragma: no cover
+    """out[f, e, ·] = (P_k + iΩ P_b) y per speed, the complex 3-vector itself (real and
+    imaginary parts into ``out_r``, ``out_i``, (F, E, 3)); the same products in the same
+    order as :func:`_projected`."""
+    n, n_freq = yr.shape[0], yr.shape[1]
+    for comp in range(op_r.shape[0]):
+        for f in range(n_freq):
+            out_r[f, e, comp] = 0.0
+            out_i[f, e, comp] = 0.0
+        for c in range(n):
+            kr, ki, br, bi = op_r[comp, c], op_i[comp, c], opb_r[comp, c], opb_i[comp, c]
+            for f in range(n_freq):
+                cr = kr - omega[f] * bi
+                ci = ki + omega[f] * br
+                out_r[f, e, comp] += cr * yr[c, f] - ci * yi[c, f]
+                out_i[f, e, comp] += cr * yi[c, f] + ci * yr[c, f]
+
+
+def _vector_kernel(
+    kh, hh, bh, pk, pb, point, loads_r, loads_i, omega, f_r, f_i, u_r, u_i, ok
+):  # pragma: no cover
+    d, n = kh.shape[0], kh.shape[1]
+    n_exc, n_freq = loads_r.shape[0], omega.shape[0]
+    has_point = point.shape[0] > 0
+    zr, zi = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
+    ar, ai = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
+    inv_r, inv_i = np.empty((n, n_freq)), np.empty((n, n_freq))
+    yr, yi = np.empty((n, n_freq)), np.empty((n, n_freq))
+    tr, ti = np.empty(n_freq), np.empty(n_freq)
+    zmax, ymax, rmax = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
+    zero = np.zeros((3, n))
+    point_r = point if has_point else zero
+    for i in range(d):
+        _assemble(kh, hh, bh, i, omega, zr, zi, zmax)
+        _factor(zr, zi, ar, ai, inv_r, inv_i, tr, ti)
+        pk_r, pk_i = pk[i].real.copy(), pk[i].imag.copy()
+        pb_r, pb_i = pb[i].real.copy(), pb[i].imag.copy()
+        good = True
+        for e in range(n_exc):
+            _solve(ar, ai, inv_r, inv_i, loads_r[e], loads_i[e], yr, yi)
+            good &= _verified(zr, zi, loads_r[e], loads_i[e], yr, yi, zmax, ymax, rmax, tr, ti)
+            _components(pk_r, pk_i, pb_r, pb_i, omega, yr, yi, f_r[i], f_i[i], e)
+            if has_point:
+                _components(point_r, zero, zero, zero, omega, yr, yi, u_r[i], u_i[i], e)
+        ok[i] = good
+
+
+_HELPERS = ("_nanmax", "_assemble", "_factor", "_solve", "_verified", "_projected", "_components")
 _compiled = None
+_compiled_vectors = None
+
+
+def _compile() -> None:
+    """Wrap the helpers and both kernels in :func:`jit` once (numba compiles each on its first
+    call, or loads it from the cache)."""
+    global _compiled, _compiled_vectors
+    if _compiled is None:
+        for name in _HELPERS:
+            globals()[name] = jit(globals()[name])
+        _compiled = jit(_kernel)
+        _compiled_vectors = jit(_vector_kernel)
 
 
 def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
@@ -226,11 +288,7 @@ def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
         |Σ_s f_s| (D, F, E) [N] (not yet divided by the amplitude), |u(point)| (D, F, E) or
         None, and ok (D,): every system of the design passed the backward-error check.
     """
-    global _compiled
-    if _compiled is None:
-        for name in ("_nanmax", "_assemble", "_factor", "_solve", "_verified", "_projected"):
-            globals()[name] = jit(globals()[name])
-        _compiled = jit(_kernel)
+    _compile()
     d = len(k_hat)
     n_exc = len(loads_hat)
     force = np.empty((d, len(omega), n_exc))
@@ -251,3 +309,51 @@ def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
         ok,
     )
     return force, (None if point_hat is None else disp), ok
+
+
+def direct_vectors(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
+    """Σ f and u(point) as complex vectors per design, speed and excitation, by compiled
+    verified solves (as :func:`direct_responses`, complex loads allowed).
+
+    Parameters
+    ----------
+    k_hat, h_hat, b_hat, pk, pb, point_hat, omega
+        As for :func:`direct_responses`.
+    loads_hat : numpy.ndarray
+        L⁻¹q per excitation, real or complex (a rotating unbalance), (E, n).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Σ_s f_s (D, F, E, 3) complex [N per unit load], u(point) (D, F, E, 3) complex [m per
+        unit load] or None, and ok (D,): every system of the design passed the backward-error
+        check (the caller re-solves the others).
+    """
+    _compile()
+    d, n = k_hat.shape[0], k_hat.shape[1]
+    loads = np.asarray(loads_hat).reshape(-1, n)
+    shape = (d, len(omega), len(loads), 3)
+    f_r, f_i = np.empty(shape), np.empty(shape)
+    has_point = point_hat is not None
+    u_shape = shape if has_point else (0, *shape[1:])
+    u_r, u_i = np.empty(u_shape), np.empty(u_shape)
+    ok = np.empty(d, dtype=np.bool_)
+    point = np.zeros((0, n)) if point_hat is None else np.ascontiguousarray(point_hat)
+    _compiled_vectors(
+        np.ascontiguousarray(k_hat, dtype=float),
+        np.ascontiguousarray(h_hat, dtype=float),
+        np.ascontiguousarray(b_hat, dtype=float),
+        np.ascontiguousarray(pk, dtype=complex),
+        np.ascontiguousarray(pb, dtype=complex),
+        point.astype(float),
+        np.ascontiguousarray(loads.real, dtype=float),
+        np.ascontiguousarray(loads.imag, dtype=float),
+        np.ascontiguousarray(omega, dtype=float),
+        f_r,
+        f_i,
+        u_r,
+        u_i,
+        ok,
+    )
+    total = f_r + 1j * f_i
+    return total, (u_r + 1j * u_i if has_point else None), ok

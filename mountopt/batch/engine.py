@@ -592,10 +592,9 @@ class BatchEvaluator:
             step = chunk or max(1, 4 * 2**20 // per_design)
             for start in range(0, count, step):
                 sl = slice(start, start + step)
-                z = self.kernel.mount_coefficients(
-                    choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega
+                total, motion = self.kernel.running_vectors(
+                    choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega, group.loads_hat
                 )
-                total, motion = self.kernel.vectors(z, omega, group.loads_hat)
                 for e, case in enumerate(group.cases):
                     if speeds is not None:
                         case = replace(

@@ -391,6 +391,66 @@ class ResponseKernel:
         motion = None if lay.point_hat is None else (lay.point_hat @ y).swapaxes(2, 3)
         return total, motion
 
+    def running_vectors(
+        self,
+        choice: np.ndarray,
+        k: np.ndarray,
+        b: np.ndarray,
+        eta: np.ndarray,
+        factor: np.ndarray,
+        omega: np.ndarray,
+        loads_hat: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Σ_s f_s and u(point) as complex vectors (as :meth:`vectors`), by the fastest exact
+        method: designs without frequency tables by the compiled verified solve where numba
+        is installed (any that fails its backward-error check, and every tabled design, by
+        LAPACK through :meth:`vectors`).
+
+        Parameters
+        ----------
+        choice, k, b, eta, factor
+            As for :meth:`mount_coefficients`, (D, m) and (D, m, 6).
+        omega : numpy.ndarray
+            (F,) [rad/s].
+        loads_hat : numpy.ndarray
+            Whitened loads, real or complex, (E, n).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (D, F, E, 3) each [N, m per unit load]; the motion is None without a point.
+        """
+        if not compiled.available:
+            z = self.mount_coefficients(choice, k, b, eta, factor, omega)
+            return self.vectors(z, omega, loads_hat)
+        lay = self.layout
+        n_exc = len(loads_hat)
+        total = np.empty((len(k), len(omega), n_exc, 3), dtype=complex)
+        motion = None if lay.point_hat is None else np.empty_like(total)
+        fast = np.flatnonzero(~self.tables.has_table(choice).any(axis=1))
+        k_hat, h_hat, b_hat, pk, pb = self.operators(k[fast], b[fast], eta[fast])
+        total[fast], moved, ok = compiled.direct_vectors(
+            k_hat,
+            np.zeros_like(k_hat) if h_hat is None else h_hat,
+            b_hat,
+            pk,
+            pb,
+            lay.point_hat,
+            loads_hat,
+            omega,
+        )
+        if motion is not None:
+            motion[fast] = moved
+        redo = np.setdiff1d(np.arange(len(k)), fast[ok])
+        if redo.size:
+            z = self.mount_coefficients(
+                choice[redo], k[redo], b[redo], eta[redo], factor[redo], omega
+            )
+            total[redo], moved = self.vectors(z, omega, loads_hat)
+            if motion is not None:
+                motion[redo] = moved
+        return total, motion
+
     def _impedance(self, coefficients: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Ẑ(Ω) = Ĉ₀ + iĤ₀ − Ω²I + iΩB̂₀ + Σ_sa z_sa ĝ_saᵀĝ_sa, (D, F, n, n)."""
         lay = self.layout
