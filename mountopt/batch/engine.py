@@ -588,8 +588,7 @@ class BatchEvaluator:
         pick = slice(None) if speeds is None else np.asarray(speeds)
         for group in self._running_loads:
             omega = group.omega[pick]
-            per_design = len(omega) * len(group.cases) * 2 * self.layout.n**2 * 16
-            step = chunk or max(1, 4 * 2**20 // per_design)
+            step = chunk or self.kernel.running_batch(len(omega), len(group.cases))
             for start in range(0, count, step):
                 sl = slice(start, start + step)
                 total, motion = self.kernel.running_vectors(

@@ -140,6 +140,19 @@ class ResponseKernel:
         per_design = n_freq * max(n_exc, 1) * max(2 * self.n * 6, self.n * self.n * 2) * 16
         return max(1, WORK_BYTES // per_design)
 
+    def running_batch(self, n_freq: int, n_exc: int) -> int:
+        """Designs per step of :meth:`running_vectors`: its work arrays near WORK_BYTES.
+
+        LAPACK's impedances take (F, n, n) complex per design and excitation set; the
+        compiled solve only its outputs, two (F, E, 3) complex arrays per design (the vectors
+        are made from real and imaginary parts, so about twice that at once).
+        """
+        if compiled.available and not self.tables.tables:
+            per_design = n_freq * n_exc * 3 * 16 * 4
+        else:
+            per_design = n_freq * n_exc * 2 * self.n**2 * 16
+        return max(1, WORK_BYTES // per_design)
+
     # -- machine excitations -----------------------------------------------------------------
     def responses(
         self, k: np.ndarray, b: np.ndarray, eta: np.ndarray, omega: np.ndarray, method: str

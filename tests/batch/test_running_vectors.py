@@ -150,3 +150,22 @@ def test_without_numba_every_design_takes_lapack(monkeypatch):
     want_total, want_motion = _lapack(evaluator, args, group)
     np.testing.assert_array_equal(total, want_total)
     np.testing.assert_array_equal(motion, want_motion)
+
+
+def test_running_responses_do_not_depend_on_the_step():
+    """Steps of one design, of seven and the default (sized by ``running_batch``) give the same
+    values: the compiled solve treats each design alone and the maxima are per design; only the
+    batched BLAS products building the operators (``ResponseKernel.operators``) may round a
+    row differently with the batch's row count (measured: 1–2 ulp), hence 1e-14 and not
+    equality. A step that mixes up rows changes values at order 1."""
+    problem = running_box("loss")
+    designs = random_designs(problem, 60, seed=12)
+    evaluator = BatchEvaluator(design_space(problem))
+    assert evaluator.kernel.running_batch(101, 2) > 60  # the default: one step here
+    default = evaluator.running_responses(designs)
+    for step in (1, 7):
+        other = evaluator.running_responses(designs, chunk=step)
+        for name in ("transmissibility", "displacement", "floor_force"):
+            np.testing.assert_allclose(
+                getattr(other, name), getattr(default, name), rtol=1e-14, atol=0
+            )
