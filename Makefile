@@ -8,12 +8,18 @@ BIN := $(VENV)/bin
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
+# After installing, the warm-up compiles the engine's numba kernels into numba's on-disk cache
+# (about 5 s once), so that the first sweep or search loads them instead of compiling them.
+WARM_UP := $(BIN)/python -c "from mountopt.batch.compiled import warm_up; warm_up()"
+
 $(VENV)/.installed: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e .
+	$(WARM_UP)
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(WARM_UP)
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed

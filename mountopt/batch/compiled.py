@@ -23,7 +23,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["BACKWARD_TOL", "available", "direct_responses", "direct_vectors"]
+__all__ = [
+    "BACKWARD_TOL",
+    "as_argument",
+    "available",
+    "direct_responses",
+    "direct_vectors",
+    "warm_up",
+]
 
 BACKWARD_TOL = 1e-12
 
@@ -250,6 +257,13 @@ def _vector_kernel(
         ok[i] = good
 
 
+def as_argument(a, dtype) -> np.ndarray:
+    """``a`` as a C-contiguous, writable array of ``dtype`` (copied only if needed): numba
+    compiles (and caches) one version per array type, read-only arrays being another type, so
+    every call passes the same kinds of arrays as :func:`warm_up` does."""
+    return np.require(a, dtype=dtype, requirements=["C", "W"])
+
+
 _HELPERS = ("_nanmax", "_assemble", "_factor", "_solve", "_verified", "_projected", "_components")
 _compiled = None
 _compiled_vectors = None
@@ -296,14 +310,14 @@ def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
     ok = np.empty(d, dtype=np.bool_)
     point = np.zeros((0, k_hat.shape[1])) if point_hat is None else np.ascontiguousarray(point_hat)
     _compiled(
-        np.ascontiguousarray(k_hat, dtype=float),
-        np.ascontiguousarray(h_hat, dtype=float),
-        np.ascontiguousarray(b_hat, dtype=float),
-        np.ascontiguousarray(pk, dtype=complex),
-        np.ascontiguousarray(pb, dtype=complex),
-        point.astype(float),
-        np.ascontiguousarray(loads_hat, dtype=float),
-        np.ascontiguousarray(omega, dtype=float),
+        as_argument(k_hat, float),
+        as_argument(h_hat, float),
+        as_argument(b_hat, float),
+        as_argument(pk, complex),
+        as_argument(pb, complex),
+        as_argument(point, float),
+        as_argument(loads_hat, float),
+        as_argument(omega, float),
         force,
         disp,
         ok,
@@ -340,15 +354,15 @@ def direct_vectors(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
     ok = np.empty(d, dtype=np.bool_)
     point = np.zeros((0, n)) if point_hat is None else np.ascontiguousarray(point_hat)
     _compiled_vectors(
-        np.ascontiguousarray(k_hat, dtype=float),
-        np.ascontiguousarray(h_hat, dtype=float),
-        np.ascontiguousarray(b_hat, dtype=float),
-        np.ascontiguousarray(pk, dtype=complex),
-        np.ascontiguousarray(pb, dtype=complex),
-        point.astype(float),
-        np.ascontiguousarray(loads.real, dtype=float),
-        np.ascontiguousarray(loads.imag, dtype=float),
-        np.ascontiguousarray(omega, dtype=float),
+        as_argument(k_hat, float),
+        as_argument(h_hat, float),
+        as_argument(b_hat, float),
+        as_argument(pk, complex),
+        as_argument(pb, complex),
+        as_argument(point, float),
+        as_argument(loads.real, float),
+        as_argument(loads.imag, float),
+        as_argument(omega, float),
         f_r,
         f_i,
         u_r,
@@ -357,3 +371,28 @@ def direct_vectors(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
     )
     total = f_r + 1j * f_i
     return total, (u_r + 1j * u_i if has_point else None), ok
+
+
+def warm_up() -> None:
+    """Compile every kernel of the engine once, with the argument types the engine passes, so
+    that numba's on-disk cache holds them (``make`` runs this after installing: a user's first
+    sweep or search then loads the kernels instead of compiling them, about 5 s).
+
+    The response kernels (norms and vectors, with and without a design point, real and
+    complex loads) and the inertia count (:mod:`mountopt.batch.inertia`) are called on a
+    3-coordinate system. Nothing happens without numba.
+    """
+    if not available:
+        return
+    from .inertia import negative_pivots
+
+    n = 3
+    k = np.eye(n)[None] * 4.0
+    zero = np.zeros((1, n, n))
+    damping = zero + 0.1 * np.eye(n)
+    pk = np.zeros((1, 3, n), complex)
+    omega = np.array([1.0, 2.0])
+    for point in (None, np.eye(3, n)):
+        direct_responses(k, zero, damping, pk, pk, point, np.ones((1, n)), omega)
+        direct_vectors(k, zero, damping, pk, pk, point, np.ones((1, n), complex), omega)
+    negative_pivots(k, np.array([1.0, 5.0]))

@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .compiled import jit, numba
+from .compiled import as_argument, jit, numba
 
 __all__ = ["EIGEN_ERROR_FACTOR", "available", "isolation_by_inertia", "negative_pivots"]
 
@@ -145,12 +145,12 @@ def negative_pivots(c_hat: np.ndarray, sigmas: np.ndarray) -> tuple[np.ndarray, 
     global _compiled
     if _compiled is None:
         _compiled = jit(_kernel)
-    sigmas = np.ascontiguousarray(sigmas, dtype=float)
+    sigmas = as_argument(sigmas, float)
     count = np.zeros((len(c_hat), len(sigmas)), dtype=np.int64)
     proven = np.zeros((len(c_hat), len(sigmas)), dtype=np.bool_)
     if len(c_hat):
         _compiled(
-            np.ascontiguousarray(c_hat, dtype=float),
+            as_argument(c_hat, float),
             sigmas,
             _EPS,
             EIGEN_ERROR_FACTOR,
