@@ -283,6 +283,30 @@ def main() -> None:
             f"{t_cli1:.2f} s wall, {cpu_cli1:.2f} s CPU incl. interpreter start-up and "
             f"imports → {ratios(t_cli1, cpu_cli1)}; peak RSS {rss1:.0f} MB"
         )
+        # The first run after ``make`` (which runs compiled.warm_up after installing): a fresh
+        # cache directory, the warm-up in its own process (the install step), then the sweep.
+        fresh = {"NUMBA_CACHE_DIR": str(tmp / "numba-installed")}
+        warm_code = "from mountopt.batch.compiled import warm_up; warm_up()"
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run(
+            [sys.executable, "-c", warm_code], cwd=ROOT, check=True, env={**os.environ, **fresh}
+        )
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu_warm_up = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        t_first, cpu_first, _ = cli(["sweep", str(path), *out], fresh)
+        print(
+            f"sweep (CLI subprocess, FIRST RUN AFTER INSTALL: a fresh cache filled by the "
+            f"install's warm-up, {cpu_warm_up:.2f} s CPU once): {t_first:.2f} s wall, "
+            f"{cpu_first:.2f} s CPU → {ratios(t_first, cpu_first)}"
+        )
+        floor_path = write_toml(tmp, 5, "floor_force")
+        floor_out = ["--out", str(tmp / "f0.parquet"), "--quiet"]
+        t_floor, cpu_floor, _ = cli(["sweep", str(floor_path), *floor_out], cache)
+        print(
+            f"sweep (CLI subprocess, WARM, objective floor_force: T and the floor-force "
+            f"vectors of every design): {t_floor:.2f} s wall, {cpu_floor:.2f} s CPU = "
+            f"{cpu_floor / cpu_cli1:.2f}× the transmissibility sweep's CPU"
+        )
         t_start, cpu_start, _ = cli(["--help"])
         print(f"CLI start-up alone (mountopt --help): {t_start:.2f} s wall, {cpu_start:.2f} s CPU")
 
