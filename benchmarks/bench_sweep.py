@@ -301,7 +301,9 @@ def main() -> None:
         )
         floor_path = write_toml(tmp, 5, "floor_force")
         floor_out = ["--out", str(tmp / "f0.parquet"), "--quiet"]
-        t_floor, cpu_floor, _ = cli(["sweep", str(floor_path), *floor_out], cache)
+        # the warm-up's cache: it holds the floor-force vectors' kernel too (the cold run's
+        # transmissibility sweep compiled only the T kernel)
+        t_floor, cpu_floor, _ = cli(["sweep", str(floor_path), *floor_out], fresh)
         print(
             f"sweep (CLI subprocess, WARM, objective floor_force: T and the floor-force "
             f"vectors of every design): {t_floor:.2f} s wall, {cpu_floor:.2f} s CPU = "
