@@ -16,8 +16,10 @@ the CPU-time ratios are the ones to compare across runs. Everything runs with on
 2. **sweep, CLI**: the whole ``mountopt sweep`` as a fresh subprocess, timed from outside
    (interpreter start-up, imports, loading the problem, the compiled kernel, every response,
    the table and the atomic file writes): **cold** with an empty numba cache directory of its
-   own (``NUMBA_CACHE_DIR``: the kernel is compiled), then **warm** (the cache is loaded); and
-   ``mountopt --help`` alone (start-up); then ``run_sweep`` in-process;
+   own (``NUMBA_CACHE_DIR``: the kernel is compiled), then **warm** (the cache is loaded), then
+   the **first run after install** (a fresh cache filled by ``compiled.warm_up``, as ``make``
+   does), the ``floor_force`` variant warm, and ``mountopt --help`` alone (start-up); then
+   ``run_sweep`` in-process;
 3. **screen**: the eigen + static screen alone (``BatchEvaluator.screen``, every frequency by
    ``eigvalsh``) and the verdict screen (``screen(frequencies=False)``: isolation by Sylvester's
    inertia, :mod:`mountopt.batch.inertia`) against the competent per-design screen (build,
