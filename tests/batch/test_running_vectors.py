@@ -169,3 +169,15 @@ def test_running_responses_do_not_depend_on_the_step():
             np.testing.assert_allclose(
                 getattr(other, name), getattr(default, name), rtol=1e-14, atol=0
             )
+
+
+def test_a_catalogue_of_tabled_types_only_takes_lapack_for_every_design():
+    """No design is left for the compiled solve (an empty batch there), all go to LAPACK."""
+    problem = box("rising", objective="floor_force")
+    evaluator = BatchEvaluator(design_space(problem))
+    args = _inputs(evaluator, random_designs(problem, 12, seed=13))
+    group = evaluator._running_loads[0]
+    total, motion = evaluator.kernel.running_vectors(*args, group.omega, group.loads_hat)
+    want_total, want_motion = _lapack(evaluator, args, group)
+    np.testing.assert_array_equal(total, want_total)
+    np.testing.assert_array_equal(motion, want_motion)
