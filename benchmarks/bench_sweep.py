@@ -16,8 +16,10 @@ the CPU-time ratios are the ones to compare across runs. Everything runs with on
 2. **sweep, CLI**: the whole ``mountopt sweep`` as a fresh subprocess, timed from outside
    (interpreter start-up, imports, loading the problem, the compiled kernel, every response,
    the table and the atomic file writes): **cold** with an empty numba cache directory of its
-   own (``NUMBA_CACHE_DIR``: the kernel is compiled), then **warm** (the cache is loaded); and
-   ``mountopt --help`` alone (start-up); then ``run_sweep`` in-process;
+   own (``NUMBA_CACHE_DIR``: the kernel is compiled), then **warm** (the cache is loaded), then
+   the **first run after install** (a fresh cache filled by ``compiled.warm_up``, as ``make``
+   does), the ``floor_force`` variant warm, and ``mountopt --help`` alone (start-up); then
+   ``run_sweep`` in-process;
 3. **screen**: the eigen + static screen alone (``BatchEvaluator.screen``, every frequency by
    ``eigvalsh``) and the verdict screen (``screen(frequencies=False)``: isolation by Sylvester's
    inertia, :mod:`mountopt.batch.inertia`) against the competent per-design screen (build,
@@ -282,6 +284,32 @@ def main() -> None:
             f"sweep (CLI subprocess, --workers 1, WARM: the same cache, loads the kernel): "
             f"{t_cli1:.2f} s wall, {cpu_cli1:.2f} s CPU incl. interpreter start-up and "
             f"imports → {ratios(t_cli1, cpu_cli1)}; peak RSS {rss1:.0f} MB"
+        )
+        # The first run after ``make`` (which runs compiled.warm_up after installing): a fresh
+        # cache directory, the warm-up in its own process (the install step), then the sweep.
+        fresh = {"NUMBA_CACHE_DIR": str(tmp / "numba-installed")}
+        warm_code = "from mountopt.batch.compiled import warm_up; warm_up()"
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run(
+            [sys.executable, "-c", warm_code], cwd=ROOT, check=True, env={**os.environ, **fresh}
+        )
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu_warm_up = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        t_first, cpu_first, _ = cli(["sweep", str(path), *out], fresh)
+        print(
+            f"sweep (CLI subprocess, FIRST RUN AFTER INSTALL: a fresh cache filled by the "
+            f"install's warm-up, {cpu_warm_up:.2f} s CPU once): {t_first:.2f} s wall, "
+            f"{cpu_first:.2f} s CPU → {ratios(t_first, cpu_first)}"
+        )
+        floor_path = write_toml(tmp, 5, "floor_force")
+        floor_out = ["--out", str(tmp / "f0.parquet"), "--quiet"]
+        # the warm-up's cache: it holds the floor-force vectors' kernel too (the cold run's
+        # transmissibility sweep compiled only the T kernel)
+        t_floor, cpu_floor, _ = cli(["sweep", str(floor_path), *floor_out], fresh)
+        print(
+            f"sweep (CLI subprocess, WARM, objective floor_force: T and the floor-force "
+            f"vectors of every design): {t_floor:.2f} s wall, {cpu_floor:.2f} s CPU = "
+            f"{cpu_floor / cpu_cli1:.2f}× the transmissibility sweep's CPU"
         )
         t_start, cpu_start, _ = cli(["--help"])
         print(f"CLI start-up alone (mountopt --help): {t_start:.2f} s wall, {cpu_start:.2f} s CPU")

@@ -588,14 +588,12 @@ class BatchEvaluator:
         pick = slice(None) if speeds is None else np.asarray(speeds)
         for group in self._running_loads:
             omega = group.omega[pick]
-            per_design = len(omega) * len(group.cases) * 2 * self.layout.n**2 * 16
-            step = chunk or max(1, 4 * 2**20 // per_design)
+            step = chunk or self.kernel.running_batch(len(omega), len(group.cases))
             for start in range(0, count, step):
                 sl = slice(start, start + step)
-                z = self.kernel.mount_coefficients(
-                    choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega
+                total, motion = self.kernel.running_vectors(
+                    choice[sl], k[sl], b[sl], eta[sl], factor[sl], omega, group.loads_hat
                 )
-                total, motion = self.kernel.vectors(z, omega, group.loads_hat)
                 for e, case in enumerate(group.cases):
                     if speeds is not None:
                         case = replace(
