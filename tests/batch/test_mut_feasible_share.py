@@ -87,5 +87,7 @@ def test_operating_stiffness_and_floor_force_are_the_screens_and_the_running_res
     reference = evaluator.running_responses(choices).floor_force
     assert np.all(np.isfinite(reference))
     np.testing.assert_array_equal(evaluator.floor_force(choices), reference)
-    np.testing.assert_array_equal(evaluator.floor_force(choices, 3), reference)
+    # in chunks of 3 the batched products that build the operators round 1–2 ulp
+    # differently (batch/test_running_vectors.py, the step test): equal to 1e-14, not bitwise
+    np.testing.assert_allclose(evaluator.floor_force(choices, 3), reference, rtol=1e-14, atol=0)
     np.testing.assert_array_equal(evaluator.floor_force(choices, screen=screen), reference)
