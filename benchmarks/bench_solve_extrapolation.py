@@ -15,6 +15,11 @@ softest types). Two checks, on the same problem and the same batched evaluator:
    exactly the search's optimum as its minimum, a box that does not must have no design
    cheaper than it. This checks the bounds and symmetry cuts the search used to certify
    160.00 without evaluating 99.996 % of the space, on boxes it never looked at as such.
+3. **Response optima.** The same sub-box check for ``bench_solve.py``'s ``heavy`` (T) and
+   ``heavy-floor`` (floor force) instances, whose optima rest on the node bounds of
+   :mod:`mountopt.optimize.nodebound` and :mod:`mountopt.optimize.centrebound`: every box
+   holding the optimal design has exactly the optimum as its minimum (to 1e-12), and no box
+   without it goes lower.
 
 Run: ``.venv/bin/python benchmarks/bench_solve_extrapolation.py [--slices N] [--boxes N]``.
 """
@@ -32,9 +37,11 @@ from mountopt.optimize.discrete import search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
 
 try:  # run as a script from the repository root or as a module
-    from bench_solve import problem
+    import instances
+    from bench_solve import heavy, heavy_floor, problem
 except ImportError:  # pragma: no cover
-    from benchmarks.bench_solve import problem
+    from benchmarks import instances
+    from benchmarks.bench_solve import heavy, heavy_floor, problem
 
 
 def enumerate_range(evaluator, first: int, count: int, chunk: int = 20000) -> tuple[float, float]:
@@ -131,12 +138,63 @@ def check_optimum(evaluator, boxes: int, rng) -> None:
     )
 
 
+def box_response_min(evaluator, subsets: list[np.ndarray], objective: str) -> float:
+    """Lowest feasible T (or floor force [N]) over the product of the per-mount subsets."""
+    grids = np.meshgrid(*subsets, indexing="ij")
+    choice = np.stack([g.ravel() for g in grids], axis=1)
+    ok = evaluator.screen(choice).feasible
+    if not ok.any():
+        return np.inf
+    if objective == "transmissibility":
+        return float(evaluator.transmissibility(choice[ok]).min())
+    return float(evaluator.floor_force(choice[ok]).min())
+
+
+def check_response_optimum(instance, objective: str, boxes: int, rng) -> None:
+    """Random 3⁸ sub-boxes of a response instance enumerated against the search's optimum."""
+    evaluator = LayoutEvaluator(design_space(instances.load(instance())))
+    started = time.process_time()
+    result = search_types(evaluator, objective)
+    optimum, optimal = result.objective, np.asarray(result.best)
+    print(
+        f"  search: optimum {optimum!r}, design {optimal.tolist()}, "
+        f"{time.process_time() - started:.1f} s CPU"
+    )
+    n_types = evaluator.space.group_sizes[0]
+    inside, gaps = 0, []
+    for _ in range(boxes):
+        contains = bool(rng.integers(2))
+        excluded = -1 if contains else int(rng.integers(len(optimal)))
+        subsets = []
+        for mount, opt_type in enumerate(optimal):
+            others = rng.choice([t for t in range(n_types) if t != opt_type], 3, replace=False)
+            chosen = others if mount == excluded else np.r_[opt_type, others[:2]]
+            subsets.append(np.sort(chosen))
+        best = box_response_min(evaluator, subsets, objective)
+        if contains:  # the same design's value by the same engine: equal to rounding
+            inside += 1
+            assert abs(best - optimum) <= 1e-12 * optimum, (subsets, best, optimum)
+        else:
+            assert best >= optimum * (1 - 1e-12), (subsets, best, optimum)
+            gaps.append(best / optimum - 1)
+    finite = [g for g in gaps if np.isfinite(g)]
+    print(
+        f"  {inside} sub-boxes containing the optimal design: minimum = optimum in each; "
+        f"{len(gaps)} with one mount kept off its optimal type: none lower "
+        f"(closest +{100 * min(finite, default=np.inf):.2f} %, {len(gaps) - len(finite)} "
+        "infeasible)"
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--slices", type=int, default=4, help="random slices to time")
     parser.add_argument("--size", type=int, default=2 * 10**5, help="designs per slice")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds")
     parser.add_argument("--boxes", type=int, default=40, help="random 3⁸ sub-boxes")
+    parser.add_argument(
+        "--response-boxes", type=int, default=100, help="random 3⁸ sub-boxes of heavy(-floor)"
+    )
     args = parser.parse_args(argv)
     rng = np.random.default_rng(2026)
     evaluator = LayoutEvaluator(design_space(problem(8)))
@@ -146,6 +204,9 @@ def main(argv: list[str] | None = None) -> None:
     check_optimum(evaluator, args.boxes, rng)
     print("2b. optimum, the same machine at 3000 kg (the cheapest design is overloaded):")
     check_optimum(LayoutEvaluator(design_space(heavier(3000.0))), args.boxes, rng)
+    print("3. optimum of bench_solve's heavy (T) and heavy-floor (floor force), 10⁸ designs:")
+    check_response_optimum(heavy, "transmissibility", args.response_boxes, rng)
+    check_response_optimum(heavy_floor, "floor_force", args.response_boxes, rng)
 
 
 if __name__ == "__main__":
