@@ -60,10 +60,28 @@ def enumerate_range(evaluator, first: int, count: int, chunk: int = 20000) -> tu
     return best, time.perf_counter() - start
 
 
+def box_designs(subsets: list[np.ndarray]) -> np.ndarray:
+    """Every design of the product of the per-mount type subsets, (D, mounts)."""
+    grids = np.meshgrid(*subsets, indexing="ij")
+    return np.stack([g.ravel() for g in grids], axis=1)
+
+
+def random_box(optimal: np.ndarray, n_types: int, rng) -> tuple[bool, list[np.ndarray]]:
+    """A random sub-box of 3 types per mount: with probability ½ it holds the ``optimal``
+    design (its type and 2 others per mount), else one random mount gets 3 other types."""
+    contains = bool(rng.integers(2))
+    excluded = -1 if contains else int(rng.integers(len(optimal)))
+    subsets = []
+    for mount, opt_type in enumerate(optimal):
+        others = rng.choice([t for t in range(n_types) if t != opt_type], 3, replace=False)
+        chosen = others if mount == excluded else np.r_[opt_type, others[:2]]
+        subsets.append(np.sort(chosen))
+    return contains, subsets
+
+
 def enumerate_box(evaluator, subsets: list[np.ndarray]) -> float:
     """Lowest feasible cost over the product of the per-mount type subsets."""
-    grids = np.meshgrid(*subsets, indexing="ij")
-    choice = np.stack([g.ravel() for g in grids], axis=1)
+    choice = box_designs(subsets)
     prices = np.array([[c.price for c in m.candidates] for m in evaluator.space.mounts])
     ok = evaluator.screen(choice).feasible
     if not ok.any():
@@ -115,13 +133,7 @@ def check_optimum(evaluator, boxes: int, rng) -> None:
     inside = outside = 0
     gaps = []
     for _ in range(boxes):
-        contains = bool(rng.integers(2))
-        excluded = -1 if contains else int(rng.integers(len(optimal)))
-        subsets = []
-        for mount, opt_type in enumerate(optimal):
-            others = rng.choice([t for t in range(n_types) if t != opt_type], 3, replace=False)
-            chosen = others if mount == excluded else np.r_[opt_type, others[:2]]
-            subsets.append(np.sort(chosen))
+        contains, subsets = random_box(optimal, n_types, rng)
         best = enumerate_box(evaluator, subsets)
         if contains:
             inside += 1
@@ -140,8 +152,7 @@ def check_optimum(evaluator, boxes: int, rng) -> None:
 
 def box_response_min(evaluator, subsets: list[np.ndarray], objective: str) -> float:
     """Lowest feasible T (or floor force [N]) over the product of the per-mount subsets."""
-    grids = np.meshgrid(*subsets, indexing="ij")
-    choice = np.stack([g.ravel() for g in grids], axis=1)
+    choice = box_designs(subsets)
     ok = evaluator.screen(choice).feasible
     if not ok.any():
         return np.inf
@@ -163,13 +174,7 @@ def check_response_optimum(instance, objective: str, boxes: int, rng) -> None:
     n_types = evaluator.space.group_sizes[0]
     inside, gaps = 0, []
     for _ in range(boxes):
-        contains = bool(rng.integers(2))
-        excluded = -1 if contains else int(rng.integers(len(optimal)))
-        subsets = []
-        for mount, opt_type in enumerate(optimal):
-            others = rng.choice([t for t in range(n_types) if t != opt_type], 3, replace=False)
-            chosen = others if mount == excluded else np.r_[opt_type, others[:2]]
-            subsets.append(np.sort(chosen))
+        contains, subsets = random_box(optimal, n_types, rng)
         best = box_response_min(evaluator, subsets, objective)
         if contains:  # the same design's value by the same engine: equal to rounding
             inside += 1
