@@ -176,7 +176,7 @@ def _start_stiffness(layout: WhitenedLayout, tables: CandidateTables) -> np.ndar
         k = tables.k.copy()
         for (s, t), curve in tables.curves.items():
             d = curve.compression_at(weight / len(layout.mount_elements))
-            if d > 1e-12:
+            if 1e-12 < d < np.inf:
                 k[s, t, :3] = tables.k[s, t, :3] * float(curve.tangent(d)) / tables.k[s, t, 1]
                 k[s, t, 1] = float(curve.force(d)) / d
         cache[id(tables)] = (tables, k)
@@ -344,8 +344,24 @@ def _static_coordinates(
         work = np.abs(basis.T @ gravity)
         if np.any(work > 1e-9 * np.linalg.norm(gravity)):
             continue  # gravity moves a free motion: no static state
-        delta[sel] = solve_on_complement(c[sel], rhs[sel], basis)
+        delta[sel] = _solve_each(c[sel], rhs[sel], basis)
     return delta
+
+
+def _solve_each(c: np.ndarray, rhs: np.ndarray, basis: np.ndarray) -> np.ndarray:
+    """``solve_on_complement`` on a stack; when one matrix is singular (a curve's slope 0
+    zeroes a mount's stiffness), design by design, nan for the singular ones (their points
+    then go to the verification and the kernel's fallback, never through as values)."""
+    try:
+        return solve_on_complement(c, rhs, basis)
+    except np.linalg.LinAlgError:
+        out = np.full(rhs.shape, np.nan)
+        for i in range(len(c)):
+            try:
+                out[i] = solve_on_complement(c[i : i + 1], rhs[i : i + 1], basis)[0]
+            except np.linalg.LinAlgError:
+                continue
+        return out
 
 
 def _secant_update(tables, choice, factor, compression, k_static) -> np.ndarray:

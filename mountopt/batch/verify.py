@@ -4,8 +4,10 @@ A static point of the batched iteration (:mod:`mountopt.batch.statics`) is accep
 its equilibrium residual meets the kernel's bound (:func:`equilibrium_met`): with the curves'
 forces on the load axes, ‖Σ_s G_sᵀ f_s(G_s δ) + C₀ δ − F_g‖ ≤ tol ‖F_g‖ + the round-off floor
 of that sum, the test of :func:`mountopt.dynamics.nonlinear.operating_point`. A design whose
-point fails it, or that the iteration did not settle, is solved again alone by the kernel's
-damped Newton (:func:`kernel_points`), whose answer meets the same bound by construction.
+point fails it, or that the iteration did not settle, is solved again alone by the kernel
+(:func:`kernel_points`): its damped Newton, and where that fails the minimum of the convex
+potential energy (:func:`mountopt.dynamics.nonlinear.energy_minimum`, globally convergent for
+non-decreasing curves); its answer meets the same bound by construction.
 A design the kernel cannot solve either is returned *unsettled*: the engine flags it, and the
 search reports it as not judged rather than counting it infeasible.
 """
@@ -92,9 +94,23 @@ class _ScaledCurve:
         """Tangent stiffness at compression d [N/m]."""
         return self.factor * self.curve.tangent(d)
 
+    def energy(self, d):
+        """Strain energy at compression d [J]."""
+        return self.factor * self.curve.energy(d)
+
     def in_range(self, d: float) -> bool:
         """True when d [m] lies within the curve's points."""
         return self.curve.in_range(d)
+
+    @property
+    def deflection(self) -> np.ndarray:
+        """The curve's compressions [m]."""
+        return self.curve.deflection
+
+    @property
+    def force_points(self) -> np.ndarray:
+        """The curve's forces times the factor [N]."""
+        return self.factor * self.curve.force_points
 
 
 def kernel_points(

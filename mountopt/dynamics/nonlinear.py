@@ -86,12 +86,31 @@ class ForceDeflectionCurve:
         inside = self._derivative(np.clip(d, lo, hi))
         return np.where(d < lo, self._end_slopes[0], np.where(d > hi, self._end_slopes[1], inside))
 
+    def energy(self, d: np.ndarray | float) -> np.ndarray:
+        """Strain energy Φ(d) = ∫ F from the first point to compression d [J], with the
+        linear continuations outside the points (Φ' = :meth:`force`, Φ'' = :meth:`tangent`)."""
+        d = np.asarray(d, dtype=float)
+        if not hasattr(self, "_integral"):
+            self._integral = self._spline.antiderivative()
+        lo, hi = self.deflection[0], self.deflection[-1]
+        inside = self._integral(np.clip(d, lo, hi))
+        below, above = d - lo, d - hi
+        f_lo, f_hi = self.force_points[0], self.force_points[-1]
+        low = f_lo * below + 0.5 * self._end_slopes[0] * below**2
+        high = float(self._integral(hi)) + f_hi * above + 0.5 * self._end_slopes[1] * above**2
+        return np.where(d < lo, low, np.where(d > hi, high, inside))
+
     def compression_at(self, load: float) -> float:
-        """Compression under a load-axis force [m] (inverse of :meth:`force`)."""
+        """Compression under a load-axis force [m] (inverse of :meth:`force`); inf for a load
+        above a curve whose end slope is 0 (it goes flat below that load)."""
         lo_f, hi_f = self.force_points[0], self.force_points[-1]
         if load <= lo_f:
+            if self._end_slopes[0] == 0.0:
+                return float(self.deflection[0]) if load == lo_f else float("-inf")
             return float(self.deflection[0] + (load - lo_f) / self._end_slopes[0])
         if load >= hi_f:
+            if self._end_slopes[1] == 0.0:  # flat beyond the points: no compression carries it
+                return float(self.deflection[-1]) if load == hi_f else float("inf")
             return float(self.deflection[-1] + (load - hi_f) / self._end_slopes[1])
         import scipy.optimize  # on first use: a costly import
 
@@ -173,14 +192,15 @@ def operating_point(
     require_carried(free, load)
     complement = scipy.linalg.null_space(free.vectors.T) if free.count else np.eye(model.n_dofs)
     balance = _Balance(model, curves, load)
-    state, iterations = _newton(balance, complement, tol, max_iterations)
+    try:
+        state, iterations = _newton(balance, complement, tol, max_iterations)
+    except UnderSupportedError:  # a singular tangent on the way: the energy fallback
+        state, iterations = balance.at(np.zeros(model.n_dofs)), max_iterations
     if not balance.converged(state, tol):
-        raise StaticNotConvergedError(
-            f"static equilibrium with the force–deflection curves did not converge in "
-            f"{max_iterations} iterations (residual {np.linalg.norm(state.residual):.3g} N "
-            f"against a weight of {np.linalg.norm(load):.3g} N); check that each curve covers "
-            "the static load and that the mounts carry the machine"
-        )
+        state, extra = energy_minimum(balance, complement, tol, max_iterations)
+        iterations += extra
+    if not balance.converged(state, tol):
+        raise StaticNotConvergedError(_not_converged(balance, state, max_iterations))
     deformation = np.array([g @ state.delta for g in balance.jacobians])
     global_force = np.array([f @ e.axes for f, e in zip(state.forces, model.elements, strict=True)])
     static = StaticState(state.delta, deformation, global_force)
@@ -243,6 +263,40 @@ class _Balance:
         residual = residual + self.rotational @ delta - self.load
         return _State(delta, residual, tangent + self.rotational, forces, magnitude)
 
+    def ratios(self, delta: np.ndarray) -> dict[int, float]:
+        """Per curve element the factor F'(d)/k_y of its local axes at δ [-]."""
+        out = {}
+        for s, curve in self.curves.items():
+            d = -float(self.jacobians[s][1] @ delta)
+            out[s] = float(curve.tangent(d)) / self.elements[s].stiffness[1]
+        return out
+
+    def energy(
+        self, delta: np.ndarray, ratios: dict[int, float]
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """Potential energy E(δ) [J], its gradient [N, N m] and Hessian with every curve
+        element's off-load axes frozen at ``ratios`` (:func:`energy_minimum`)."""
+        value = 0.5 * delta @ self.rotational @ delta - self.load @ delta
+        gradient = self.rotational @ delta - self.load
+        hessian = self.rotational.copy()
+        for s, (e, g) in enumerate(zip(self.elements, self.jacobians, strict=True)):
+            strain = g @ delta
+            local_k = e.stiffness * ratios.get(s, 1.0)
+            f = local_k * strain
+            if s in self.curves:
+                d = -strain[1]
+                local_k = local_k.copy()
+                local_k[1] = float(self.curves[s].tangent(d))
+                f[1] = -float(self.curves[s].force(d))
+                value += float(self.curves[s].energy(d)) + 0.5 * (
+                    f[0] * strain[0] + f[2] * strain[2]
+                )
+            else:
+                value += 0.5 * float(f @ strain)
+            gradient = gradient + g.T @ f
+            hessian += g.T @ (local_k[:, None] * g)
+        return float(value), gradient, hessian
+
     def converged(self, state: _State, tol: float) -> bool:
         """‖residual‖ ≤ tol ‖F_g‖ + what double precision can reach (:func:`_residual_floor`)."""
         floor = _residual_floor(state.tangent, state.delta, state.magnitude, self.load)
@@ -250,11 +304,16 @@ class _Balance:
 
 
 def _newton(
-    balance: _Balance, complement: np.ndarray, tol: float, max_iterations: int
+    balance: _Balance,
+    complement: np.ndarray,
+    tol: float,
+    max_iterations: int,
+    start: np.ndarray | None = None,
 ) -> tuple[_State, int]:
     """Damped Newton on the complement of the free motions (the residual has no part along
-    them); backtracking keeps it safe on strongly progressive curves."""
-    state = balance.at(np.zeros(complement.shape[0]))
+    them) from ``start`` (default δ = 0); backtracking keeps it safe on strongly progressive
+    curves."""
+    state = balance.at(np.zeros(complement.shape[0]) if start is None else start)
     iterations = 0
     while iterations < max_iterations and not balance.converged(state, tol):
         iterations += 1
@@ -276,6 +335,132 @@ def _newton(
             t *= 0.5
         state = trial
     return state, iterations
+
+
+#: Rounds of the energy fallback, each with the off-load axes frozen at the last point.
+_FROZEN_ROUNDS = 30
+
+
+def energy_minimum(
+    balance: _Balance, complement: np.ndarray, tol: float, max_iterations: int
+) -> tuple[_State, int]:
+    """The static point as the minimum of the potential energy: the globally convergent
+    fallback when damped Newton fails (a singular tangent, or no convergence).
+
+    Claim. With every curve non-decreasing (F' ≥ 0) and each curve element's off-load axes
+    frozen at a factor r_s ≥ 0 (local stiffness k_a r_s), the potential energy
+
+        E(δ) = Σ_curves [Φ_s(d_s) + ½ r_s Σ_{a≠y} k_sa (g_sa δ)²] + ½ Σ_linear δᵀ G_sᵀ K_s G_s δ
+               + ½ δᵀ C_rot δ − F_gᵀ δ,   d_s = −g_sy δ,   Φ_s(d) = ∫ F_s (:meth:`energy`),
+
+    is convex and C² on the complement of the free motions, and its gradient is the
+    equilibrium residual Σ G_sᵀ f_s + C_rot δ − F_g (:meth:`_Balance.at`) wherever r_s equals
+    F_s'(d_s)/k_sy. Proof: Φ_s'' = F_s' ≥ 0, because a PCHIP of strictly increasing points is
+    monotone (Fritsch–Carlson) and its continuations keep the end slopes ≥ 0, so Φ_s is
+    convex and C² (F_s is C¹), and so is Φ_s(−g_sy δ), a convex function of a linear map;
+    the quadratic terms have stiffness ≥ 0 (joints and rotational stiffness are linear and
+    in C_rot, a sum of Gᵀ K G with K ≥ 0, hence positive semidefinite); −F_gᵀ δ is linear.
+    The free motions are excluded (gravity does no work on them, ``require_carried``), so
+    every stationary point of E on the complement is a global minimum, an equilibrium is a
+    minimiser, and where the reduced Hessian is positive definite it is the only one. A
+    trust-region Newton (scipy ``trust-exact``, globally convergent to a stationary point of
+    a C² function with bounded level sets) therefore finds it from δ = 0; the kernel's
+    Newton then polishes it to the residual test, which alone decides acceptance.
+
+    Limits. (1) The law k_a F'(d)/k_y on the off-load axes is not conservative when a curve
+    element has off-load strain (∂f_x/∂s_y = −k_x F''(d) s_x/k_y ≠ 0 = ∂f_y/∂s_x): the
+    ratios are then frozen, E minimised, the ratios updated at the minimiser, for at most
+    ``_FROZEN_ROUNDS`` rounds — a fixed point not proven to converge, so the answer is
+    accepted only by its residual. Without off-load strain (a machine symmetric about its
+    mounts' load axes) or off-load stiffness, one round is exact. (2) Non-monotone curves
+    (snap-through, several equilibria) have no convex energy; the catalogue refuses them
+    (``model.catalog``) and so does :class:`ForceDeflectionCurve`. (3) A curve whose end
+    slope is 0 (PCHIP clips it when the last points flatten) is constant beyond its last
+    point: E is then unbounded below when the load exceeds that force (no equilibrium) and
+    flat at it (a continuum); :func:`_not_converged` names such a model degenerate.
+
+    Returns
+    -------
+    tuple
+        The last state (converged or not: the caller tests it) and the iterations used.
+    """
+    import scipy.optimize  # on first use: a costly import
+
+    delta = np.zeros(complement.shape[0])
+    state, used = balance.at(delta), 0
+    gtol = 0.5 * tol * balance.scale
+    for _ in range(_FROZEN_ROUNDS):
+        ratios = balance.ratios(delta)
+
+        def fun(q, ratios=ratios):
+            value, gradient, _ = balance.energy(complement @ q, ratios)
+            return value, complement.T @ gradient
+
+        def hess(q, ratios=ratios):
+            return complement.T @ balance.energy(complement @ q, ratios)[2] @ complement
+
+        found = scipy.optimize.minimize(
+            fun,
+            complement.T @ delta,
+            jac=True,
+            hess=hess,
+            method="trust-exact",
+            options={"gtol": gtol, "maxiter": 2 * max_iterations},
+        )
+        used += int(found.nit)
+        if found.status == 1:  # budget spent: E unbounded below (no equilibrium) or too slow
+            return balance.at(complement @ found.x), used
+        delta = complement @ found.x
+        state = balance.at(delta)
+        if not balance.converged(state, tol):
+            try:
+                polished, steps = _newton(balance, complement, tol, max_iterations, delta)
+                used += steps
+                state = polished if balance.converged(polished, tol) else state
+            except UnderSupportedError:
+                pass
+        if balance.converged(state, tol) or not np.all(np.isfinite(state.delta)):
+            return state, used
+        change = [abs(r - ratios[s]) for s, r in balance.ratios(state.delta).items()]
+        if max(change, default=0.0) <= 1e-12 * max(map(abs, ratios.values()), default=1.0):
+            return state, used  # the frozen ratios are consistent: nothing more to gain
+        delta = state.delta
+    return state, used
+
+
+def _not_converged(balance: _Balance, state: _State, max_iterations: int) -> str:
+    """The message of a static point that neither Newton nor the energy fallback found;
+    a curve with slope 0 where the search ended is named a degenerate model."""
+    weight = np.linalg.norm(balance.load)
+    message = (
+        f"static equilibrium with the force–deflection curves did not converge in "
+        f"{max_iterations} iterations nor by minimising the potential energy (residual "
+        f"{np.linalg.norm(state.residual):.3g} N against a weight of {weight:.3g} N)"
+    )
+    flat = []
+    for s, curve in balance.curves.items():
+        d = (
+            -float(balance.jacobians[s][1] @ state.delta)
+            if np.all(np.isfinite(state.delta))
+            else np.inf
+        )
+        if not np.isfinite(d) or float(curve.tangent(min(d, 1e300))) == 0.0:
+            flat.append(
+                f"{balance.elements[s].name} (slope 0 beyond {curve.deflection[-1]:g} m, "
+                f"force {curve.force_points[-1]:g} N)"
+            )
+    if flat:
+        return (
+            message
+            + "; degenerate model: the force–deflection curve of "
+            + ", ".join(flat)
+            + " is flat where the load puts it, so the equilibrium does not exist or is not "
+            "unique; extend the curve beyond the static load"
+        )
+    return (
+        message
+        + "; check that each curve covers the static load and that the mounts carry the machine"
+    )
 
 
 def _linearised(
