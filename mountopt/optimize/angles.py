@@ -25,6 +25,8 @@ from itertools import product
 
 import numpy as np
 
+from .solve import assume
+
 __all__ = ["MAX_COMBINATIONS", "SCAN_STEP_RAD", "angle_groups", "solve_over_angles", "with_angles"]
 
 SCAN_STEP_RAD = math.radians(1.0)
@@ -234,6 +236,9 @@ def _finish(best, values, groups, continuous, cache, objective, joint=None):
             )
         else:
             message += "; angles from a scan refined locally, not proven optimal"
+    if continuous:
+        assume(search, "angles: a scan refined locally, not every angle of the range")
+        search["proven"] = False if status == "infeasible" else search.get("proven", True)
     if not math.isfinite(_score(best, objective)):
         if continuous:
             message = (

@@ -56,6 +56,10 @@ def solve_roll(problem, say):
         "iterations": result.iterations,
         "seconds": result.seconds,
         "coupling_as_written": result.coupling_start,
+        "proven": False,
+        "assumed": [
+            "angles and positions: a local search (IPOPT from several starts); types as written"
+        ],
     }
     if ok:
         message = (

@@ -24,7 +24,7 @@ from .symmetry import MIRROR_TOLERANCE, mirror_mismatch
 if TYPE_CHECKING:
     from ..model import Problem
 
-__all__ = ["STATUSES", "Infeasibility", "SolveResult", "solve"]
+__all__ = ["STATUSES", "Infeasibility", "SolveResult", "assume", "solve"]
 
 EXPLAIN_LIMIT = 200_000  # screen every design of an infeasible space up to this size
 REGION_LIMIT = 200_000  # with regions, positions are searched for spaces up to this size
@@ -41,6 +41,15 @@ STATUSES = {
     "and the best value reachable",
     "time_limit": "the time limit was reached before any design was found; nothing proven",
 }
+#: What every status rests on beyond proof is listed in ``search["assumed"]`` (:func:`assume`).
+
+
+def assume(stats: dict[str, Any], text: str) -> None:
+    """Record in ``search["assumed"]`` what a status rests on beyond proof (DESIGN §8: a
+    status holds for every case, or the output says what was assumed), once each."""
+    assumed = stats.setdefault("assumed", [])
+    if text not in assumed:
+        assumed.append(text)
 
 
 @dataclass(frozen=True)
@@ -446,7 +455,12 @@ def solve(
     }
     evaluator = LayoutEvaluator(space, positions or None)
     as_written = analyze_study(build_study(problem))
-    stats: dict[str, Any] = {"designs": space.size, "seconds": None, "proven": True}
+    stats: dict[str, Any] = {
+        "designs": space.size,
+        "seconds": None,
+        "proven": True,
+        "assumed": [],
+    }
     notes: list[str] = []
     run = _Run(space, as_written, stats, started, say, time_limit, yield_samples, seed)
     if space.has_regions and not robust and space.size <= REGION_LIMIT:
@@ -459,6 +473,11 @@ def solve(
         )
         notes.append(f"positions kept at their written values (clipped into the regions): {why}")
         stats["positions"] = "fixed at the written positions (clipped into the regions)"
+        assume(
+            stats,
+            "positions: only the written positions (clipped into the regions) were searched, "
+            f"not the regions ({why})",
+        )
     else:
         stats["positions"] = "fixed"
     search = _search_fixed(
@@ -494,16 +513,19 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
         return _no_design(run, "time_limit", reason)
     if choice is None:
         reason = _diagnosis(space, evaluator, search, objective, robust)
+        if search.ranked:
+            assume(
+                stats,
+                f"kernel re-check: the {len(search.ranked)} best designs the screen found "
+                "feasible all failed it; designs cut by the bound those set were not searched",
+            )
         if search.ranked or space.has_regions or unjudged:
             # designs found but none passed the kernel's re-check, positions not searched, or
             # designs left unjudged (their static point not found)
             stats["proven"] = False
-            why = "positions were not moved" if space.has_regions else "re-check failed"
             reason = Infeasibility(
                 reason.constraint,
-                reason.message
-                + "; not proven: "
-                + (unjudged if unjudged and not search.ranked else why),
+                reason.message + "; not proven, assumed: " + "; ".join(stats["assumed"]),
                 reason.shortfall,
                 reason.relax,
             )
@@ -528,7 +550,32 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
         margins["robust"] = robust_margins(
             LayoutEvaluator(space, positions or None), choice, robust, search.robust_check
         )
+        _robust_assumed(search.robust_check, len(space.mounts), stats, notes)
     return _result(run, status, choice, positions, verified, notes, margins, robust)
+
+
+def _robust_assumed(check, mounts: int, stats: dict[str, Any], notes: list[str]) -> None:
+    """What a robust verdict rests on where the vertex check is not a proof over the whole
+    tolerance box (:meth:`mountopt.batch.tolerance.RobustCheck.describe`): in
+    ``search.assumed`` and in the message, next to the status."""
+    if not check.exhaustive:
+        assume(stats, f"robust: sampled at {check.vertices} vertices of the tolerance box")
+        return
+    if not check.static_exact:
+        text = (
+            f"robust: loads and compressions checked at the 2^{mounts} = {check.vertices} "
+            "vertices of the tolerance box only (with stiffness on several axes per mount, "
+            "or curves, they need not peak at a vertex)"
+        )
+        assume(stats, text)
+        notes.append(f"assumed {text}")
+    if not check.isolation_exact:
+        text = (
+            f"robust: isolation checked at the {check.vertices} vertices of the tolerance box "
+            "only (nonlinear mounts: no Loewner-order proof)"
+        )
+        assume(stats, text)
+        notes.append(f"assumed {text}")
 
 
 def _unjudged_note(search, stats: dict[str, Any]) -> str:
@@ -539,6 +586,11 @@ def _unjudged_note(search, stats: dict[str, Any]) -> str:
         return ""
     stats["unjudged"] = count
     stats["proven"] = False
+    assume(
+        stats,
+        f"{count} designs not judged: their static point with the force-deflection curves "
+        "was not found (counted neither feasible nor infeasible)",
+    )
     return (
         f"{count} designs not judged: their static point with the force-deflection curves "
         "was found neither by the batched iteration nor by the kernel's Newton, so "
@@ -635,6 +687,16 @@ def _solve_regions(run: _Run, evaluator: LayoutEvaluator) -> SolveResult:
         if found.complete
         else "sampled positions, and IPOPT (local) for the best assignments",
     )
+    searched = (
+        f"positions: {2 + POSITION_SAMPLES} sampled position sets for each of the "
+        f"{found.candidates} assignments not excluded by the bound valid over the regions, "
+        + (
+            "and a local search (IPOPT) from them"
+            if found.complete
+            else "a local search (IPOPT) for the best of them only"
+        )
+        + f" ({found.position_searches} IPOPT runs)"
+    )
     if found.best is None:
         proven = found.candidates == 0
         stats["proven"] = proven
@@ -658,6 +720,8 @@ def _solve_regions(run: _Run, evaluator: LayoutEvaluator) -> SolveResult:
             float("nan"),
             ("offer other types", "enlarge the regions", "relax the limits in [design]"),
         )
+        if not proven:
+            assume(stats, searched + "; none found feasible positions")
         if not proven and time_limit is not None:
             return _no_design(run, "time_limit", reason)
         return _no_design(run, "infeasible", reason)
@@ -674,4 +738,8 @@ def _solve_regions(run: _Run, evaluator: LayoutEvaluator) -> SolveResult:
             "IPOPT) that found no feasible positions"
         )
     status = "optimal" if optimal else "feasible"
+    if optimal and objective == "cost":
+        assume(stats, searched + "; for the cheaper assignments it found no feasible positions")
+    else:
+        assume(stats, searched + ("; the chosen positions a local optimum" if optimal else ""))
     return _result(run, status, found.best, found.positions, verified, notes, {}, None)

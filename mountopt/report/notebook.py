@@ -120,6 +120,10 @@ def solve_html(result: SolveResult) -> str:
         f"{_fmt(result.objective)}</p>",
         f"<p>{escape(result.message)}</p>",
     ]
+    assumed = result.search.get("assumed") or []
+    if assumed:  # next to the status: what it rests on beyond proof
+        items = "".join(f"<li>{escape(a)}</li>" for a in assumed)
+        parts.append(f"<p>assumed:</p><ul>{items}</ul>")
     if result.mounts:
         parts.append(
             _table(

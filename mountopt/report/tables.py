@@ -266,9 +266,19 @@ def render_solve(result, console: Console) -> None:
         result.status, "yellow"
     )  # time_limit: nothing proven
     label = result.status
+    assumed = result.search.get("assumed") or []
     if result.status == "infeasible" and result.search.get("proven") is False:
         label += " (not proven)"  # e.g. designs left unjudged, positions not searched
-    console.print(f"[bold {colour}]{label}[/bold {colour}]: {escape(result.message)}")
+    elif assumed and result.status in ("optimal", "feasible"):
+        label += " (assuming what is listed below)"
+    message = result.message
+    if assumed:  # said once, in the list under the status, not also in the message
+        message = message.replace("; not proven, assumed: " + "; ".join(assumed), "")
+        for text in assumed:
+            message = message.replace(f"; assumed {text}", "")
+    console.print(f"[bold {colour}]{label}[/bold {colour}]: {escape(message)}")
+    for text in assumed:  # next to the status: what it rests on beyond proof
+        console.print(f"  assumed: {escape(text)}")
     if result.infeasibility is not None:
         inf = result.infeasibility
         console.print(f"constraint that cannot be met: {inf.constraint}")

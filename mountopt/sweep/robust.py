@@ -59,9 +59,12 @@ def robustness(
         One row per design: ``design``, the free mounts' types, ``objective`` (nominal),
         ``worst_objective`` (the largest over the samples; the smallest for a maximised
         objective) and ``mean_objective``, ``feasible_share`` (fraction of samples meeting
-        every constraint) [-], ``worst_isolation_ratio`` [-] and ``worst_load_margin_n`` [N]
-        (the smallest load margin of any mount in any sample). Floor-motion objectives are
-        not re-evaluated (nan).
+        every constraint) [-], ``unjudged`` (samples whose static point with the
+        force–deflection curves was not verified, :mod:`mountopt.batch.verify`: counted as
+        not feasible, so with any ``feasible_share`` is a lower bound),
+        ``worst_isolation_ratio`` [-] and ``worst_load_margin_n`` [N] (the smallest load
+        margin of any mount in any sample). Floor-motion objectives are not re-evaluated
+        (nan).
     """
     from threadpoolctl import threadpool_limits
 
@@ -128,6 +131,10 @@ def _robustness(problem, designs, tolerance, samples, seed, method) -> pd.DataFr
     columns["worst_objective"] = worst
     columns["mean_objective"] = value.mean(axis=1)
     columns["feasible_share"] = ok.reshape(count, samples).mean(axis=1)
+    # samples whose static point with the curves was not verified: counted as not feasible
+    # above, so with any the share is a lower bound (mountopt.batch.verify)
+    unjudged = np.zeros(len(rep), dtype=bool) if screen.unjudged is None else screen.unjudged
+    columns["unjudged"] = unjudged.reshape(count, samples).sum(axis=1)
     columns["worst_isolation_ratio"] = np.where(np.isinf(ratio), np.nan, ratio)
     worst_margin = margin.min(axis=1)
     columns["worst_load_margin_n"] = np.where(np.isinf(worst_margin), np.nan, worst_margin)

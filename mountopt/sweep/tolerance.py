@@ -127,7 +127,9 @@ def tolerance_study(
         One row per design, in the order given: ``design``, the free mounts' types,
         ``objective`` (nominal), ``nominal_feasible``, ``worst_objective`` (largest over the
         samples; smallest for a maximised objective), ``mean_objective``,
-        ``feasible_share`` (fraction of samples meeting every constraint) [-],
+        ``feasible_share`` (fraction of samples meeting every constraint) [-], ``unjudged``
+        (samples whose static point with the force–deflection curves was not verified;
+        counted as not feasible, so with any ``feasible_share`` is a lower bound),
         ``worst_isolation_ratio`` [-], ``worst_load_margin_n`` [N].
 
     Raises
