@@ -16,7 +16,10 @@ factor a_s ∈ [1 − TOL, 1 + TOL]; damping is left as catalogued. What is prov
   others fixed (Sherman–Morrison), hence monotone in each factor, so its extremes over the box
   lie at vertices and the vertex check is exact. With stiffness on several axes per mount the
   dependence is rational of higher degree: the vertex check is then what is verified (a dense
-  interior grid on random 3–4-mount machines is in the tests), and it is said so.
+  interior grid on random 3–4-mount machines is in the tests), and it is said so; ``solve``
+  then tries to prove its chosen design over the whole box by enclosures on sub-boxes
+  (:mod:`mountopt.batch.enclosure`), and where that fails lists the assumption in
+  ``search.assumed``.
 - Above n = :data:`MAX_EXHAUSTIVE_MOUNTS`, a seeded random set of vertices is checked: the
   guarantee is **sampled** (:attr:`RobustCheck.exhaustive` is False and
   :meth:`RobustCheck.describe` says so), and solve reports such a design as ``feasible``,

@@ -26,8 +26,10 @@ __all__ = [
     "MAX_EXHAUSTIVE_MOUNTS",
     "RobustCheck",
     "feasible_share",
+    "robust_assumptions",
     "robust_margins",
     "robust_screen",
+    "static_over_box",
     "tolerance_vertices",
 ]
 
@@ -63,4 +65,53 @@ def robust_margins(
             above.min() - hi if above.size else np.inf,
         )
         out["guaranteed_margin_hz"] = float(margin) if np.isfinite(margin) else None
+    return out
+
+
+def static_over_box(evaluator, choice, tolerance, check, robust: dict[str, Any]):
+    """Where the vertex check is not a proof for the loads (mounts stiff on several axes),
+    try to prove the chosen design's load ratings and static deflection over the whole box
+    by enclosures on sub-boxes (:mod:`mountopt.batch.enclosure`; linear mounts, no tilt or
+    decoupling limit). On success ``robust`` (``margins.robust``) says so and the check
+    returned counts the static limits as proven; else the check is returned unchanged."""
+    from dataclasses import replace
+
+    from ..batch.enclosure import static_box_proof
+
+    design = evaluator.space.problem.design
+    if check.static_exact or not check.exhaustive:
+        return check
+    if design.max_tilt is not None or design.min_decoupling is not None:
+        return check
+    boxes = static_box_proof(evaluator, choice, tolerance)
+    if boxes is None:
+        return check
+    robust["static"] = (
+        f"every vertex of the tolerance box ({check.vertices}), and proven over the whole box: "
+        f"each load and compression enclosed on {boxes} sub-boxes (Neumann-series bound, "
+        "mountopt.batch.enclosure)"
+    )
+    proven = replace(check, static_exact=True)
+    robust["proven"] = proven.proven
+    return proven
+
+
+def robust_assumptions(check: RobustCheck, mounts: int) -> list[str]:
+    """What a robust verdict rests on where the vertex check is not a proof over the whole
+    tolerance box (:meth:`mountopt.batch.tolerance.RobustCheck.describe`), for
+    ``search.assumed`` and the message of ``solve`` (empty when it is a proof)."""
+    out: list[str] = []
+    if not check.exhaustive:
+        return [f"robust: sampled at {check.vertices} vertices of the tolerance box"]
+    if not check.static_exact:
+        out.append(
+            f"robust: loads and compressions checked at the 2^{mounts} = {check.vertices} "
+            "vertices of the tolerance box only (with stiffness on several axes per mount, "
+            "or curves, they need not peak at a vertex)"
+        )
+    if not check.isolation_exact:
+        out.append(
+            f"robust: isolation checked at the {check.vertices} vertices of the tolerance box "
+            "only (nonlinear mounts: no Loewner-order proof)"
+        )
     return out

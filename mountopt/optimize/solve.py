@@ -17,7 +17,7 @@ from ..analysis.results import AnalysisResult, IsolationResult, ModeResult, to_j
 from .diagnose import Infeasibility, explain
 from .discrete import DiscreteResult, search_types
 from .evaluate import LayoutEvaluator
-from .robust import feasible_share, robust_margins
+from .robust import feasible_share, robust_assumptions, robust_margins, static_over_box
 from .space import DesignSpace, design_space
 from .symmetry import MIRROR_TOLERANCE, mirror_mismatch
 
@@ -547,35 +547,14 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
         notes.append(unjudged)
     margins: dict[str, Any] = {}
     if robust and search.robust_check is not None:
-        margins["robust"] = robust_margins(
-            LayoutEvaluator(space, positions or None), choice, robust, search.robust_check
-        )
-        _robust_assumed(search.robust_check, len(space.mounts), stats, notes)
+        final = LayoutEvaluator(space, positions or None)
+        margins["robust"] = robust_margins(final, choice, robust, search.robust_check)
+        check = static_over_box(final, choice, robust, search.robust_check, margins["robust"])
+        for text in robust_assumptions(check, len(space.mounts)):
+            assume(stats, text)
+            if check.exhaustive:  # the sampled case has its note above
+                notes.append(f"assumed {text}")
     return _result(run, status, choice, positions, verified, notes, margins, robust)
-
-
-def _robust_assumed(check, mounts: int, stats: dict[str, Any], notes: list[str]) -> None:
-    """What a robust verdict rests on where the vertex check is not a proof over the whole
-    tolerance box (:meth:`mountopt.batch.tolerance.RobustCheck.describe`): in
-    ``search.assumed`` and in the message, next to the status."""
-    if not check.exhaustive:
-        assume(stats, f"robust: sampled at {check.vertices} vertices of the tolerance box")
-        return
-    if not check.static_exact:
-        text = (
-            f"robust: loads and compressions checked at the 2^{mounts} = {check.vertices} "
-            "vertices of the tolerance box only (with stiffness on several axes per mount, "
-            "or curves, they need not peak at a vertex)"
-        )
-        assume(stats, text)
-        notes.append(f"assumed {text}")
-    if not check.isolation_exact:
-        text = (
-            f"robust: isolation checked at the {check.vertices} vertices of the tolerance box "
-            "only (nonlinear mounts: no Loewner-order proof)"
-        )
-        assume(stats, text)
-        notes.append(f"assumed {text}")
 
 
 def _unjudged_note(search, stats: dict[str, Any]) -> str:

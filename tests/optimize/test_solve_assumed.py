@@ -14,14 +14,16 @@ from __future__ import annotations
 
 import importlib
 import io
+from pathlib import Path
 
 import numpy as np
 from rich.console import Console
 
+from mountopt import load_problem
 from mountopt.batch import statics
 from mountopt.batch.tolerance import RobustCheck
 from mountopt.optimize import solve
-from mountopt.optimize.solve import _robust_assumed
+from mountopt.optimize.robust import robust_assumptions
 from mountopt.report.tables import render_solve
 
 from .small_problems import TYPES, box_problem
@@ -39,7 +41,9 @@ def _text(result) -> list[str]:
 
 
 def test_a_robust_optimal_checked_only_at_vertices_says_so_next_to_the_status():
-    problem = box_problem(objective="cost", types=PRICED)  # mounts stiff on three axes
+    # lathe-select: force-deflection curves, so neither the loads nor isolation are proven
+    # beyond the tolerance box's vertices
+    problem = load_problem(Path(__file__).parents[2] / "problems" / "lathe-select.toml")
     result = solve(problem, robust=0.15)
     assert result.status == "optimal"
     assert result.margins["robust"]["proven"] is False
@@ -53,18 +57,26 @@ def test_a_robust_optimal_checked_only_at_vertices_says_so_next_to_the_status():
     assert result.to_dict()["search"]["assumed"] == assumed
 
 
+def test_a_robust_optimal_on_multi_axis_mounts_proven_over_the_box_assumes_nothing():
+    # linear mounts stiff on three axes: the vertex check is no proof for the loads, the
+    # enclosure over sub-boxes (batch.enclosure) is, so nothing is assumed
+    result = solve(box_problem(objective="cost", types=PRICED), robust=0.15)
+    assert result.status == "optimal"
+    assert result.margins["robust"]["proven"] is True
+    assert "proven over the whole box" in result.margins["robust"]["static"]
+    assert result.search["assumed"] == []
+    assert _text(result)[0].startswith("optimal:")
+
+
 def test_the_robust_note_appears_exactly_when_the_vertex_check_is_not_a_proof():
     for exact_static in (True, False):
         for exact_isolation in (True, False):
-            stats, notes = {"assumed": []}, []
             check = RobustCheck(16, True, exact_static, exact_isolation)
-            _robust_assumed(check, 4, stats, notes)
-            assert bool(stats["assumed"]) == (not check.proven)
-            assert len(stats["assumed"]) == (not exact_static) + (not exact_isolation)
-            assert len(notes) == len(stats["assumed"])
-    stats, notes = {"assumed": []}, []
-    _robust_assumed(RobustCheck(1026, False, True, True), 20, stats, notes)
-    assert stats["assumed"] == ["robust: sampled at 1026 vertices of the tolerance box"]
+            assumed = robust_assumptions(check, 4)
+            assert bool(assumed) == (not check.proven)
+            assert len(assumed) == (not exact_static) + (not exact_isolation)
+    assumed = robust_assumptions(RobustCheck(1026, False, True, True), 20)
+    assert assumed == ["robust: sampled at 1026 vertices of the tolerance box"]
 
 
 def test_a_plain_optimal_and_a_proven_infeasible_assume_nothing():

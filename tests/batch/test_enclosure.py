@@ -1,0 +1,78 @@
+"""The static enclosure over a tolerance sub-box (``batch.enclosure``) is sound.
+
+Property: on 24 seeded box machines (centre of gravity off by random amounts, mounts stiff on
+three axes, so loads are not monotone in the factors) and random sub-boxes of the ±15 % box,
+every mount's load and compression at 40 points of the sub-box (its vertices and uniform
+draws), computed by the engine's batched static solve, lies inside the enclosure. And the
+proof over the whole box agrees with the vertex check where that decides: a design whose
+load leaves its rating at a vertex is never proven.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from mountopt.batch import BatchEvaluator
+from mountopt.batch.candidates import per_mount
+from mountopt.batch.enclosure import enclosure, mount_matrices, static_box_proof
+from mountopt.optimize import design_space
+from tests.optimize.small_problems import box_problem
+
+# The engine's static solve and the enclosure's centre solve round differently: a few ulps of
+# κ(C) ~ 1e3 here, far below 1e-10 of the load; the enclosure's own pad covers its floats.
+ROUNDING = 1e-10
+
+
+def test_every_load_and_compression_in_a_sub_box_lies_in_its_enclosure():
+    rng = np.random.default_rng(5)
+    checked = 0
+    for _ in range(24):
+        problem = box_problem(x0=rng.uniform(-0.25, 0.25), z0=rng.uniform(-0.15, 0.15))
+        space = design_space(problem)
+        evaluator = BatchEvaluator(space)
+        groups = np.array([rng.integers(0, n) for n in space.group_sizes])
+        choice = space.mount_indices(groups[None])[0]
+        k = per_mount(evaluator.candidates.k, choice[None])[0]
+        c0, mounts = mount_matrices(evaluator, k)
+        g = evaluator.layout.jacobians[:, 1]
+        m = len(k)
+        for _ in range(6):
+            half = rng.uniform(0.005, 0.15, m)
+            centre = rng.uniform(0.85 + half, 1.15 - half)
+            box = enclosure(c0, mounts, g, k, evaluator.layout.gravity, centre, half)
+            if box is None or box["load_lo"] is None:
+                continue
+            corners = np.array(list(itertools.product((-1.0, 1.0), repeat=m)))
+            points = centre + half * np.vstack(
+                [corners, rng.uniform(-1, 1, (40 - len(corners), m))]
+            )
+            state = evaluator.operating_point(np.repeat(groups[None], len(points), 0), points)
+            pad = ROUNDING * np.abs(state.load).max()
+            assert np.all(state.load >= box["load_lo"] - pad)
+            assert np.all(state.load <= box["load_hi"] + pad)
+            pad = ROUNDING * np.abs(state.compression).max()
+            assert np.all(state.compression >= box["compression_lo"] - pad)
+            assert np.all(state.compression <= box["compression_hi"] + pad)
+            checked += len(points)
+    assert checked >= 2000
+
+
+def test_a_design_broken_at_a_vertex_is_never_proven_over_the_box():
+    rng = np.random.default_rng(9)
+    for _ in range(12):
+        problem = box_problem(x0=rng.uniform(-0.25, 0.25), z0=rng.uniform(-0.15, 0.15))
+        space = design_space(problem)
+        evaluator = BatchEvaluator(space)
+        groups = np.array([rng.integers(0, n) for n in space.group_sizes])
+        vertices = 0.85 + 0.3 * np.array(list(itertools.product((0, 1), repeat=4)))
+        state = evaluator.operating_point(np.repeat(groups[None], len(vertices), 0), vertices)
+        choice = space.mount_indices(groups[None])
+        limits = per_mount(evaluator.candidates.load_range, choice)
+        ok = np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]))
+        proof = static_box_proof(evaluator, groups, 0.15)
+        if not ok:
+            assert proof is None
+        # the proof, where given, is of the limits the vertex check also tests
+        assert proof is None or ok
