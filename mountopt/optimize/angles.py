@@ -208,6 +208,7 @@ def _finish(best, values, groups, continuous, cache, objective, joint=None):
     angles = {name: v for (names, _, _), v in zip(groups, values, strict=True) for name in names}
     mounts = tuple(replace(m, tilt_rad=angles.get(m.name)) for m in best.mounts)
     search = dict(best.search)
+    search["assumed"] = list(search.get("assumed", []))  # not best's own list
     won = joint is not None and best is joint.result
     search["angles"] = {
         "groups": [names for names, _, _ in groups],
@@ -239,6 +240,15 @@ def _finish(best, values, groups, continuous, cache, objective, joint=None):
     if continuous:
         assume(search, "angles: a scan refined locally, not every angle of the range")
         search["proven"] = False if status == "infeasible" else search.get("proven", True)
+    unproven = sum(r.search.get("proven") is False for r in cache.values())
+    if unproven:  # another angle's answer may hide a better design, or a feasible one
+        assume(
+            search,
+            f"angles: {unproven} of the {len(cache)} angle combinations solved without proof "
+            "(designs not judged, a time limit, or positions searched locally there)",
+        )
+        search["proven"] = False
+        status = "feasible" if status == "optimal" else status
     if not math.isfinite(_score(best, objective)):
         if continuous:
             message = (

@@ -125,3 +125,29 @@ def test_an_infeasible_after_failed_kernel_rechecks_is_not_proven_and_says_why(m
     assert result.status == "infeasible"
     assert result.search["proven"] is False
     assert any("kernel re-check" in a for a in result.search["assumed"])
+
+
+def test_an_optimal_over_listed_angles_is_not_claimed_when_one_angle_was_not_proven():
+    from dataclasses import replace
+
+    from mountopt.optimize.angles import solve_over_angles
+    from tests.excitations.test_solve_angles import _data, load
+
+    problem = load(_data({"angles": ["0 deg", "10 deg", "20 deg", "30 deg", "40 deg"]}))
+    honest = solve(problem)
+    assert honest.status == "optimal" and honest.search["assumed"] == []
+    calls = []
+
+    def one_unproven(p, **options):
+        result = solve(p, **options)
+        calls.append(result)
+        if len(calls) == 1 and result.objective != honest.objective:  # not the best angle
+            search = {**result.search, "proven": False, "assumed": ["planted"]}
+            result = replace(result, search=search)
+        return result
+
+    result = solve_over_angles(problem, one_unproven, lambda message: None)
+    assert result.objective == honest.objective
+    assert result.status == "feasible"
+    assert result.search["proven"] is False
+    assert any("1 of the 5 angle combinations" in a for a in result.search["assumed"])
