@@ -51,7 +51,10 @@ def mount_matrices(evaluator: BatchEvaluator, k: np.ndarray) -> tuple[np.ndarray
 
 
 def static_box_proof(
-    evaluator: BatchEvaluator, group_choice: np.ndarray, tolerance: float
+    evaluator: BatchEvaluator,
+    group_choice: np.ndarray,
+    tolerance: float,
+    broken: list | None = None,
 ) -> int | None:
     """Prove the load ratings and ``max_static_deflection`` of one design over the whole
     tolerance box (module docstring).
@@ -64,6 +67,9 @@ def static_box_proof(
         The design's per-group candidate indices, (n_groups,).
     tolerance : float
         Relative stiffness tolerance TOL [-].
+    broken : list, optional
+        Receives the stiffness factors (m,) of a sub-box centre where a limit is broken, a
+        counterexample inside the box (the vertices may all hold).
 
     Returns
     -------
@@ -71,6 +77,7 @@ def static_box_proof(
         The number of sub-boxes that proved it, or None when not proven (a limit broken
         inside the box, or the budget spent, or curves, or a singular stiffness).
     """
+    broken = [] if broken is None else broken
     if evaluator.candidates.curves:
         return None
     choice = evaluator.space.mount_indices(np.atleast_2d(group_choice))[0]
@@ -89,6 +96,9 @@ def static_box_proof(
         verdict, split = _enclose(
             c0, mounts, g, k, evaluator.layout.gravity, centre, half, limits, deflection
         )
+        if verdict == "broken":
+            broken.append(centre)
+            return None
         if verdict is False:
             return None
         if verdict:
@@ -151,16 +161,16 @@ def enclosure(c0, mounts, g, k, gravity, centre, half):
 
 
 def _enclose(c0, mounts, g, k, gravity, centre, half, limits, deflection):
-    """One sub-box: (True, _) proven, (False, _) a limit broken at its centre or not
-    provable in floats, (None, t) undecided, split factor t."""
+    """One sub-box: (True, _) proven, (False, _) not provable in floats, ("broken", _) a
+    limit broken at its centre (a counterexample), (None, t) undecided, split factor t."""
     box = enclosure(c0, mounts, g, k, gravity, centre, half)
     if box is None:
         return False, 0
     load, compression = box["load"], box["compression"]
     if np.any(load < limits[:, 0]) or np.any(load > limits[:, 1]):
-        return False, box["split"]
+        return "broken", box["split"]
     if deflection is not None and np.any(compression > deflection):
-        return False, box["split"]
+        return "broken", box["split"]
     if box["load_lo"] is None:
         return None, box["split"]
     ok = (box["load_lo"] >= limits[:, 0]) & (box["load_hi"] <= limits[:, 1])

@@ -83,7 +83,15 @@ def static_over_box(evaluator, choice, tolerance, check, robust: dict[str, Any])
         return check
     if design.max_tilt is not None or design.min_decoupling is not None:
         return check
-    boxes = static_box_proof(evaluator, choice, tolerance)
+    broken: list = []
+    boxes = static_box_proof(evaluator, choice, tolerance, broken)
+    if broken:  # a counterexample inside the box although every vertex holds
+        factors = ", ".join(f"{a:.4f}" for a in broken[0])
+        robust["static"] += (
+            f"; NOT robust inside the box: a load rating or the static deflection is broken "
+            f"at stiffness factors ({factors})"
+        )
+        robust["broken_at"] = [float(a) for a in broken[0]]
     if boxes is None:
         return check
     robust["static"] = (

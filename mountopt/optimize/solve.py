@@ -550,6 +550,15 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
         final = LayoutEvaluator(space, positions or None)
         margins["robust"] = robust_margins(final, choice, robust, search.robust_check)
         check = static_over_box(final, choice, robust, search.robust_check, margins["robust"])
+        if "broken_at" in margins["robust"]:  # a counterexample inside the box
+            status = "feasible"
+            factors = ", ".join(f"{a:.4f}" for a in margins["robust"]["broken_at"])
+            text = (
+                f"robust: only at the vertices; inside the tolerance box, at stiffness factors "
+                f"({factors}), a load rating or the static deflection is broken"
+            )
+            assume(stats, text)
+            notes.append(f"assumed {text}")
         for text in robust_assumptions(check, len(space.mounts)):
             assume(stats, text)
             if check.exhaustive:  # the sampled case has its note above

@@ -151,3 +151,21 @@ def test_an_optimal_over_listed_angles_is_not_claimed_when_one_angle_was_not_pro
     assert result.status == "feasible"
     assert result.search["proven"] is False
     assert any("1 of the 5 angle combinations" in a for a in result.search["assumed"])
+
+
+def test_a_counterexample_inside_the_box_demotes_a_robust_optimal(monkeypatch):
+    from mountopt.batch import enclosure
+
+    real = enclosure.static_box_proof
+
+    def planted(evaluator, choice, tolerance, broken=None):
+        real(evaluator, choice, tolerance, broken)
+        broken.append(np.full(len(choice), 1.01))  # as if a centre broke a rating
+        return None
+
+    monkeypatch.setattr(enclosure, "static_box_proof", planted)
+    result = solve(box_problem(objective="cost", types=PRICED), robust=0.15)
+    assert result.status == "feasible"
+    assert result.margins["robust"]["broken_at"] == [1.01] * len(result.mounts)
+    assert any("only at the vertices" in a for a in result.search["assumed"])
+    assert "NOT robust inside the box" in result.margins["robust"]["static"]
