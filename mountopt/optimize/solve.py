@@ -581,8 +581,8 @@ def _unjudged_note(search, stats: dict[str, Any]) -> str:
     )
     return (
         f"{count} designs not judged: their static point with the force-deflection curves "
-        "was found neither by the batched iteration nor by the kernel's Newton, so "
-        "optimality is not proven"
+        "was found neither by the batched iteration nor by the kernel's Newton or energy "
+        "minimisation, so optimality is not proven"
     )
 
 
