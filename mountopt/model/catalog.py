@@ -90,7 +90,8 @@ def _check_curve(points: tuple[tuple[float, float], ...]) -> tuple[tuple[float, 
         if not (d1 > d0 and f1 > f0):
             raise FieldValueError(
                 "deflection and force must both increase strictly from point to point: "
-                f"[{d1:g} m, {f1:g} N] follows [{d0:g} m, {f0:g} N]",
+                f"[{d1:g} m, {f1:g} N] follows [{d0:g} m, {f0:g} N] (a force that falls or "
+                "stays level is a degenerate model: snap-through, several equilibria)",
                 (i,),
             )
     return points

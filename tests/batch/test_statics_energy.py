@@ -197,3 +197,14 @@ def test_the_curve_energy_is_the_integral_of_its_force_inside_and_beyond_the_poi
             # quad on a piecewise cubic with its breakpoints: exact to ~1e-14 relative
             scale = abs(float(curve.force(d)) * d) + 1e-300
             assert abs(float(curve.energy(d)) - exact) <= 1e-11 * scale
+
+
+def test_a_falling_curve_is_refused_at_load_as_a_degenerate_model_naming_file_and_field():
+    # the convexity argument needs F' >= 0: a snap-through curve never reaches the statics
+    from mountopt.model.errors import InputError
+
+    falling = [[0.0, 0.0], [0.001, 1000.0], [0.002, 900.0], [0.003, 2000.0]]
+    kind = {"name": "F", "stiffness": [1e5, 2e5, 1e5], "force_deflection": falling}
+    with pytest.raises(InputError, match="degenerate model: snap-through") as err:
+        Catalog.from_data([("t.toml", {"family": "T", "types": [{**kind, "source": "x"}]})])
+    assert "t.toml" in str(err.value) and "force_deflection[2]" in str(err.value)
