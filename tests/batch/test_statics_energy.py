@@ -26,9 +26,9 @@ from mountopt.dynamics import nonlinear
 from mountopt.dynamics.nonlinear import ForceDeflectionCurve, StaticNotConvergedError
 from mountopt.dynamics.support import free_motions_of
 from mountopt.model import Catalog
-from mountopt.model.loading import load_problem_dict
-from mountopt.model.machines import box_machine
 from mountopt.optimize import design_space
+
+from .test_statics_verified import _flat_problem
 
 # brentq on the one mount load converges to xtol 1e-15 m, rtol 4 ε; the kernel's point meets
 # ‖r‖ ≤ 1e-12 W, i.e. a load error ≤ 1e-12 W, so d within 1e-12 W / F'(d) of the root. With
@@ -42,29 +42,8 @@ SAME_POINT_RTOL = 1e-8
 
 
 def _problem(curve, cog, per_mount):
-    types = [
-        {
-            "name": "F",
-            "stiffness": [1e5, 2e5, 1e5],
-            "damping": [400.0, 1000.0, 400.0],
-            "force_deflection": curve,
-            "load_range": [1.0, 1e6],
-            "source": "test",
-        }
-    ]
-    corners = [(-0.9, -0.45), (-0.9, 0.45), (0.9, -0.45), (0.9, 0.45)]
-    data = box_machine(
-        "plateau",
-        4 * per_mount / 9.80665,
-        cog,
-        {f"M{i + 1}": [x, 0.0, z] for i, (x, z) in enumerate(corners)},
-        inertia=[[60.0, 0, 0], [0, 150.0, 0], [0, 0, 120.0]],
-        body="frame",
-        types=["F"],
-        speed_range=[25.0, 50.0],
-    )
-    catalog = Catalog.from_data([("t.toml", {"family": "T", "types": types})])
-    return load_problem_dict(data, catalog=catalog)
+    """Four mounts of one curve type F under a box (``test_statics_verified._flat_problem``)."""
+    return _flat_problem(points=curve, cog=cog, per_mount=per_mount, linear=False)
 
 
 def _plateau_curve(rng):

@@ -123,13 +123,22 @@ def test_with_newton_and_the_secant_off_every_design_gets_the_kernels_point(monk
 FLAT = [[0.0, 0.0], [0.002, 2000.0], [0.004, 2000.001], [0.006, 2000.002], [0.008, 8000.0]]
 
 
-def _flat_problem(design: dict | None = None, curve: bool = True):
+def _flat_problem(
+    design: dict | None = None,
+    curve: bool = True,
+    points: list | None = None,
+    cog=(0.1, 0.3, 0.05),
+    per_mount: float = 2000.0005,
+    linear: bool = True,
+):
+    """Four mounts at a box's corners, types F (curve ``points``, default FLAT) and, with
+    ``linear``, L; the machine weighs 4 ``per_mount`` [N], its centre of gravity at ``cog``."""
     types = [
         {
             "name": "F",
             "stiffness": [1e5, 2e5, 1e5],
             "damping": [400.0, 1000.0, 400.0],
-            "force_deflection": FLAT,
+            "force_deflection": FLAT if points is None else points,
             "load_range": [1.0, 1e6],
             "price": 1.0,
             "source": "test",
@@ -146,15 +155,17 @@ def _flat_problem(design: dict | None = None, curve: bool = True):
     corners = [(-0.9, -0.45), (-0.9, 0.45), (0.9, -0.45), (0.9, 0.45)]
     data = box_machine(
         "flat",
-        4 * 2000.0005 / 9.80665,
-        [0.1, 0.3, 0.05],
+        4 * per_mount / 9.80665,
+        list(cog),
         {f"M{i + 1}": [x, 0.0, z] for i, (x, z) in enumerate(corners)},
         inertia=[[60.0, 0, 0], [0, 150.0, 0], [0, 0, 120.0]],
         body="frame",
-        types=["F", "L"],
+        types=["F", "L"] if linear else ["F"],
         speed_range=[25.0, 50.0],
         design=design or {"objective": "transmissibility"},
     )
+    if not linear:
+        del types[1]
     if not curve:
         del types[0]["force_deflection"]
     catalog = Catalog.from_data([("t.toml", {"family": "T", "types": types})])
