@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import incumbent
 from .centrebound import centre_bound
 from .closest import (
     diagnose_leaves,
@@ -301,15 +302,54 @@ class TypeSearch:
         self.leaf = LeafBound(evaluator, options.objective)
         self.force = ForceBound(evaluator)
         self.b = evaluator.candidates.b
+        self.seeds = self._seeds()
         self._fresh()
 
     def copy(self, shared=None) -> TypeSearch:
-        """A new search with this one's bound data (symmetries, stiffness ranges, prices)."""
+        """A new search with this one's bound data (symmetries, stiffness ranges, prices,
+        seeds)."""
         other = copy.copy(self)
         other.shared = shared
         other.leaf = LeafBound(self.evaluator, self.options.objective)
         other._fresh()
         return other
+
+    def _seeds(self) -> list[tuple[float, np.ndarray]]:
+        """Feasible designs found before the search (:mod:`mountopt.optimize.incumbent`),
+        (objective, choice) ascending; none for small spaces, without bounds, for the
+        diagnosis and for the robust search (whose feasibility the nominal screen does not
+        decide)."""
+        options = self.options
+        if (
+            not options.use_bounds
+            or options.diagnose
+            or options.robust
+            or self.evaluator.space.size <= incumbent.SEED_ABOVE
+        ):
+            return []
+        evaluator = self.evaluator
+
+        def canonical(designs: np.ndarray) -> np.ndarray:
+            if not self.perms:
+                return np.ones(len(designs), dtype=bool)
+            return is_canonical(designs, self.perms)
+
+        return incumbent.seeds(
+            self._values, lambda d: evaluator.screen(d).feasible, canonical, self.sizes
+        )
+
+    def _values(self, designs: np.ndarray) -> np.ndarray:
+        """The objective of each design, inf where it is not feasible or breaks a response
+        bound (the screen and :func:`_objective` of the ranking), (D,)."""
+        screen = self.evaluator.screen(designs)
+        out = np.full(len(designs), np.inf)
+        ok = np.flatnonzero(screen.feasible)
+        if len(ok):
+            values, within = _objective(
+                self.evaluator, designs[ok], self.options.objective, screen.take(ok)
+            )
+            out[ok] = np.where(within & np.isfinite(values), values, np.inf)
+        return out
 
     def _fresh(self) -> None:
         """No design seen yet."""
@@ -321,6 +361,9 @@ class TypeSearch:
         self.best_score = np.inf  # distance to feasibility of the closest infeasible design
         self.done = 0
         self.outside = np.inf  # keep-th best value known to the other searches
+        keep = self.options.keep
+        # keep-th best of the seeds (distinct feasible canonical designs): a sound threshold
+        self.seeded = self.seeds[keep - 1][0] if len(self.seeds) >= keep else np.inf
         self._node_cache = None  # the last frequency cut's matrices (_stiffest)
 
     # -- set-up ----------------------------------------------------------------------------------
@@ -381,6 +424,10 @@ class TypeSearch:
                 progress(self.done, total)
             if report is not None:
                 report(self._state(total, start))
+        if self.result.timed_out:  # not proven: the seeds may be better than what was reached
+            known = {tuple(int(x) for x in c) for _, c in self.ranked}
+            extra = [(v, c) for v, c in self.seeds if tuple(int(x) for x in c) not in known]
+            self.ranked = _within_tie(self.ranked + extra, self.options.keep)
         return self._finish(start)
 
     def _next_batch(self, stack: list[np.ndarray]) -> np.ndarray:
@@ -429,8 +476,8 @@ class TypeSearch:
         if not self.options.use_bounds or objective not in self.leaf.quantities:
             return children
         depth = children.shape[1]
-        if self.ranked:
-            rest = np.asarray(self.ranked[0][1])[depth:]
+        if self.ranked or self.seeds:
+            rest = np.asarray((self.ranked or self.seeds)[0][1])[depth:]
         else:
             rest = self.sizes[depth:] // 2
         reps = np.hstack([children, np.broadcast_to(rest, (len(children), len(rest)))])
@@ -451,7 +498,7 @@ class TypeSearch:
         """The ``keep``-th best objective known (inf when fewer designs are known)."""
         keep = self.options.keep
         local = self.ranked[keep - 1][0] if len(self.ranked) >= keep else np.inf
-        return min(local, self.outside)
+        return min(local, self.outside, self.seeded)
 
     def _share(self) -> None:
         if self.shared is not None:
