@@ -335,7 +335,11 @@ class TypeSearch:
             return is_canonical(designs, self.perms)
 
         return incumbent.seeds(
-            self._values, lambda d: evaluator.screen(d).feasible, canonical, self.sizes
+            self._values,
+            lambda d: evaluator.screen(d).feasible,
+            canonical,
+            self.sizes,
+            options.keep,
         )
 
     def _values(self, designs: np.ndarray) -> np.ndarray:

@@ -12,6 +12,9 @@ early a good incumbent is known decides how much of the tree is searched: on the
    design that differs from the current one in one group is evaluated (all starts in one
    batch), and each start moves to its best neighbour while that improves it, for at most
    ``STEPS`` steps.
+3. The one-group neighbourhoods of the best ``keep`` designs found are valued too, until the
+   best ``keep`` are all expanded (at most ``POLISH`` rounds): the threshold is the
+   ``keep``-th best, and the runners-up of a local optimum are often its neighbours.
 
 Why seeding the search's threshold with these designs is sound: the search cuts a node or a
 leaf only when a proven lower bound of its completions' objective lies strictly above the
@@ -32,7 +35,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["SAMPLES", "SEED_ABOVE", "STARTS", "STEPS", "VALUED", "descend", "seeds"]
+__all__ = ["POLISH", "SAMPLES", "SEED_ABOVE", "STARTS", "STEPS", "VALUED", "descend", "seeds"]
 
 #: Design spaces of at most this many designs are searched without seeds (quick already).
 SEED_ABOVE = 20_000
@@ -41,9 +44,11 @@ SAMPLES = 2048
 #: At most this many feasible sampled designs get their objective computed.
 VALUED = 256
 #: Starting designs of the descent (the best valued samples).
-STARTS = 3
+STARTS = 12
 #: Descent steps per start, at most.
 STEPS = 12
+#: Rounds of valuing the neighbourhoods of the best designs found, at most.
+POLISH = 4
 
 
 def descend(
@@ -114,6 +119,7 @@ def seeds(
     feasible: Callable[[np.ndarray], np.ndarray],
     canonical: Callable[[np.ndarray], np.ndarray],
     sizes: np.ndarray,
+    keep: int,
     seed: int = 0,
 ) -> list[tuple[float, np.ndarray]]:
     """Feasible canonical designs and their objectives, ascending (module docstring).
@@ -129,6 +135,8 @@ def seeds(
         ``canonical(designs)`` → whether each design is its mirror orbit's representative.
     sizes : numpy.ndarray
         Choices per group, (n_groups,).
+    keep : int
+        The search's ``keep``: how many best designs are polished.
     seed : int
         Seed of the random sample.
 
@@ -151,6 +159,7 @@ def seeds(
     starts = np.array([k for k in order[:STARTS] if np.isfinite(memo[k])], dtype=np.int64)
     if len(starts):
         descend(values, sizes, starts, memo=memo)
+        _polish(values, sizes, keep, memo)
     keys = [k for k, v in memo.items() if np.isfinite(v)]
     if not keys:
         return []
@@ -158,3 +167,18 @@ def seeds(
     designs = designs[canonical(designs)]
     found = [(memo[tuple(int(v) for v in d)], d) for d in designs]
     return sorted(found, key=lambda item: (item[0], tuple(item[1])))
+
+
+def _polish(values, sizes: np.ndarray, keep: int, memo: dict) -> None:
+    """Value the one-group neighbourhoods of the best ``keep`` designs in ``memo`` until all of
+    them are expanded, for at most :data:`POLISH` rounds."""
+    expanded: set[tuple[int, ...]] = set()
+    for _ in range(POLISH):
+        finite = [k for k, v in memo.items() if np.isfinite(v)]
+        best = sorted(finite, key=lambda k: (memo[k], k))[:keep]
+        todo = [k for k in best if k not in expanded]
+        if not todo:
+            return
+        hoods = [_neighbours(np.array(k, dtype=np.int64), sizes) for k in todo]
+        _value_new(values, np.concatenate(hoods), memo)
+        expanded.update(todo)
