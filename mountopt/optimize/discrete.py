@@ -37,6 +37,7 @@ from .closest import (
 from .evaluate import Evaluation, LayoutEvaluator
 from .leafbound import BOUND_SPEEDS, TIE, LeafBound, speed_subset_bound, subset_values
 from .nodebound import ForceBound
+from .objective import objective_values as _objective
 from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
@@ -116,76 +117,6 @@ class DiscreteResult:
 def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarray]:
     """Per mount and candidate, the dynamic stiffness range over feasible loads, (m, T, 6)."""
     return evaluator.stiffness_bounds()
-
-
-def _objective(
-    evaluator: LayoutEvaluator, choices: np.ndarray, kind: str, screen: Evaluation | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Objective values of screened designs, and which of them meet the response bounds.
-
-    Parameters
-    ----------
-    evaluator : LayoutEvaluator
-        The evaluator.
-    choices : numpy.ndarray
-        Per-group choices, (D, n_groups).
-    kind : str
-        ``transmissibility``, ``floor_force``, ``displacement``, ``cost``,
-        ``floor_transmissibility`` or ``floor_motion``.
-    screen : Evaluation, optional
-        A nominal screen of ``choices``: its static state is reused by the responses.
-    """
-    design = evaluator.space.problem.design
-    ok = np.ones(len(choices), dtype=bool)
-    values = {}
-    if (
-        kind in ("transmissibility", "displacement")
-        or design.max_transmissibility is not None
-        or design.max_displacement is not None
-    ):
-        values["transmissibility"], values["displacement"] = evaluator.responses(
-            choices, screen=screen
-        )
-        if design.max_transmissibility is not None:
-            ok &= values["transmissibility"] <= design.max_transmissibility
-        if design.max_displacement is not None:
-            ok &= values["displacement"] <= design.max_displacement
-    if kind == "floor_force":
-        values["floor_force"] = evaluator.floor_force(choices)
-    if kind in ("floor_transmissibility", "floor_motion") or design.max_floor_motion is not None:
-        values["floor_transmissibility"], values["floor_motion"] = evaluator.floor_responses(
-            choices
-        )
-        if design.max_floor_motion is not None:
-            ok &= values["floor_motion"] <= design.max_floor_motion
-    if kind == "decoupling":
-        values["decoupling"] = 1.0 - evaluator.screen(choices).decoupling  # minimise 1 − worst
-    if kind == "cost":
-        prices = np.array(
-            [
-                [np.nan if c.price is None else c.price for c in m.candidates]
-                + [np.nan] * (evaluator._k.shape[1] - len(m.candidates))
-                for m in evaluator.space.mounts
-            ]
-        )
-        per_mount = evaluator.space.mount_indices(choices)
-        values["cost"] = prices[np.arange(per_mount.shape[1]), per_mount].sum(axis=1)
-    result = values[kind]
-    if np.any(np.isnan(result[ok])):
-        raise ValueError(
-            f"objective {kind!r} is undefined for this problem (it needs "
-            + {
-                "transmissibility": "[operation] speed_range and a force or unbalance",
-                "floor_force": "[operation] speed_range and excitations",
-                "displacement": "[operation] speed_range, excitations and point",
-                "floor_transmissibility": "floor_excitations and point",
-                "floor_motion": "floor_excitations and point",
-                "cost": "a price on every candidate",
-                "decoupling": "suspension modes",
-            }[kind]
-            + ")"
-        )
-    return result, ok
 
 
 def search_types(
@@ -720,12 +651,13 @@ class TypeSearch:
 
     def _state(self, total: int, start: float) -> dict:
         result = self.result
+        known = [v for v, _ in self.ranked[:1] + self.seeds[:1]]  # the seeds are feasible too
         return {
             "done": self.done,
             "total": total,
             "evaluated": result.evaluated,
             "cut": result.pruned + result.response_cut,
-            "incumbent": self.ranked[0][0] if self.ranked else None,
+            "incumbent": min(known) if known else None,
             "seconds": time.perf_counter() - start,
         }
 
