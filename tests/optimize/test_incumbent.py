@@ -194,3 +194,20 @@ def test_the_descent_ends_where_no_one_group_change_improves():
                 assert table[tuple(other)] >= table[end]
         if separable and np.isfinite(table).all():
             assert table[end] == table.min()
+
+
+@pytest.mark.parametrize("objective", ["transmissibility", "cost"])
+def test_the_seeded_search_ranks_the_brute_force_best(objective, seeding):
+    # edges/test_search_ranked.py's check with seeding on: on 24 random boxes the ranked list
+    # equals, design by design, the keep best of the plain reference (numpy per design, no
+    # mountopt code); values to 1e-9 relative as there (the reference solves each design
+    # alone), designs exactly.
+    from ..edges.test_search_ranked import SEEDS, _case, _plain_ranked, _searched
+
+    for seed in SEEDS:
+        case, candidates = _case(seed)
+        expected = _plain_ranked(case, candidates, objective)
+        _, ranked = _searched(case, candidates, objective)
+        assert [c for _, c in ranked] == [c for _, c in expected], seed
+        for (value, _), (want, _) in zip(ranked, expected, strict=True):
+            assert value == pytest.approx(want, rel=1e-9), seed
