@@ -190,8 +190,9 @@ def search_types(
         from .parallel import search_in_parallel
 
         return search_in_parallel(evaluator, options, workers, time_limit, progress, report)
+    start = time.perf_counter()  # the seeds (TypeSearch's set-up) count in the search's time
     search = TypeSearch(evaluator, options)
-    return search.run(search.roots(), time.perf_counter(), time_limit, progress, report)
+    return search.run(search.roots(), start, time_limit, progress, report)
 
 
 @dataclass(frozen=True)
