@@ -35,7 +35,17 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["POLISH", "SAMPLES", "SEED_ABOVE", "STARTS", "STEPS", "VALUED", "descend", "seeds"]
+__all__ = [
+    "BUDGET",
+    "POLISH",
+    "SAMPLES",
+    "SEED_ABOVE",
+    "STARTS",
+    "STEPS",
+    "VALUED",
+    "descend",
+    "seeds",
+]
 
 #: Design spaces of at most this many designs are searched without seeds (quick already).
 SEED_ABOVE = 20_000
@@ -49,6 +59,8 @@ STARTS = 12
 STEPS = 12
 #: Rounds of valuing the neighbourhoods of the best designs found, at most.
 POLISH = 4
+#: The descent takes no further step once this many designs are valued (large catalogues).
+BUDGET = 20_000
 
 
 def descend(
@@ -57,6 +69,7 @@ def descend(
     starts: np.ndarray,
     steps: int = STEPS,
     memo: dict | None = None,
+    budget: int | None = None,
 ) -> dict[tuple[int, ...], float]:
     """Steepest descent over one-group changes from each start; every design valued.
 
@@ -72,6 +85,8 @@ def descend(
         Moves per start, at most.
     memo : dict, optional
         Design tuple → value already known (extended in place).
+    budget : int, optional
+        No further step once ``memo`` holds this many designs (default :data:`BUDGET`).
 
     Returns
     -------
@@ -79,9 +94,10 @@ def descend(
         Every design valued (the starts, their neighbourhoods), tuple → value.
     """
     memo = {} if memo is None else memo
+    budget = BUDGET if budget is None else budget
     current = [np.asarray(s, dtype=np.int64) for s in starts]
     for _ in range(steps):
-        if not current:
+        if not current or len(memo) >= budget:
             break
         hoods = [_neighbours(x, sizes) for x in current]
         _value_new(values, np.concatenate(hoods), memo)

@@ -211,3 +211,16 @@ def test_the_seeded_search_ranks_the_brute_force_best(objective, seeding):
         assert [c for _, c in ranked] == [c for _, c in expected], seed
         for (value, _), (want, _) in zip(ranked, expected, strict=True):
             assert value == pytest.approx(want, rel=1e-9), seed
+
+
+def test_the_descent_stops_stepping_at_its_budget():
+    # 6 groups of 8 choices, a separable table whose minimum lies many steps away: with a
+    # budget of 100 designs the descent stops after the step that reaches it (each step
+    # values at most one neighbourhood, 1 + 6·7 designs), without the budget it goes on.
+    sizes = np.full(6, 8)
+    table = sum(np.meshgrid(*[np.arange(8.0)[::-1]] * 6, indexing="ij"))
+    start = np.zeros((1, 6), dtype=np.int64)
+    capped = incumbent.descend(lambda d: table[tuple(d.T)], sizes, start, steps=50, budget=100)
+    assert 100 <= len(capped) < 100 + 43
+    free = incumbent.descend(lambda d: table[tuple(d.T)], sizes, start, steps=50, budget=10**6)
+    assert len(free) > len(capped) and min(free.values()) == table.min()
