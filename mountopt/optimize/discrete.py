@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import incumbent
 from .centrebound import centre_bound
 from .closest import (
     diagnose_leaves,
@@ -36,6 +37,7 @@ from .closest import (
 from .evaluate import Evaluation, LayoutEvaluator
 from .leafbound import BOUND_SPEEDS, TIE, LeafBound, speed_subset_bound, subset_values
 from .nodebound import ForceBound
+from .objective import objective_values as _objective
 from .robust import RobustCheck, robust_screen
 from .symmetry import group_symmetries, is_canonical
 
@@ -117,76 +119,6 @@ def _stiffness_ranges(evaluator: LayoutEvaluator) -> tuple[np.ndarray, np.ndarra
     return evaluator.stiffness_bounds()
 
 
-def _objective(
-    evaluator: LayoutEvaluator, choices: np.ndarray, kind: str, screen: Evaluation | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Objective values of screened designs, and which of them meet the response bounds.
-
-    Parameters
-    ----------
-    evaluator : LayoutEvaluator
-        The evaluator.
-    choices : numpy.ndarray
-        Per-group choices, (D, n_groups).
-    kind : str
-        ``transmissibility``, ``floor_force``, ``displacement``, ``cost``,
-        ``floor_transmissibility`` or ``floor_motion``.
-    screen : Evaluation, optional
-        A nominal screen of ``choices``: its static state is reused by the responses.
-    """
-    design = evaluator.space.problem.design
-    ok = np.ones(len(choices), dtype=bool)
-    values = {}
-    if (
-        kind in ("transmissibility", "displacement")
-        or design.max_transmissibility is not None
-        or design.max_displacement is not None
-    ):
-        values["transmissibility"], values["displacement"] = evaluator.responses(
-            choices, screen=screen
-        )
-        if design.max_transmissibility is not None:
-            ok &= values["transmissibility"] <= design.max_transmissibility
-        if design.max_displacement is not None:
-            ok &= values["displacement"] <= design.max_displacement
-    if kind == "floor_force":
-        values["floor_force"] = evaluator.floor_force(choices)
-    if kind in ("floor_transmissibility", "floor_motion") or design.max_floor_motion is not None:
-        values["floor_transmissibility"], values["floor_motion"] = evaluator.floor_responses(
-            choices
-        )
-        if design.max_floor_motion is not None:
-            ok &= values["floor_motion"] <= design.max_floor_motion
-    if kind == "decoupling":
-        values["decoupling"] = 1.0 - evaluator.screen(choices).decoupling  # minimise 1 − worst
-    if kind == "cost":
-        prices = np.array(
-            [
-                [np.nan if c.price is None else c.price for c in m.candidates]
-                + [np.nan] * (evaluator._k.shape[1] - len(m.candidates))
-                for m in evaluator.space.mounts
-            ]
-        )
-        per_mount = evaluator.space.mount_indices(choices)
-        values["cost"] = prices[np.arange(per_mount.shape[1]), per_mount].sum(axis=1)
-    result = values[kind]
-    if np.any(np.isnan(result[ok])):
-        raise ValueError(
-            f"objective {kind!r} is undefined for this problem (it needs "
-            + {
-                "transmissibility": "[operation] speed_range and a force or unbalance",
-                "floor_force": "[operation] speed_range and excitations",
-                "displacement": "[operation] speed_range, excitations and point",
-                "floor_transmissibility": "floor_excitations and point",
-                "floor_motion": "floor_excitations and point",
-                "cost": "a price on every candidate",
-                "decoupling": "suspension modes",
-            }[kind]
-            + ")"
-        )
-    return result, ok
-
-
 def search_types(
     evaluator: LayoutEvaluator,
     objective: str = "transmissibility",
@@ -258,8 +190,9 @@ def search_types(
         from .parallel import search_in_parallel
 
         return search_in_parallel(evaluator, options, workers, time_limit, progress, report)
+    start = time.perf_counter()  # the seeds (TypeSearch's set-up) count in the search's time
     search = TypeSearch(evaluator, options)
-    return search.run(search.roots(), time.perf_counter(), time_limit, progress, report)
+    return search.run(search.roots(), start, time_limit, progress, report)
 
 
 @dataclass(frozen=True)
@@ -301,15 +234,58 @@ class TypeSearch:
         self.leaf = LeafBound(evaluator, options.objective)
         self.force = ForceBound(evaluator)
         self.b = evaluator.candidates.b
+        self.seeds = self._seeds()
         self._fresh()
 
     def copy(self, shared=None) -> TypeSearch:
-        """A new search with this one's bound data (symmetries, stiffness ranges, prices)."""
+        """A new search with this one's bound data (symmetries, stiffness ranges, prices,
+        seeds)."""
         other = copy.copy(self)
         other.shared = shared
         other.leaf = LeafBound(self.evaluator, self.options.objective)
         other._fresh()
         return other
+
+    def _seeds(self) -> list[tuple[float, np.ndarray]]:
+        """Feasible designs found before the search (:mod:`mountopt.optimize.incumbent`),
+        (objective, choice) ascending; none for small spaces, without bounds, for the
+        diagnosis and for the robust search (whose feasibility the nominal screen does not
+        decide)."""
+        options = self.options
+        if (
+            not options.use_bounds
+            or options.diagnose
+            or options.robust
+            or self.evaluator.space.size <= incumbent.SEED_ABOVE
+        ):
+            return []
+        evaluator = self.evaluator
+
+        def canonical(designs: np.ndarray) -> np.ndarray:
+            if not self.perms:
+                return np.ones(len(designs), dtype=bool)
+            return is_canonical(designs, self.perms)
+
+        return incumbent.seeds(
+            self._values,
+            lambda d: evaluator.screen(d).feasible,
+            canonical,
+            self.sizes,
+            options.keep,
+        )
+
+    def _values(self, designs: np.ndarray) -> np.ndarray:
+        """The objective of each design, inf where it is not feasible or breaks a response
+        bound (the screen and :func:`_objective` of the ranking), (D,)."""
+        screen = self.evaluator.screen(designs)
+        out = np.full(len(designs), np.inf)
+        ok = np.flatnonzero(screen.feasible)
+        if len(ok):
+            values, within = _objective(
+                self.evaluator, designs[ok], self.options.objective, screen.take(ok)
+            )
+            out[ok] = np.where(within & np.isfinite(values), values, np.inf)
+        return out
 
     def _fresh(self) -> None:
         """No design seen yet."""
@@ -321,6 +297,9 @@ class TypeSearch:
         self.best_score = np.inf  # distance to feasibility of the closest infeasible design
         self.done = 0
         self.outside = np.inf  # keep-th best value known to the other searches
+        keep = self.options.keep
+        # keep-th best of the seeds (distinct feasible canonical designs): a sound threshold
+        self.seeded = self.seeds[keep - 1][0] if len(self.seeds) >= keep else np.inf
         self._node_cache = None  # the last frequency cut's matrices (_stiffest)
 
     # -- set-up ----------------------------------------------------------------------------------
@@ -381,6 +360,10 @@ class TypeSearch:
                 progress(self.done, total)
             if report is not None:
                 report(self._state(total, start))
+        if self.result.timed_out:  # not proven: the seeds may be better than what was reached
+            known = {tuple(int(x) for x in c) for _, c in self.ranked}
+            extra = [(v, c) for v, c in self.seeds if tuple(int(x) for x in c) not in known]
+            self.ranked = _within_tie(self.ranked + extra, self.options.keep)
         return self._finish(start)
 
     def _next_batch(self, stack: list[np.ndarray]) -> np.ndarray:
@@ -429,8 +412,8 @@ class TypeSearch:
         if not self.options.use_bounds or objective not in self.leaf.quantities:
             return children
         depth = children.shape[1]
-        if self.ranked:
-            rest = np.asarray(self.ranked[0][1])[depth:]
+        if self.ranked or self.seeds:
+            rest = np.asarray((self.ranked or self.seeds)[0][1])[depth:]
         else:
             rest = self.sizes[depth:] // 2
         reps = np.hstack([children, np.broadcast_to(rest, (len(children), len(rest)))])
@@ -451,7 +434,7 @@ class TypeSearch:
         """The ``keep``-th best objective known (inf when fewer designs are known)."""
         keep = self.options.keep
         local = self.ranked[keep - 1][0] if len(self.ranked) >= keep else np.inf
-        return min(local, self.outside)
+        return min(local, self.outside, self.seeded)
 
     def _share(self) -> None:
         if self.shared is not None:
@@ -669,12 +652,13 @@ class TypeSearch:
 
     def _state(self, total: int, start: float) -> dict:
         result = self.result
+        known = [v for v, _ in self.ranked[:1] + self.seeds[:1]]  # the seeds are feasible too
         return {
             "done": self.done,
             "total": total,
             "evaluated": result.evaluated,
             "cut": result.pruned + result.response_cut,
-            "incumbent": self.ranked[0][0] if self.ranked else None,
+            "incumbent": min(known) if known else None,
             "seconds": time.perf_counter() - start,
         }
 
