@@ -159,86 +159,67 @@ def _verified(zr, zi, load, load_i, yr, yi, zmax, ymax, rmax, sr, si):  # pragma
     return good
 
 
+def _row(op_r, op_i, opb_r, opb_i, comp, omega, yr, yi, sr, si):  # pragma: no cover
+    """(sr, si) = Σ_c (P_k + iΩ P_b)[comp, c] y_c per speed: one row of the operator applied
+    to the solution (F,)."""
+    n, n_freq = yr.shape[0], yr.shape[1]
+    for f in range(n_freq):
+        sr[f] = 0.0
+        si[f] = 0.0
+    for c in range(n):
+        kr, ki, br, bi = op_r[comp, c], op_i[comp, c], opb_r[comp, c], opb_i[comp, c]
+        for f in range(n_freq):
+            cr = kr - omega[f] * bi
+            ci = ki + omega[f] * br
+            sr[f] += cr * yr[c, f] - ci * yi[c, f]
+            si[f] += cr * yi[c, f] + ci * yr[c, f]
+
+
 def _projected(op_r, op_i, opb_r, opb_i, omega, yr, yi, out, e, sr, si, total):  # pragma: no cover
     """out[f, e] = |Σ_c (P_k + iΩ P_b)[·, c] y_c| per speed (Euclidean over the 3 rows).
     ``sr``, ``si``, ``total``: work arrays (F,)."""
-    n, n_freq = yr.shape[0], yr.shape[1]
+    n_freq = yr.shape[1]
     for f in range(n_freq):
         total[f] = 0.0
     for comp in range(op_r.shape[0]):
-        for f in range(n_freq):
-            sr[f] = 0.0
-            si[f] = 0.0
-        for c in range(n):
-            kr, ki, br, bi = op_r[comp, c], op_i[comp, c], opb_r[comp, c], opb_i[comp, c]
-            for f in range(n_freq):
-                cr = kr - omega[f] * bi
-                ci = ki + omega[f] * br
-                sr[f] += cr * yr[c, f] - ci * yi[c, f]
-                si[f] += cr * yi[c, f] + ci * yr[c, f]
+        _row(op_r, op_i, opb_r, opb_i, comp, omega, yr, yi, sr, si)
         for f in range(n_freq):
             total[f] += sr[f] * sr[f] + si[f] * si[f]
     for f in range(n_freq):
         out[f, e] = np.sqrt(total[f])
 
 
-def _kernel(kh, hh, bh, pk, pb, point, loads, omega, force, disp, ok):  # pragma: no cover
+def _components(
+    op_r, op_i, opb_r, opb_i, omega, yr, yi, out_r, out_i, e, sr, si
+):  # pragma: no cover
+    """out[f, e, ·] = (P_k + iΩ P_b) y per speed, the complex 3-vector itself (real and
+    imaginary parts into ``out_r``, ``out_i``, (F, E, 3)); the same rows as :func:`_projected`.
+    ``sr``, ``si``: work arrays (F,)."""
+    n_freq = yr.shape[1]
+    for comp in range(op_r.shape[0]):
+        _row(op_r, op_i, opb_r, opb_i, comp, omega, yr, yi, sr, si)
+        for f in range(n_freq):
+            out_r[f, e, comp] = sr[f]
+            out_i[f, e, comp] = si[f]
+
+
+def _kernel(
+    kh, hh, bh, pk, pb, point, loads_r, loads_i, omega, norm_f, norm_u, f_r, f_i, u_r, u_i, ok
+):  # pragma: no cover
+    """Per design: assemble Z at every speed, factor it, and per excitation solve, verify and
+    write the output: the norms into ``norm_f``, ``norm_u`` (D, F, E) when they have D rows,
+    else the complex vectors into ``f_r``, ``f_i``, ``u_r``, ``u_i`` (D, F, E, 3); the design
+    point's only with a point (``point`` (3, n), else (0, n)). ``ok`` (D,): every system of
+    the design passed the backward-error check."""
     d, n = kh.shape[0], kh.shape[1]
-    n_exc, n_freq = loads.shape[0], omega.shape[0]
+    n_exc, n_freq = loads_r.shape[0], omega.shape[0]
     has_point = point.shape[0] > 0
+    norms = norm_f.shape[0] > 0
     zr, zi = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
     ar, ai = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
     inv_r, inv_i = np.empty((n, n_freq)), np.empty((n, n_freq))
     yr, yi = np.empty((n, n_freq)), np.empty((n, n_freq))
     tr, ti, acc = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
-    zmax, ymax, rmax = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
-    zero = np.zeros((3, n))
-    no_imag = np.zeros(n)
-    point_r = point if has_point else zero
-    for i in range(d):
-        _assemble(kh, hh, bh, i, omega, zr, zi, zmax)
-        _factor(zr, zi, ar, ai, inv_r, inv_i, tr, ti)
-        pk_r, pk_i = pk[i].real.copy(), pk[i].imag.copy()
-        pb_r, pb_i = pb[i].real.copy(), pb[i].imag.copy()
-        good = True
-        for e in range(n_exc):
-            _solve(ar, ai, inv_r, inv_i, loads[e], no_imag, yr, yi)
-            good &= _verified(zr, zi, loads[e], no_imag, yr, yi, zmax, ymax, rmax, tr, ti)
-            _projected(pk_r, pk_i, pb_r, pb_i, omega, yr, yi, force[i], e, tr, ti, acc)
-            if has_point:
-                _projected(point_r, zero, zero, zero, omega, yr, yi, disp[i], e, tr, ti, acc)
-        ok[i] = good
-
-
-def _components(op_r, op_i, opb_r, opb_i, omega, yr, yi, out_r, out_i, e):  # pragma: no cover
-    """out[f, e, ·] = (P_k + iΩ P_b) y per speed, the complex 3-vector itself (real and
-    imaginary parts into ``out_r``, ``out_i``, (F, E, 3)); the same products in the same
-    order as :func:`_projected`."""
-    n, n_freq = yr.shape[0], yr.shape[1]
-    for comp in range(op_r.shape[0]):
-        for f in range(n_freq):
-            out_r[f, e, comp] = 0.0
-            out_i[f, e, comp] = 0.0
-        for c in range(n):
-            kr, ki, br, bi = op_r[comp, c], op_i[comp, c], opb_r[comp, c], opb_i[comp, c]
-            for f in range(n_freq):
-                cr = kr - omega[f] * bi
-                ci = ki + omega[f] * br
-                out_r[f, e, comp] += cr * yr[c, f] - ci * yi[c, f]
-                out_i[f, e, comp] += cr * yi[c, f] + ci * yr[c, f]
-
-
-def _vector_kernel(
-    kh, hh, bh, pk, pb, point, loads_r, loads_i, omega, f_r, f_i, u_r, u_i, ok
-):  # pragma: no cover
-    d, n = kh.shape[0], kh.shape[1]
-    n_exc, n_freq = loads_r.shape[0], omega.shape[0]
-    has_point = point.shape[0] > 0
-    zr, zi = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
-    ar, ai = np.empty((n, n, n_freq)), np.empty((n, n, n_freq))
-    inv_r, inv_i = np.empty((n, n_freq)), np.empty((n, n_freq))
-    yr, yi = np.empty((n, n_freq)), np.empty((n, n_freq))
-    tr, ti = np.empty(n_freq), np.empty(n_freq)
     zmax, ymax, rmax = np.empty(n_freq), np.empty(n_freq), np.empty(n_freq)
     zero = np.zeros((3, n))
     point_r = point if has_point else zero
@@ -251,9 +232,14 @@ def _vector_kernel(
         for e in range(n_exc):
             _solve(ar, ai, inv_r, inv_i, loads_r[e], loads_i[e], yr, yi)
             good &= _verified(zr, zi, loads_r[e], loads_i[e], yr, yi, zmax, ymax, rmax, tr, ti)
-            _components(pk_r, pk_i, pb_r, pb_i, omega, yr, yi, f_r[i], f_i[i], e)
-            if has_point:
-                _components(point_r, zero, zero, zero, omega, yr, yi, u_r[i], u_i[i], e)
+            if norms:
+                _projected(pk_r, pk_i, pb_r, pb_i, omega, yr, yi, norm_f[i], e, tr, ti, acc)
+                if has_point:
+                    _projected(point_r, zero, zero, zero, omega, yr, yi, norm_u[i], e, tr, ti, acc)
+            else:
+                _components(pk_r, pk_i, pb_r, pb_i, omega, yr, yi, f_r[i], f_i[i], e, tr, ti)
+                if has_point:
+                    _components(point_r, zero, zero, zero, omega, yr, yi, u_r[i], u_i[i], e, tr, ti)
         ok[i] = good
 
 
@@ -264,20 +250,64 @@ def as_argument(a, dtype) -> np.ndarray:
     return np.require(a, dtype=dtype, requirements=["C", "W"])
 
 
-_HELPERS = ("_nanmax", "_assemble", "_factor", "_solve", "_verified", "_projected", "_components")
+_HELPERS = (
+    "_nanmax",
+    "_assemble",
+    "_factor",
+    "_solve",
+    "_verified",
+    "_row",
+    "_projected",
+    "_components",
+)
 _compiled = None
-_compiled_vectors = None
 
 
 def _compile() -> None:
-    """Wrap the helpers and both kernels in :func:`jit` once (numba compiles each on its first
+    """Wrap the helpers and the kernel in :func:`jit` once (numba compiles each on its first
     call, or loads it from the cache)."""
-    global _compiled, _compiled_vectors
+    global _compiled
     if _compiled is None:
         for name in _HELPERS:
             globals()[name] = jit(globals()[name])
         _compiled = jit(_kernel)
-        _compiled_vectors = jit(_vector_kernel)
+
+
+def _run(k_hat, h_hat, b_hat, pk, pb, point_hat, loads, omega, norms: bool):
+    """Call the kernel for the norms (``norms``) or the vectors; returns its output arrays
+    (norms (D, F, E) each, or real and imaginary parts (D, F, E, 3) each; the point's empty
+    without a point) and ``ok``."""
+    _compile()
+    d, n = k_hat.shape[0], k_hat.shape[1]
+    per_design = (len(omega), len(loads))
+
+    def rows(wanted: bool, *last: int) -> np.ndarray:  # D rows if wanted, else none
+        return np.empty(((d if wanted else 0), *per_design, *last))
+
+    point = point_hat is not None
+    norm_f, norm_u = rows(norms), rows(norms and point)
+    f_r, f_i = rows(not norms, 3), rows(not norms, 3)
+    u_r, u_i = rows(not norms and point, 3), rows(not norms and point, 3)
+    ok = np.empty(d, dtype=np.bool_)
+    _compiled(
+        as_argument(k_hat, float),
+        as_argument(h_hat, float),
+        as_argument(b_hat, float),
+        as_argument(pk, complex),
+        as_argument(pb, complex),
+        as_argument(np.zeros((0, n)) if point_hat is None else point_hat, float),
+        as_argument(loads.real, float),
+        as_argument(loads.imag, float),
+        as_argument(omega, float),
+        norm_f,
+        norm_u,
+        f_r,
+        f_i,
+        u_r,
+        u_i,
+        ok,
+    )
+    return norm_f, norm_u, f_r, f_i, u_r, u_i, ok
 
 
 def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
@@ -302,26 +332,8 @@ def direct_responses(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
         |Σ_s f_s| (D, F, E) [N] (not yet divided by the amplitude), |u(point)| (D, F, E) or
         None, and ok (D,): every system of the design passed the backward-error check.
     """
-    _compile()
-    d = len(k_hat)
-    n_exc = len(loads_hat)
-    force = np.empty((d, len(omega), n_exc))
-    disp = np.empty((d, len(omega), n_exc))
-    ok = np.empty(d, dtype=np.bool_)
-    point = np.zeros((0, k_hat.shape[1])) if point_hat is None else np.ascontiguousarray(point_hat)
-    _compiled(
-        as_argument(k_hat, float),
-        as_argument(h_hat, float),
-        as_argument(b_hat, float),
-        as_argument(pk, complex),
-        as_argument(pb, complex),
-        as_argument(point, float),
-        as_argument(loads_hat, float),
-        as_argument(omega, float),
-        force,
-        disp,
-        ok,
-    )
+    loads = np.asarray(loads_hat, dtype=float)
+    force, disp, *_, ok = _run(k_hat, h_hat, b_hat, pk, pb, point_hat, loads, omega, True)
     return force, (None if point_hat is None else disp), ok
 
 
@@ -343,34 +355,10 @@ def direct_vectors(k_hat, h_hat, b_hat, pk, pb, point_hat, loads_hat, omega):
         unit load] or None, and ok (D,): every system of the design passed the backward-error
         check (the caller re-solves the others).
     """
-    _compile()
-    d, n = k_hat.shape[0], k_hat.shape[1]
-    loads = np.asarray(loads_hat).reshape(-1, n)
-    shape = (d, len(omega), len(loads), 3)
-    f_r, f_i = np.empty(shape), np.empty(shape)
-    has_point = point_hat is not None
-    u_shape = shape if has_point else (0, *shape[1:])
-    u_r, u_i = np.empty(u_shape), np.empty(u_shape)
-    ok = np.empty(d, dtype=np.bool_)
-    point = np.zeros((0, n)) if point_hat is None else np.ascontiguousarray(point_hat)
-    _compiled_vectors(
-        as_argument(k_hat, float),
-        as_argument(h_hat, float),
-        as_argument(b_hat, float),
-        as_argument(pk, complex),
-        as_argument(pb, complex),
-        as_argument(point, float),
-        as_argument(loads.real, float),
-        as_argument(loads.imag, float),
-        as_argument(omega, float),
-        f_r,
-        f_i,
-        u_r,
-        u_i,
-        ok,
-    )
+    loads = np.asarray(loads_hat).reshape(-1, k_hat.shape[1])
+    *_, f_r, f_i, u_r, u_i, ok = _run(k_hat, h_hat, b_hat, pk, pb, point_hat, loads, omega, False)
     total = f_r + 1j * f_i
-    return total, (u_r + 1j * u_i if has_point else None), ok
+    return total, (None if point_hat is None else u_r + 1j * u_i), ok
 
 
 def warm_up() -> None:

@@ -43,7 +43,6 @@ BatchEvaluator(design_space(problem)).feasible_share(random_designs(problem, 1)[
 out = {}
 for name, dispatcher in (
     ("responses", compiled._compiled),
-    ("vectors", compiled._compiled_vectors),
     ("inertia", inertia._compiled),
 ):
     stats = dispatcher.stats
