@@ -76,6 +76,12 @@ def _pairs(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return first, second, count_ok & partner_ok.all(axis=1)
 
 
+def _compiled_form(k_hat, h_hat, b_hat, pk, pb) -> tuple[np.ndarray, ...]:
+    """The operators of :meth:`ResponseKernel.operators` as the compiled solves take them:
+    Ĥ as zeros where there are no loss factors (None)."""
+    return k_hat, (np.zeros_like(k_hat) if h_hat is None else h_hat), b_hat, pk, pb
+
+
 class ResponseKernel:
     """Responses of batches of designs of one layout.
 
@@ -178,15 +184,9 @@ class ResponseKernel:
             return self._direct(k_hat, h_hat, b_hat, pk, pb, omega)
         if method == "compiled":
             lay = self.layout
+            operators = _compiled_form(k_hat, h_hat, b_hat, pk, pb)
             force, disp, ok = compiled.direct_responses(
-                k_hat,
-                np.zeros_like(k_hat) if h_hat is None else h_hat,
-                b_hat,
-                pk,
-                pb,
-                lay.point_hat,
-                lay.loads_hat,
-                omega,
+                *operators, lay.point_hat, lay.loads_hat, omega
             )
             force /= lay.amplitudes
         elif h_hat is None:
@@ -434,35 +434,32 @@ class ResponseKernel:
             (D, F, E, 3) each [N, m per unit load]; the motion is None without a point.
         """
         if not compiled.available:
-            z = self.mount_coefficients(choice, k, b, eta, factor, omega)
-            return self.vectors(z, omega, loads_hat)
+            return self._coefficient_vectors(choice, k, b, eta, factor, omega, loads_hat)
         lay = self.layout
         n_exc = len(loads_hat)
         total = np.empty((len(k), len(omega), n_exc, 3), dtype=complex)
         motion = None if lay.point_hat is None else np.empty_like(total)
         fast = np.flatnonzero(~self.tables.has_table(choice).any(axis=1))
-        k_hat, h_hat, b_hat, pk, pb = self.operators(k[fast], b[fast], eta[fast])
+        operators = _compiled_form(*self.operators(k[fast], b[fast], eta[fast]))
         total[fast], moved, ok = compiled.direct_vectors(
-            k_hat,
-            np.zeros_like(k_hat) if h_hat is None else h_hat,
-            b_hat,
-            pk,
-            pb,
-            lay.point_hat,
-            loads_hat,
-            omega,
+            *operators, lay.point_hat, loads_hat, omega
         )
         if motion is not None:
             motion[fast] = moved
         redo = np.setdiff1d(np.arange(len(k)), fast[ok])
         if redo.size:
-            z = self.mount_coefficients(
-                choice[redo], k[redo], b[redo], eta[redo], factor[redo], omega
+            total[redo], moved = self._coefficient_vectors(
+                choice[redo], k[redo], b[redo], eta[redo], factor[redo], omega, loads_hat
             )
-            total[redo], moved = self.vectors(z, omega, loads_hat)
             if motion is not None:
                 motion[redo] = moved
         return total, motion
+
+    def _coefficient_vectors(self, choice, k, b, eta, factor, omega, loads_hat):
+        """:meth:`vectors` with the mounts' values at every frequency (tables included): the
+        LAPACK path of :meth:`running_vectors`, arguments as there."""
+        z = self.mount_coefficients(choice, k, b, eta, factor, omega)
+        return self.vectors(z, omega, loads_hat)
 
     def _impedance(self, coefficients: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Ẑ(Ω) = Ĉ₀ + iĤ₀ − Ω²I + iΩB̂₀ + Σ_sa z_sa ĝ_saᵀĝ_sa, (D, F, n, n)."""
