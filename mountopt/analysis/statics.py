@@ -12,7 +12,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import Model, StaticState, UnderSupportedError, assemble, static_state
+from ..dynamics import (
+    Model,
+    StaticState,
+    UnderSupportedError,
+    assemble,
+    largest_tilt,
+    static_state,
+    tilt_rows,
+)
 from ..dynamics.nonlinear import operating_point
 from .build import Study
 
@@ -110,7 +118,7 @@ def static_summary(study: Study) -> StaticSummary:
             ]
         )
         adjustment = heights.max() - heights
-        tilt = _tilt(model, state)
+        tilt = float(largest_tilt(state.coordinates, tilt_rows(model)))
         for name, value in zip(names, load, strict=True):
             if value < 0.0:
                 warnings.append(f"mount {name} is in tension ({value:.0f} N): it lifts off")
@@ -151,13 +159,3 @@ def static_summary(study: Study) -> StaticSummary:
         inside,
         tuple(warnings),
     )
-
-
-def _tilt(model: Model, state: StaticState) -> float:
-    """Largest rotation about a horizontal axis of any body that stands on a mount [rad]."""
-    kept = model.kept
-    full = np.zeros(6 * len(model.bodies))
-    full[kept] = state.coordinates
-    horizontal = [3 + a for a in range(3) if a != model.vertical]
-    carrying = {e.first_body for e in model.elements if e.is_mount}
-    return float(max(np.linalg.norm(full[6 * b + np.array(horizontal)]) for b in carrying))

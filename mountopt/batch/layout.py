@@ -14,7 +14,7 @@ import numpy as np
 import scipy.linalg
 
 from ..analysis.build import Study
-from ..dynamics import assemble
+from ..dynamics import assemble, tilt_rows
 
 __all__ = ["WhitenedLayout", "contract"]
 
@@ -126,16 +126,7 @@ class WhitenedLayout:
         self.point_hat = None
         if point is not None:
             self.point_hat = model.point_jacobian(point[0], np.asarray(point[1], float)) @ w.T
-        kept = list(model.kept)
-        carrying = sorted({model.elements[s].first_body for s in mounts})
-        self.tilt_rows = [
-            [
-                kept.index(6 * b + 3 + a)
-                for a in range(3)
-                if a != model.vertical and 6 * b + 3 + a in kept
-            ]
-            for b in carrying
-        ]
+        self.tilt_rows = tilt_rows(model, mounts)
 
     def unit_loads(self, excitations) -> np.ndarray:
         """Whitened unit loads L⁻¹q of harmonic excitations, complex, (E, n).

@@ -34,6 +34,7 @@ from .response import (
 )
 from .static import StaticState, UnderSupportedError, static_state
 from .support import FreeMotions, free_motions_of, undamped_modes_with_free
+from .tilt import largest_tilt, tilt_rows
 
 __all__ = [
     "COORDINATES",
@@ -60,6 +61,7 @@ __all__ = [
     "free_motions_of",
     "isolation_verdict",
     "kinetic_energy_shares",
+    "largest_tilt",
     "match_to_damped",
     "modal_assurance",
     "mount_damping_ratio",
@@ -73,6 +75,7 @@ __all__ = [
     "skew",
     "state_matrices",
     "static_state",
+    "tilt_rows",
     "transmissibility_sdof",
     "undamped_modes",
     "undamped_modes_with_free",

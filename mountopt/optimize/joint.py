@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.speed import running_cases
-from ..dynamics import assemble
+from ..dynamics import assemble, tilt_rows
 
 __all__ = [
     "JOINT_OBJECTIVES",
@@ -227,17 +227,7 @@ def _tilt_limit(model, study, elements: Sequence[int]):
     limit = _limit(study, "max_tilt")
     if limit is None:
         return None
-    kept = list(model.kept)
-    carrying = sorted({model.elements[s].first_body for s in elements})
-    rows = [
-        [
-            kept.index(6 * b + 3 + a)
-            for a in range(3)
-            if a != model.vertical and 6 * b + 3 + a in kept
-        ]
-        for b in carrying
-    ]
-    return limit, rows
+    return limit, tilt_rows(model, elements)
 
 
 @dataclass(frozen=True)
