@@ -97,6 +97,20 @@ def _compare(points: np.ndarray, others: np.ndarray, rtol: float):
     return diff >= -tol, diff > tol, diff >= 0.0
 
 
+def _beaten(points: np.ndarray, others: np.ndarray, rtol: float, exact: bool) -> np.ndarray:
+    """For each of ``points``: is some row of ``others`` no worse in every objective (tied
+    or lower; exactly ≤ when ``exact``) and better (lower, not tied) in one; the others are
+    compared in blocks of _OTHERS rows."""
+    out = np.zeros(len(points), dtype=bool)
+    if len(others) == 0 or len(points) == 0:
+        return out
+    for start in range(0, len(others), _OTHERS):
+        not_worse, better, exact_le = _compare(points, others[start : start + _OTHERS], rtol)
+        no_worse = exact_le if exact else not_worse
+        out |= np.any(np.all(no_worse, axis=2) & np.any(better, axis=2), axis=1)
+    return out
+
+
 def dominates(points: np.ndarray, others: np.ndarray, rtol: float = RTOL) -> np.ndarray:
     """For each of ``points`` (p, k): does some row of ``others`` (q, k) dominate it.
 
@@ -112,13 +126,7 @@ def dominates(points: np.ndarray, others: np.ndarray, rtol: float = RTOL) -> np.
     numpy.ndarray of bool
         Shape (p,).
     """
-    out = np.zeros(len(points), dtype=bool)
-    if len(others) == 0 or len(points) == 0:
-        return out
-    for start in range(0, len(others), _OTHERS):
-        not_worse, better, _ = _compare(points, others[start : start + _OTHERS], rtol)
-        out |= np.any(np.all(not_worse, axis=2) & np.any(better, axis=2), axis=1)
-    return out
+    return _beaten(points, others, rtol, exact=False)
 
 
 def covers(points: np.ndarray, others: np.ndarray, rtol: float = RTOL) -> np.ndarray:
@@ -144,13 +152,7 @@ def covers(points: np.ndarray, others: np.ndarray, rtol: float = RTOL) -> np.nda
     numpy.ndarray of bool
         Shape (p,).
     """
-    out = np.zeros(len(points), dtype=bool)
-    if len(others) == 0 or len(points) == 0:
-        return out
-    for start in range(0, len(others), _OTHERS):
-        _, better, exact_le = _compare(points, others[start : start + _OTHERS], rtol)
-        out |= np.any(np.all(exact_le, axis=2) & np.any(better, axis=2), axis=1)
-    return out
+    return _beaten(points, others, rtol, exact=True)
 
 
 def _archive(values: np.ndarray, rtol: float) -> np.ndarray:

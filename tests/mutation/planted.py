@@ -249,8 +249,8 @@ FRESH = (
     ),
     Planted(
         "pareto: domination needs better in every objective (any -> all)",
-        "out |= np.any(np.all(not_worse, axis=2) & np.any(better, axis=2), axis=1)",
-        "out |= np.any(np.all(not_worse, axis=2) & np.all(better, axis=2), axis=1)",
+        "out |= np.any(np.all(no_worse, axis=2) & np.any(better, axis=2), axis=1)",
+        "out |= np.any(np.all(no_worse, axis=2) & np.all(better, axis=2), axis=1)",
         PARETO,
     ),
     Planted(
