@@ -13,13 +13,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mountopt.optimize import design_space
 from mountopt.optimize.discrete import search_types
-from mountopt.optimize.evaluate import LayoutEvaluator
 
 from ..optimize.plain_reference import every_design
-from ..optimize.small_problems import box_problem
-from .test_search_ranked import KEEP, _case
+from ..random_boxes import box_evaluator, random_box
+from .test_search_ranked import KEEP
 
 
 @pytest.mark.parametrize("objective", ["cost", "transmissibility"])
@@ -29,16 +27,8 @@ def test_the_robust_search_ranks_the_brute_force_best_robust_designs(objective):
     tol = 0.12
     fewer = 0
     for seed in range(10):
-        case, candidates = _case(seed)
-        problem = box_problem(
-            x0=case.x0,
-            z0=case.z0,
-            speed=case.speed,
-            ratio=case.ratio,
-            objective=objective,
-            candidates=candidates,
-        )
-        evaluator = LayoutEvaluator(design_space(problem))
+        case, candidates = random_box(seed)
+        evaluator = box_evaluator(case, candidates, objective)
         designs = list(every_design(case, candidates))
         choices = np.array([[candidates.index(t) for t in d.types] for d in designs])
         robust, _ = evaluator.robust_screen(choices, tol)

@@ -20,23 +20,9 @@ from mountopt.optimize.evaluate import LayoutEvaluator
 
 from ..optimize.plain_reference import BoxCase, every_design
 from ..optimize.small_problems import box_problem
+from ..random_boxes import box_evaluator, random_box
 
 KEEP = 7
-
-
-def _case(seed: int) -> tuple[BoxCase, tuple[str, ...]]:
-    """A random box and its candidate list in a random order: the search visits the cheapest
-    child first, so with the types not listed by price its visiting order is not the
-    lexicographic order of the choices that breaks ties."""
-    rng = np.random.default_rng(seed)
-    low = float(rng.uniform(8.0, 40.0))
-    case = BoxCase(
-        x0=float(rng.uniform(-0.3, 0.3)),
-        z0=float(rng.uniform(-0.2, 0.2)),
-        speed=(low, float(low * rng.uniform(1.3, 3.0))),
-        ratio=float(rng.uniform(1.1, 1.8)),
-    )
-    return case, tuple(str(t) for t in rng.permutation(["soft", "medium", "hard"]))
 
 
 def _plain_ranked(case: BoxCase, candidates, objective: str) -> list[tuple[float, tuple]]:
@@ -50,15 +36,7 @@ def _plain_ranked(case: BoxCase, candidates, objective: str) -> list[tuple[float
 
 
 def _searched(case: BoxCase, candidates, objective: str, **options):
-    problem = box_problem(
-        x0=case.x0,
-        z0=case.z0,
-        speed=case.speed,
-        ratio=case.ratio,
-        objective=objective,
-        candidates=candidates,
-    )
-    evaluator = LayoutEvaluator(design_space(problem))
+    evaluator = box_evaluator(case, candidates, objective)
     result = search_types(evaluator, objective=objective, keep=KEEP, batch=5, **options)
     return result, [(v, tuple(int(x) for x in c)) for v, c in result.ranked]
 
@@ -76,7 +54,7 @@ def test_the_ranked_designs_of_the_bounded_search_are_the_brute_force_best(objec
     # batch=5 makes the search expand and cut level by level in many small batches.
     cut_some = 0
     for seed in SEEDS:
-        case, candidates = _case(seed)
+        case, candidates = random_box(seed)
         expected = _plain_ranked(case, candidates, objective)
         result, ranked = _searched(case, candidates, objective)
         assert len(ranked) == len(expected), seed
@@ -97,7 +75,7 @@ def test_the_bounded_search_finds_every_feasible_design_when_few_are_feasible():
     # incumbent's threshold stays infinite).
     checked = 0
     for seed in range(60):
-        case, candidates = _case(1000 + seed)
+        case, candidates = random_box(1000 + seed)
         feasible = [d for d in every_design(case, candidates) if d.feasible]
         if not 0 < len(feasible) < KEEP:
             continue
@@ -123,11 +101,8 @@ def test_the_leaf_bound_never_cuts_a_design_tying_the_threshold():
         )
 
     for seed in range(6):
-        case, candidates = _case(seed)
-        problem = box_problem(
-            x0=case.x0, z0=case.z0, speed=case.speed, ratio=case.ratio, candidates=candidates
-        )
-        evaluator = LayoutEvaluator(design_space(problem))
+        case, candidates = random_box(seed)
+        evaluator = box_evaluator(case, candidates)
         choices = np.array(np.meshgrid(*[range(3)] * 4, indexing="ij")).reshape(4, -1).T
         full = evaluator.transmissibility(choices)
         bound, _ = speed_subset_bound(evaluator, choices)
@@ -200,7 +175,7 @@ def test_an_undefined_objective_names_what_it_needs(objective, needs):
 def test_the_diagnosis_is_recorded_only_when_asked_for():
     # Without diagnose the search leaves `blocking` empty (and keeps its leaf bound); with it,
     # every constraint of the box gets its best value among the designs meeting the others.
-    case, candidates = _case(0)
+    case, candidates = random_box(0)
     plain, _ = _searched(case, candidates, "transmissibility")
     asked, _ = _searched(case, candidates, "transmissibility", diagnose=True)
     assert plain.blocking == {}

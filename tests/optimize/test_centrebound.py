@@ -30,7 +30,12 @@ from mountopt.optimize.discrete import SearchOptions, TypeSearch, search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
 from mountopt.optimize.nodebound import ForceBound
 
-from .test_nodebound import _machine
+from .random_nodes import (
+    node_boxes,
+    random_machine,
+    random_nodes,
+    searched_against_enumeration,
+)
 from .test_nodebound_remainder import _coupled_machine
 
 
@@ -44,26 +49,14 @@ def _truth(evaluator, designs, quantity: str) -> np.ndarray:
 def _nodes(evaluator, depth: int, count: int, rng, quantity: str = "transmissibility"):
     """Random prefixes of ``depth`` groups, their boxes and λ_max(K̂_hi), and the true
     smallest T over each one's completions (every completion on all 101 speeds)."""
-    search = TypeSearch(evaluator, SearchOptions("transmissibility"))
-    sizes = search.sizes
-    prefixes = np.unique(
-        np.stack([rng.integers(0, sizes[g], count) for g in range(depth)], axis=1), axis=0
-    )
-    lo, hi = search._ranges(prefixes, search.k_lo, search.k_hi)
-    b_lo, b_hi = search._ranges(prefixes, search.b, search.b)
-    lam = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))[:, -1]
-    rest = np.array(list(itertools.product(*[range(int(n)) for n in sizes[depth:]])))
-    designs = np.hstack(
-        [np.repeat(prefixes, len(rest), axis=0), np.tile(rest, (len(prefixes), 1))]
-    ).astype(np.int64)
-    force = _truth(evaluator, designs, quantity)
-    truth = force.reshape(len(prefixes), len(rest)).min(axis=1)
-    return search, (lo, hi, b_lo, b_hi), lam, truth
+    search, boxes, lam, designs, n_rest = random_nodes(evaluator, depth, count, rng)
+    truth = _truth(evaluator, designs, quantity).reshape(-1, n_rest).min(axis=1)
+    return search, boxes, lam, truth
 
 
 def _all_nodes(seeds=range(9), depths=(1, 2, 3, 4), count=500, quantity="transmissibility"):
     for seed in seeds:
-        problem, rng = _machine(seed)
+        problem, rng = random_machine(seed)
         evaluator = LayoutEvaluator(design_space(problem))
         if quantity == "floor_force" and not ForceBound(evaluator).floor_active:
             continue
@@ -112,12 +105,10 @@ def _every_node(evaluator, quantity="transmissibility"):
     force = _truth(evaluator, everything, quantity)
     for depth in range(1, len(sizes)):
         prefixes = np.array(list(itertools.product(*map(range, sizes[:depth]))), dtype=np.int64)
-        lo, hi = search._ranges(prefixes, search.k_lo, search.k_hi)
-        b_lo, b_hi = search._ranges(prefixes, search.b, search.b)
-        lam = np.linalg.eigvalsh(evaluator._stiffness(hi, whitened=True))[:, -1]
+        boxes, lam = node_boxes(search, prefixes)
         # ``everything`` is lexicographic: the completions of a prefix are one block
         truth = force.reshape(len(prefixes), -1).min(axis=1)
-        yield search, (lo, hi, b_lo, b_hi), lam, truth
+        yield search, boxes, lam, truth
 
 
 def test_centre_bound_holds_on_every_node_of_coupled_machines():
@@ -152,16 +143,7 @@ def test_search_with_the_centre_bound_equals_enumeration_and_cuts_more(monkeypat
     fewer designs by bounds (the centre bound is used and cuts what the other leaves)."""
     more = 0
     for seed in range(6):
-        problem, _ = _machine(seed)
-        evaluator = LayoutEvaluator(design_space(problem))
-        found = search_types(evaluator, "transmissibility", batch=16)
-        plain = search_types(
-            evaluator, "transmissibility", keep=10**6, use_bounds=False, use_symmetry=False
-        )
-        assert plain.best is not None
-        # same solves in other batch shapes: 1e-12 relative
-        assert found.objective == pytest.approx(plain.objective, rel=1e-12, abs=0.0)
-        assert found.evaluated + found.pruned + found.orbits_skipped == evaluator.space.size
+        evaluator, found = searched_against_enumeration(seed)
         with monkeypatch.context() as patch:
             patch.setattr(discrete, "centre_bound", lambda ev, q, boxes, lam, **kw: 0 * lam)
             without = search_types(evaluator, "transmissibility", batch=16)
@@ -210,7 +192,7 @@ def test_floor_force_centre_is_exact_for_a_zero_box():
     the bound's speeds is the design's own peak floor force there: ≤ its objective, and
     equal to it at every speed: a wrong phase θ (a flipped sign, the real part alone) gives
     less than the ellipse's semi-major axis and fails."""
-    problem, rng = _machine(0)
+    problem, rng = random_machine(0)
     evaluator = LayoutEvaluator(design_space(problem))
     search, boxes, lam, truth = _nodes(
         evaluator, len(evaluator.space.group_sizes), 50, rng, "floor_force"

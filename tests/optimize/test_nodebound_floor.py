@@ -32,7 +32,7 @@ from mountopt.optimize import design_space
 from mountopt.optimize.discrete import SearchOptions, TypeSearch, search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
 
-from .test_nodebound import _machine
+from .random_nodes import random_machine
 from .test_nodebound_remainder import DECISIVE_SEEDS, _coupled_machine
 
 #: The engine's floor force against itself in other batch shapes: 1e-12 relative.
@@ -76,7 +76,7 @@ def _nodes(evaluator, prefixes):
 
 @pytest.mark.parametrize("seed", range(9))
 def test_floor_force_bound_never_exceeds_the_best_completion(seed):
-    problem, rng = _machine(seed)
+    problem, rng = random_machine(seed)
     evaluator = LayoutEvaluator(design_space(problem))
     sizes = evaluator.space.group_sizes
     positive = checked = 0
@@ -113,7 +113,7 @@ def _search(evaluator, floor_bound: bool):
 def test_search_with_the_floor_force_bound_equals_enumeration_and_cuts():
     gained = 0
     for seed in range(6):
-        problem, _ = _machine(seed)
+        problem, _ = random_machine(seed)
         evaluator = LayoutEvaluator(design_space(problem))
         found = _search(evaluator, floor_bound=True)
         without = _search(evaluator, floor_bound=False)
