@@ -14,7 +14,7 @@ import numpy as np
 from .elements import ElasticElement, point_jacobian
 from .mass import RigidBody
 
-__all__ = ["COORDINATES", "Model", "SystemMatrices", "assemble"]
+__all__ = ["COORDINATES", "Model", "SystemMatrices", "assemble", "element_sum"]
 
 #: Names of the six coordinates of a body at its centre of mass, in order.
 COORDINATES: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
@@ -188,8 +188,21 @@ class SystemMatrices:
         )
 
 
-def _element_sum(model: Model, values: np.ndarray) -> np.ndarray:
-    """Σ_s G_sᵀ diag(values_s) G_s for stacked per-element diagonals, shape (n_elements, 6)."""
+def element_sum(model: Model, values: np.ndarray) -> np.ndarray:
+    """Σ_s G_sᵀ diag(values_s) G_s over the model's elements, symmetrised.
+
+    Parameters
+    ----------
+    model : Model
+        The model (its element Jacobians G_s).
+    values : numpy.ndarray
+        Per-element diagonals along the local axes, (n_elements, 6) [N/m, N m/rad, ...].
+
+    Returns
+    -------
+    numpy.ndarray
+        (n, n) on the kept coordinates, in the units of ``values``.
+    """
     jac = model.element_jacobians
     if not np.any(values):
         return np.zeros((model.n_dofs, model.n_dofs))
@@ -217,9 +230,9 @@ def assemble(model: Model) -> SystemMatrices:
     loss = np.array([e.loss_factor6 for e in elements]).reshape(-1, 6) * stiffness
     matrices = SystemMatrices(
         mass=model.mass_matrix(),
-        stiffness=_element_sum(model, stiffness),
-        damping=_element_sum(model, damping),
-        hysteretic=_element_sum(model, loss),
+        stiffness=element_sum(model, stiffness),
+        damping=element_sum(model, damping),
+        hysteretic=element_sum(model, loss),
     )
     for name in ("mass", "stiffness", "damping", "hysteretic"):
         if not np.all(np.isfinite(getattr(matrices, name))):

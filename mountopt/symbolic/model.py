@@ -22,7 +22,8 @@ S(Ω) = Z_DD − Z_DI Z_II⁻¹ Z_ID, q(Ω) = Q_D − Z_DI Z_II⁻¹ Q_I, δ_D =
 frequency and design body, whatever the number of bodies. The static state is condensed the
 same way. This is Gaussian elimination in a different order, not an approximation.
 
-This module is the only one in mountopt that imports CasADi.
+The symbolic package (this module, its algebra and the programs built on it) is the only part
+of mountopt that imports CasADi.
 """
 
 from __future__ import annotations
@@ -34,33 +35,26 @@ import casadi as ca
 import numpy as np
 import scipy.linalg
 
-from ..dynamics.assembly import Model
+from ..dynamics.assembly import Model, element_sum
+from .algebra import complex_symmetric_solve, selection, skew, solve_scaled
 
 __all__ = ["SymbolicMounts"]
 
 
-def _element_sum(jacobians: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Σ_s G_sᵀ diag(values_s) G_s, symmetrised (as the kernel's assembly)."""
-    n = jacobians.shape[-1]
-    flat = jacobians.reshape(-1, n)
-    total = (flat * values.reshape(-1, 1)).T @ flat
-    return 0.5 * (total + total.T)
-
-
-def _skew(r: ca.SX) -> ca.SX:
-    """Cross-product matrix [r]× of a symbolic 3-vector."""
-    zero = ca.SX(0.0)
-    return ca.vertcat(
-        ca.horzcat(zero, -r[2], r[1]),
-        ca.horzcat(r[2], zero, -r[0]),
-        ca.horzcat(-r[1], r[0], zero),
-    )
-
-
-def _selection(n: int, rows: np.ndarray) -> ca.DM:
-    """Sparse n × len(rows) matrix P with P[rows[a], a] = 1 (scatters a block into n)."""
-    sparsity = ca.Sparsity.triplet(n, len(rows), [int(r) for r in rows], list(range(len(rows))))
-    return ca.DM(sparsity, 1.0)
+def _checked_free(model: Model, free: Sequence[int], tilt_axes) -> tuple[int, ...]:
+    """``free`` as a tuple of distinct mount indices of ``model`` (ValueError otherwise), with
+    one tilt axis (or None) per free mount when ``tilt_axes`` is given."""
+    free = tuple(int(s) for s in free)
+    if not free:
+        raise ValueError("free must name at least one mount")
+    if len(set(free)) != len(free):
+        raise ValueError(f"free mounts must be distinct, got {free}")
+    for s in free:
+        if not 0 <= s < len(model.elements) or not model.elements[s].is_mount:
+            raise ValueError(f"free index {s} is not a mount of the model")
+    if tilt_axes is not None and len(tilt_axes) != len(free):
+        raise ValueError(f"tilt_axes needs one entry per free mount ({len(free)})")
+    return free
 
 
 class SymbolicMounts:
@@ -109,40 +103,43 @@ class SymbolicMounts:
         free: Sequence[int],
         tilt_axes: Sequence[np.ndarray | None] | None = None,
     ):
-        free = tuple(int(s) for s in free)
-        if not free:
-            raise ValueError("free must name at least one mount")
-        if len(set(free)) != len(free):
-            raise ValueError(f"free mounts must be distinct, got {free}")
-        for s in free:
-            if not 0 <= s < len(model.elements) or not model.elements[s].is_mount:
-                raise ValueError(f"free index {s} is not a mount of the model")
+        free = _checked_free(model, free, tilt_axes)
         self.model = model
         self.free = free
-        m, n = len(free), model.n_dofs
-        kept = model.kept
-        body_of = kept // 6
+        self.tilt_axes = None if tilt_axes is None else tuple(tilt_axes)
+        self._split_coordinates()
+        self._constants()
+        self._symbols()
+        self._g_free = [self._on_design(j, translations=True) for j in range(len(free))]
+        self._free_sums()
+        scatter = selection(model.n_dofs, self.design_coordinates)
+        self._build_matrices(scatter)
+        self._build_static(scatter)
+
+    # -------------------------------------------------------------------------- the steps
+    def _split_coordinates(self) -> None:
+        """The design bodies (those the free mounts stand on), their kept coordinates and the
+        others (condensed out numerically)."""
+        model = self.model
+        body_of = model.kept // 6
         self.design_bodies: tuple[int, ...] = tuple(
-            sorted({model.elements[s].first_body for s in free})
+            sorted({model.elements[s].first_body for s in self.free})
         )
         #: Indices (into the kept coordinates) of the coordinates of the design bodies.
         self.design_coordinates = np.flatnonzero(np.isin(body_of, self.design_bodies))
         #: The remaining kept coordinates, condensed out numerically.
         self.other_coordinates = np.flatnonzero(~np.isin(body_of, self.design_bodies))
-        d_idx = self.design_coordinates
-        n_d = len(d_idx)
 
+    def _constants(self) -> None:
+        """C₀, B₀, H₀ of every element but the free mounts' symbolic parts, the tilting
+        mounts' rotational values, the mass, gravity and the nominal design."""
+        model, free = self.model, self.free
         elements = model.elements
-        jac = model.element_jacobians
         k6 = np.array([e.stiffness6 for e in elements])
         b6 = np.array([e.damping6 for e in elements])
         eta6 = np.array([e.loss_factor6 for e in elements])
-        eta = eta6[:, :3]
         h6 = eta6 * k6  # translational and rotational stiffness alike
-        free_rows = list(free)
-        turning = [
-            j for j in range(len(free)) if tilt_axes is not None and tilt_axes[j] is not None
-        ]
+        turning = [j for j in range(len(free)) if self._turns(j)]
         #: Rotational (stiffness, damping, hysteretic) of each tilting free mount, (3,) each:
         #: their axes turn with the angle, so that part is symbolic too.
         self._rotational = {
@@ -150,66 +147,74 @@ class SymbolicMounts:
             for j in turning
         }
         for values in (k6, b6, h6):
-            values[free_rows, :3] = 0.0  # the free mounts' translational part is symbolic
+            values[list(free), :3] = 0.0  # the free mounts' translational part is symbolic
             values[[free[j] for j in turning], 3:] = 0.0
-        self._c0 = _element_sum(jac, k6)
-        self._b0 = _element_sum(jac, b6)
-        self._h0 = _element_sum(jac, h6)
+        self._c0 = element_sum(model, k6)
+        self._b0 = element_sum(model, b6)
+        self._h0 = element_sum(model, h6)
         self._mass = model.mass_matrix()
         self._gravity = model.gravity_load()
         self._mount_rows = [i for i, e in enumerate(elements) if e.is_mount]
         self._fixed_mounts = [i for i in self._mount_rows if i not in free]
-        self._eta_free = eta[free_rows]
+        self._eta_free = eta6[list(free), :3]
         #: Nominal design taken from the model: positions, stiffness, damping, shape (m, 3).
         self.positions0 = np.array([elements[s].position for s in free])
         self.stiffness0 = np.array([elements[s].stiffness for s in free])
         self.damping0 = np.array([elements[s].damping for s in free])
         # Diagonal scaling of the symbolic solves: mass whitening of the design block.
-        self._scale = 1.0 / np.sqrt(np.diag(self._mass)[d_idx])
+        self._scale = 1.0 / np.sqrt(np.diag(self._mass)[self.design_coordinates])
         self._points: dict[tuple, ca.Function] = {}
         self._terms: ca.Function | None = None
 
+    def _symbols(self) -> None:
+        """The design variables p, k, b (3 per free mount) and t (1 per free mount)."""
+        m = len(self.free)
         self.p = ca.SX.sym("p", 3 * m)
         self.k = ca.SX.sym("k", 3 * m)
         self.b = ca.SX.sym("b", 3 * m)
         self.t = ca.SX.sym("t", m)
-        if tilt_axes is not None and len(tilt_axes) != m:
-            raise ValueError(f"tilt_axes needs one entry per free mount ({m})")
-        self.tilt_axes = None if tilt_axes is None else tuple(tilt_axes)
         #: Inputs after (p, k) or (p, b): the angles t when the model is tilted.
         self._angle_inputs = [] if self.tilt_axes is None else [self.t]
         self._angle_names = [] if self.tilt_axes is None else ["t"]
-        position_in_d = {int(c): a for a, c in enumerate(d_idx)}
-        self._g_free: list[ca.SX] = []
-        for j, s in enumerate(free):
-            element = elements[s]
-            body = element.first_body
+
+    def _turns(self, j: int) -> bool:
+        """Whether free mount j may tilt."""
+        return self.tilt_axes is not None and self.tilt_axes[j] is not None
+
+    def _on_design(self, j: int, translations: bool) -> ca.SX:
+        """Free mount j's Jacobian on the design coordinates, (3, n_D): R_s [E3 | −[r]×]
+        (``translations``, r = p_j − C_body) or R_s [0 | E3] (its rotational part)."""
+        model = self.model
+        body = model.elements[self.free[j]].first_body
+        if translations:
             r = self.p[3 * j : 3 * j + 3] - ca.DM(model.bodies[body].cog)
-            jac6 = ca.horzcat(ca.DM.eye(3), -_skew(r))
-            g_body = ca.mtimes(self._free_axes(j), jac6)
-            g = ca.SX.zeros(3, n_d)
-            for col in range(6):
-                index = np.flatnonzero(kept == 6 * body + col)
-                if index.size:
-                    g[:, position_in_d[int(index[0])]] = g_body[:, col]
-            self._g_free.append(g)
+            local = ca.horzcat(ca.DM.eye(3), -skew(r))
+        else:
+            local = ca.horzcat(ca.DM.zeros(3, 3), ca.DM.eye(3))
+        g_body = ca.mtimes(self._free_axes(j), local)
+        position_in_d = {int(c): a for a, c in enumerate(self.design_coordinates)}
+        g = ca.SX.zeros(3, len(self.design_coordinates))
+        for col in range(0 if translations else 3, 6):
+            index = np.flatnonzero(model.kept == 6 * body + col)
+            if index.size:
+                g[:, position_in_d[int(index[0])]] = g_body[:, col]
+        return g
+
+    def _free_sums(self) -> None:
+        """K_f, B_f, H_f: the free mounts' symbolic share on the design coordinates, their
+        turning rotational stiffness included."""
         self._kf = self._free_sum(self.k)
         self._bf = self._free_sum(self.b)
         self._hf = self._free_sum(self.k * ca.DM(self._eta_free.ravel()))
         for j, values in self._rotational.items():  # R_s(t) [0 | E3] on the body's rotations
-            body = elements[free[j]].first_body
-            g_body = ca.mtimes(self._free_axes(j), ca.horzcat(ca.DM.zeros(3, 3), ca.DM.eye(3)))
-            g = ca.SX.zeros(3, n_d)
-            for col in range(3, 6):
-                index = np.flatnonzero(kept == 6 * body + col)
-                if index.size:
-                    g[:, position_in_d[int(index[0])]] = g_body[:, col]
+            g = self._on_design(j, translations=False)
             k_r, b_r, h_r = (ca.diag(ca.DM(v)) for v in values)
             self._kf += ca.mtimes([g.T, k_r, g])
             self._bf += ca.mtimes([g.T, b_r, g])
             self._hf += ca.mtimes([g.T, h_r, g])
 
-        scatter = _selection(n, d_idx)
+    def _build_matrices(self, scatter: ca.DM) -> None:
+        """The ``stiffness`` and ``damping`` functions on the kept coordinates."""
         c_full = ca.DM(self._c0) + ca.mtimes([scatter, self._kf, scatter.T])
         b_full = ca.DM(self._b0) + ca.mtimes([scatter, self._bf, scatter.T])
         extra, names = self._angle_inputs, self._angle_names
@@ -219,7 +224,6 @@ class SymbolicMounts:
         self.damping = ca.Function(
             "damping", [self.p, self.b, *extra], [b_full], ["p", "b", *names], ["B"]
         )
-        self._build_static(scatter)
 
     # ----------------------------------------------------------------------------- helpers
     def _free_axes(self, j: int) -> ca.SX:
@@ -233,7 +237,7 @@ class SymbolicMounts:
         angle = self.t[j]
         rotation = (
             ca.cos(angle) * ca.DM.eye(3)
-            + ca.sin(angle) * _skew(ca.SX(ca.DM(a)))
+            + ca.sin(angle) * skew(ca.SX(ca.DM(a)))
             + (1 - ca.cos(angle)) * ca.DM(np.outer(a, a))
         )
         return ca.mtimes(axes, rotation.T)
@@ -270,12 +274,6 @@ class SymbolicMounts:
             matrix[np.ix_(i, i)],
         )
 
-    def _solve_scaled(self, matrix: ca.SX, rhs: ca.SX, scale: np.ndarray) -> ca.SX:
-        """Solve matrix x = rhs symbolically after the diagonal scaling x = W y."""
-        w = ca.DM(scale)
-        scaled = matrix * ca.mtimes(w, w.T)
-        return w * ca.solve(scaled, w * rhs)
-
     # ------------------------------------------------------------------------------ static
     def _build_static(self, scatter: ca.DM) -> None:
         d_idx, i_idx = self.design_coordinates, self.other_coordinates
@@ -300,11 +298,11 @@ class SymbolicMounts:
             y_stat = np.zeros(0)
             reduced, g_red = c_dd, g_d
         stiff = ca.DM(reduced) + self._kf
-        delta_d = self._solve_scaled(stiff, ca.DM(g_red), self._scale)
+        delta_d = solve_scaled(stiff, ca.DM(g_red), self._scale)
         delta = ca.mtimes(scatter, delta_d)
         if len(i_idx):
             delta_i = ca.DM(y_stat) - ca.mtimes(ca.DM(x_stat), delta_d)
-            delta = delta + ca.mtimes(_selection(n, i_idx), delta_i)
+            delta = delta + ca.mtimes(selection(n, i_idx), delta_i)
         loads = []
         free_compression = {}
         for j, g in enumerate(self._g_free):
@@ -682,10 +680,10 @@ class SymbolicMounts:
         scale = np.tile(self._scale, 2) if method == "qr" else self._scale
         if method == "qr":
             real_form = ca.vertcat(ca.horzcat(s_re, -s_im), ca.horzcat(s_im, s_re))
-            x = self._solve_scaled(real_form, ca.vertcat(q_re, q_im), scale)
+            x = solve_scaled(real_form, ca.vertcat(q_re, q_im), scale)
             x_re, x_im = x[:n_d], x[n_d:]
         else:
-            x_re, x_im = _complex_symmetric_solve(s_re, s_im, q_re, q_im, scale, order)
+            x_re, x_im = complex_symmetric_solve(s_re, s_im, q_re, q_im, scale, order)
         t_re = ca.reshape(fa_re, 3, n_d) + pk
         t_im = ca.reshape(fa_im, 3, n_d) + ph + w * pb
         f_re = ca.mtimes(t_re, x_re) - ca.mtimes(t_im, x_im) + fb_re
@@ -697,74 +695,3 @@ class SymbolicMounts:
         point = ca.Function("floor_force_point", [*square, *maps, data], [out])
         self._points[key] = point
         return point
-
-
-def _complex_symmetric_solve(
-    a_re: ca.SX,
-    a_im: ca.SX,
-    b_re: ca.SX,
-    b_im: ca.SX,
-    scale: np.ndarray,
-    order: Sequence[int],
-) -> tuple[ca.SX, ca.SX]:
-    """Solve (A_r + iA_i)(x_r + ix_i) = b_r + ib_i, A complex symmetric, by LDLᵀ.
-
-    Real arithmetic on (real, imaginary) pairs; the system is first scaled, A → W A W with
-    W = diag(scale), then factorised in the symmetric pivot order ``order``.
-    """
-    n = a_re.shape[0]
-    w = [float(v) for v in scale]
-    perm = list(order)
-    # Entries of W A W in the pivot order, as (re, im) pairs of SX scalars.
-    mat = [
-        [
-            (
-                a_re[perm[i], perm[j]] * (w[perm[i]] * w[perm[j]]),
-                a_im[perm[i], perm[j]] * (w[perm[i]] * w[perm[j]]),
-            )
-            for j in range(n)
-        ]
-        for i in range(n)
-    ]
-    rhs = [(b_re[perm[i]] * w[perm[i]], b_im[perm[i]] * w[perm[i]]) for i in range(n)]
-
-    def mul(a, b):
-        return (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
-
-    def sub(a, b):
-        return (a[0] - b[0], a[1] - b[1])
-
-    lower = [[None] * n for _ in range(n)]
-    diag, inv = [None] * n, [None] * n
-    for j in range(n):
-        d = mat[j][j]
-        for k in range(j):
-            d = sub(d, mul(mul(lower[j][k], lower[j][k]), diag[k]))
-        diag[j] = d
-        norm = d[0] * d[0] + d[1] * d[1]
-        inv[j] = (d[0] / norm, -d[1] / norm)
-        for i in range(j + 1, n):
-            v = mat[i][j]
-            for k in range(j):
-                v = sub(v, mul(mul(lower[i][k], lower[j][k]), diag[k]))
-            lower[i][j] = mul(v, inv[j])
-    y = list(rhs)
-    for i in range(n):
-        for k in range(i):
-            y[i] = sub(y[i], mul(lower[i][k], y[k]))
-    z = [mul(y[i], inv[i]) for i in range(n)]
-    x = [None] * n
-    for i in reversed(range(n)):
-        v = z[i]
-        for k in range(i + 1, n):
-            v = sub(v, mul(lower[k][i], x[k]))
-        x[i] = v
-    out_re, out_im = [None] * n, [None] * n
-    for i in range(n):
-        out_re[perm[i]] = x[i][0] * w[perm[i]]
-        out_im[perm[i]] = x[i][1] * w[perm[i]]
-    return ca.vertcat(*out_re), ca.vertcat(*out_im)
-
-
-# ---------------------------------------------------------------------------------------------
-# The positions step as a CasADi NLP (used by mountopt.optimize.positions).

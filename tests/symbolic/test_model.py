@@ -313,6 +313,7 @@ def test_casadi_only_in_the_symbolic_package():
         )
     ]
     assert sorted(importers) == [
+        "mountopt/symbolic/algebra.py",
         "mountopt/symbolic/factor.py",
         "mountopt/symbolic/focal.py",
         "mountopt/symbolic/model.py",
