@@ -1,7 +1,8 @@
 """Mutation testing of the kernel and the optimiser with mutmut (`make mutate`; not in CI).
 
     python tests/mutation/mutate.py [FILE ...] [--fresh] [--report-only]
-                                    [--sample N [--seed S]] [--mutant NAME ...]
+                                    [--sample N | --sample-to N] [--seed S]
+                                    [--mutant NAME ...] [--children K]
 
 FILE: source files to mutate (default: every module of ``MODULES`` below). The run is
 incremental: mutmut keeps its verdicts in ``mutants/`` and re-tests only the mutants of
@@ -11,13 +12,15 @@ test may kill them) unless ``--report-only``. ``--fresh`` forgets every verdict 
 ``--sample N`` draws, per file, N more of its mutants at random (``random.Random(seed)``, over
 the sorted names not yet drawn, whatever their verdict) and runs those without a verdict,
 with the sample's survivors again. The drawn names are kept in ``mutants/sample.json``; the
-union of the draws of several seeds is a simple random sample of each file. ``--mutant``
+union of the draws of several seeds is a simple random sample of each file. ``--sample-to
+N`` draws only what brings each file's sample up to N. ``--children K`` runs K mutants at
+once (default 1; the machine's cores are shared). ``--mutant``
 runs the named mutants (e.g. survivors a new test should kill); they count in a module's
 score only if the module was run in full or they were drawn.
 
 Each mutant runs only the tests that call the mutated function (mutmut's stats run finds
-them), in a forked child, niced, one at a time (the machine's 2 cores are shared), fastest
-tests first (``mutation_order.py``; mutmut stops at the first failure).
+them), in a forked child, niced, one at a time unless ``--children`` (the machine's 2 cores
+are shared), fastest tests first (``mutation_order.py``; mutmut stops at the first failure).
 
 The report gives, per module: mutants; counted (all when every mutant has a verdict, else
 the random sample); of those, killed at their first run ("killed by the suite"), survivors
@@ -81,6 +84,21 @@ MODULES = (
     "mountopt/batch/tolerance.py",
     "mountopt/optimize/discrete.py",
     "mountopt/optimize/evaluate.py",
+    "mountopt/optimize/closest.py",
+    "mountopt/optimize/leafbound.py",
+    "mountopt/optimize/nodebound.py",
+    "mountopt/optimize/centrebound.py",
+    "mountopt/optimize/space.py",
+    "mountopt/optimize/solve.py",
+    "mountopt/optimize/regions.py",
+    "mountopt/optimize/robust.py",
+    "mountopt/optimize/diagnose.py",
+    "mountopt/optimize/angles.py",
+    "mountopt/optimize/roll.py",
+    "mountopt/optimize/positions.py",
+    "mountopt/optimize/joint.py",
+    "mountopt/optimize/convex.py",
+    "mountopt/optimize/parallel.py",
 )
 
 #: mutmut's exit codes of a mutant whose tests failed, or ran out of their CPU-time limit (a
@@ -266,17 +284,20 @@ def generate(env: dict) -> None:
     subprocess.run(command, cwd=ROOT, env=env, check=False, capture_output=True)
 
 
-def sample(paths: list[str], size: int, seed: int) -> list[str]:
+def sample(paths: list[str], size: int, seed: int, total: bool = False) -> list[str]:
     """Per file, ``size`` more of its mutants drawn at random (a fixed seed) among those not
     yet in the sample, whatever their verdict: the union of such draws is a simple random
-    sample of the file's mutants. Recorded in ``mutants/sample.json``; the names to run."""
+    sample of the file's mutants. ``total``: draw only what brings the file's sample (its
+    drawn names that still exist) up to ``size``. Recorded in ``mutants/sample.json``; the
+    names to run."""
     rng = random.Random(seed)
     drawn = load_json(SAMPLE)
     names = []
     for path in paths:
         codes = load_meta(path)["exit_code_by_key"]
         rest = sorted(k for k in codes if k not in drawn)
-        for name in rng.sample(rest, min(size, len(rest))):
+        more = max(0, size - (len(codes) - len(rest))) if total else size
+        for name in rng.sample(rest, min(more, len(rest))):
             drawn[name] = seed
             if codes[name] in NOT_RUN:
                 names.append(name)
@@ -284,8 +305,8 @@ def sample(paths: list[str], size: int, seed: int) -> list[str]:
     return names
 
 
-def run_mutmut(names: list[str], env: dict) -> None:
-    command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", *names]
+def run_mutmut(names: list[str], env: dict, children: int = 1) -> None:
+    command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", str(children), *names]
     subprocess.run(command, cwd=ROOT, env=env, check=False)
 
 
@@ -296,6 +317,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--report-only", action="store_true", help="print the scores only")
     parser.add_argument("--sample", type=int, help="mutants drawn per file (seeded)")
     parser.add_argument("--seed", type=int, default=0, help="seed of --sample")
+    parser.add_argument(
+        "--sample-to", type=int, help="draw (seeded) until each file has this many drawn"
+    )
+    parser.add_argument("--children", type=int, default=1, help="mutants run at once")
+    parser.add_argument(
+        "--keep-survivors",
+        action="store_true",
+        help="with --sample: do not re-run the sample's survivors (mutmut still re-runs those "
+        "of functions that new or changed tests call)",
+    )
     parser.add_argument("--mutant", action="append", help="run this mutant (repeatable)")
     args = parser.parse_args(argv)
     paths = [str(Path(f)) for f in args.files] or list(MODULES)
@@ -318,22 +349,24 @@ def main(argv: list[str] | None = None) -> int:
             for path in paths:
                 reset(path, args.fresh, set(args.mutant))
             names += sorted(set(args.mutant))
-        if args.sample is not None:  # the sample's survivors again, and a new draw
+        draw = args.sample if args.sample_to is None else args.sample_to
+        if draw is not None:  # the sample's survivors again, and a new draw
             drawn = set(load_json(SAMPLE))
-            names += [n for p in paths for n in reset(p, args.fresh, drawn)]
+            if not args.keep_survivors or args.fresh:
+                names += [n for p in paths for n in reset(p, args.fresh, drawn)]
             names += [  # drawn before, not yet run (a run stopped early)
                 k
                 for p in paths
                 for k, c in load_meta(p)["exit_code_by_key"].items()
                 if k in drawn and c in NOT_RUN
             ]
-            names += sample(paths, args.sample, args.seed)
-        if not args.mutant and args.sample is None:
+            names += sample(paths, draw, args.seed, total=args.sample_to is not None)
+        if not args.mutant and draw is None:
             for path in paths:
                 reset(path, args.fresh)
             names = [module_name(p) + ".*" for p in paths]
         if names:
-            run_mutmut(sorted(set(names)), env)
+            run_mutmut(sorted(set(names)), env, args.children)
     table, survivors = report(paths)
     print(table)
     if survivors:
