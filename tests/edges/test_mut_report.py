@@ -72,6 +72,20 @@ def test_a_new_draw_takes_only_names_not_drawn_and_records_them(tmp_path, monkey
     )
 
 
+def test_a_draw_up_to_a_total_counts_the_drawn_names_that_still_exist(tmp_path, monkeypatch):
+    # --sample-to N: draw only what brings the file's sample to N. A drawn name whose
+    # mutant no longer exists (its function changed and was renumbered) does not count.
+    codes = {f"m{i}": None for i in range(20)}
+    _setup(tmp_path, monkeypatch, codes, ["m0", "m7", "gone"], {})
+    run = mutate.sample([MOD], 6, seed=3, total=True)
+    drawn = json.loads((tmp_path / mutate.SAMPLE).read_text())
+    assert len(set(drawn) & set(codes)) == 6 and len(run) == 4
+    assert not (set(run) & {"m0", "m7"})
+    assert mutate.sample([MOD], 6, seed=5, total=True) == []  # already 6: nothing more
+    assert len(mutate.sample([MOD], 5, seed=5, total=True)) == 0  # never draws back
+    assert len(mutate.sample([MOD], 9, seed=5, total=True)) == 3
+
+
 @pytest.mark.parametrize("code", sorted(mutate.KILLED))
 def test_every_kill_code_is_killed_and_the_timeouts_are_among_them(code):
     assert code not in mutate.NO_TESTS and code != mutate.SURVIVED
