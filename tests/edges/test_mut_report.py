@@ -90,3 +90,25 @@ def test_a_draw_up_to_a_total_counts_the_drawn_names_that_still_exist(tmp_path, 
 def test_every_kill_code_is_killed_and_the_timeouts_are_among_them(code):
     assert code not in mutate.NO_TESTS and code != mutate.SURVIVED
     assert mutate.TIMEOUT <= mutate.KILLED
+
+
+def test_a_covered_file_left_as_a_plain_copy_is_removed_and_its_tests_retraced(
+    tmp_path, monkeypatch
+):
+    # mutmut keeps a plain copy newer than its source: a file added to only_mutate after a
+    # run would never be mutated. The copy without a .meta goes, a mutated one stays, and
+    # the tests under the retrace paths are forgotten in the stats (traced again as new).
+    monkeypatch.setattr(mutate, "MUTANTS", tmp_path)
+    monkeypatch.setattr(mutate, "MODULES", ("mountopt/a.py", "mountopt/b.py"))
+    (tmp_path / "mountopt").mkdir()
+    for name in ("a.py", "b.py", "b.py.meta"):
+        (tmp_path / "mountopt" / name).write_text("{}")
+    durations = {"tests/optimize/t.py::x": 1.0, "tests/batch/t.py::y": 2.0}
+    stats = {"duration_by_test": durations, "other": [1]}
+    (tmp_path / "mutmut-stats.json").write_text(json.dumps(stats))
+    assert mutate.stale_copies(("tests/optimize",)) == ["mountopt/a.py"]
+    assert not (tmp_path / "mountopt/a.py").exists() and (tmp_path / "mountopt/b.py").exists()
+    kept = json.loads((tmp_path / "mutmut-stats.json").read_text())
+    assert kept == {"duration_by_test": {"tests/batch/t.py::y": 2.0}, "other": [1]}
+    assert mutate.stale_copies() == []  # nothing left to do: the stats stay as they are
+    assert json.loads((tmp_path / "mutmut-stats.json").read_text()) == kept

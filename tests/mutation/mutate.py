@@ -75,6 +75,8 @@ MODULES = (
     "mountopt/dynamics/excitation.py",
     "mountopt/dynamics/inclination.py",
     "mountopt/batch/candidates.py",
+    "mountopt/batch/curvetable.py",
+    "mountopt/batch/verify.py",
     "mountopt/batch/condensed.py",
     "mountopt/batch/engine.py",
     "mountopt/batch/layout.py",
@@ -269,12 +271,43 @@ def report(paths: list[str]) -> tuple[str, list[str]]:
     return "\n".join(rows), open_survivors
 
 
-def generate(env: dict) -> None:
+def stale_copies(retrace: tuple[str, ...] = ("",)) -> list[str]:
+    """Remove the plain copies in ``mutants/`` of covered files that mutmut never mutated.
+
+    mutmut copies a file outside ``only_mutate`` as is, and later keeps any copy newer than
+    its source ("unmodified"): a file added to ``only_mutate`` after a run is then never
+    mutated, and the stats pass never traced its functions. Its copy (a file without a
+    ``.meta``) is removed so the next run mutates it, and the tests whose node id starts with
+    one of ``retrace`` (default: every test) are forgotten in the stats so mutmut traces them
+    again as new tests (their verdicts are kept; mutmut re-runs the survivors of functions
+    they newly reach). Returns the files removed.
+    """
+    removed = []
+    for path in MODULES:
+        copy = MUTANTS / path
+        if copy.exists() and not (MUTANTS / (path + ".meta")).exists():
+            copy.unlink()
+            removed.append(path)
+    stats_path = MUTANTS / "mutmut-stats.json"
+    if removed and stats_path.exists():
+        stats = json.loads(stats_path.read_text())
+        durations = stats["duration_by_test"]
+        for test in [t for t in durations if t.startswith(retrace)]:
+            del durations[test]
+        stats_path.write_text(json.dumps(stats, indent=4))
+    return removed
+
+
+def generate(env: dict, retrace: tuple[str, ...] = ("",)) -> None:
     """Create the mutants and the stats (which test calls which function) if not yet there.
 
     mutmut does both at the start of every run; a run asked for a mutant name that matches
-    nothing stops right after them (it then exits with an assertion: expected here).
+    nothing stops right after them (it then exits with an assertion: expected here). Covered
+    files mutmut left unmutated are handled first (:func:`stale_copies`).
     """
+    gone = stale_copies(retrace)
+    if gone:
+        print(f"mutating {len(gone)} files left as plain copies: {', '.join(gone)}")
     if (
         all((MUTANTS / (p + ".meta")).exists() for p in MODULES)
         and (MUTANTS / "mutmut-stats.json").exists()
@@ -328,6 +361,12 @@ def main(argv: list[str] | None = None) -> int:
         "of functions that new or changed tests call)",
     )
     parser.add_argument("--mutant", action="append", help="run this mutant (repeatable)")
+    parser.add_argument(
+        "--retrace",
+        action="append",
+        help="when covered files were left unmutated: re-trace only the tests under this "
+        "path (repeatable; default every test)",
+    )
     args = parser.parse_args(argv)
     paths = [str(Path(f)) for f in args.files] or list(MODULES)
     unknown = [p for p in paths if p not in MODULES]
@@ -342,7 +381,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     env.setdefault("OPENBLAS_NUM_THREADS", "1")
     if not args.report_only:
-        generate(env)
+        generate(env, tuple(args.retrace or ("",)))
         record_first_verdicts(paths)
         names: list[str] = []
         if args.mutant:  # named mutants (their survivors forgotten first)
