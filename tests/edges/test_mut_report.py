@@ -72,7 +72,43 @@ def test_a_new_draw_takes_only_names_not_drawn_and_records_them(tmp_path, monkey
     )
 
 
+def test_a_draw_up_to_a_total_counts_the_drawn_names_that_still_exist(tmp_path, monkeypatch):
+    # --sample-to N: draw only what brings the file's sample to N. A drawn name whose
+    # mutant no longer exists (its function changed and was renumbered) does not count.
+    codes = {f"m{i}": None for i in range(20)}
+    _setup(tmp_path, monkeypatch, codes, ["m0", "m7", "gone"], {})
+    run = mutate.sample([MOD], 6, seed=3, total=True)
+    drawn = json.loads((tmp_path / mutate.SAMPLE).read_text())
+    assert len(set(drawn) & set(codes)) == 6 and len(run) == 4
+    assert not (set(run) & {"m0", "m7"})
+    assert mutate.sample([MOD], 6, seed=5, total=True) == []  # already 6: nothing more
+    assert len(mutate.sample([MOD], 5, seed=5, total=True)) == 0  # never draws back
+    assert len(mutate.sample([MOD], 9, seed=5, total=True)) == 3
+
+
 @pytest.mark.parametrize("code", sorted(mutate.KILLED))
 def test_every_kill_code_is_killed_and_the_timeouts_are_among_them(code):
     assert code not in mutate.NO_TESTS and code != mutate.SURVIVED
     assert mutate.TIMEOUT <= mutate.KILLED
+
+
+def test_a_covered_file_left_as_a_plain_copy_is_removed_and_its_tests_retraced(
+    tmp_path, monkeypatch
+):
+    # mutmut keeps a plain copy newer than its source: a file added to only_mutate after a
+    # run would never be mutated. The copy without a .meta goes, a mutated one stays, and
+    # the tests under the retrace paths are forgotten in the stats (traced again as new).
+    monkeypatch.setattr(mutate, "MUTANTS", tmp_path)
+    monkeypatch.setattr(mutate, "MODULES", ("mountopt/a.py", "mountopt/b.py"))
+    (tmp_path / "mountopt").mkdir()
+    for name in ("a.py", "b.py", "b.py.meta"):
+        (tmp_path / "mountopt" / name).write_text("{}")
+    durations = {"tests/optimize/t.py::x": 1.0, "tests/batch/t.py::y": 2.0}
+    stats = {"duration_by_test": durations, "other": [1]}
+    (tmp_path / "mutmut-stats.json").write_text(json.dumps(stats))
+    assert mutate.stale_copies(("tests/optimize",)) == ["mountopt/a.py"]
+    assert not (tmp_path / "mountopt/a.py").exists() and (tmp_path / "mountopt/b.py").exists()
+    kept = json.loads((tmp_path / "mutmut-stats.json").read_text())
+    assert kept == {"duration_by_test": {"tests/batch/t.py::y": 2.0}, "other": [1]}
+    assert mutate.stale_copies() == []  # nothing left to do: the stats stay as they are
+    assert json.loads((tmp_path / "mutmut-stats.json").read_text()) == kept
