@@ -202,10 +202,11 @@ def test_the_seeded_search_ranks_the_brute_force_best(objective, seeding):
     # equals, design by design, the keep best of the plain reference (numpy per design, no
     # mountopt code); values to 1e-9 relative as there (the reference solves each design
     # alone), designs exactly.
-    from ..edges.test_search_ranked import SEEDS, _case, _plain_ranked, _searched
+    from ..edges.test_search_ranked import SEEDS, _plain_ranked, _searched
+    from ..random_boxes import random_box as ranked_box  # the boxes of that test
 
     for seed in SEEDS:
-        case, candidates = _case(seed)
+        case, candidates = ranked_box(seed)
         expected = _plain_ranked(case, candidates, objective)
         _, ranked = _searched(case, candidates, objective)
         assert [c for _, c in ranked] == [c for _, c in expected], seed
