@@ -2,7 +2,8 @@
 
 What is proven, on random boxes (:func:`.test_parallel.random_box`: duplicate types, so
 objectives tie; cost or transmissibility) and random mirror-symmetric boxes (:func:`_mirrored`,
-so one design per orbit is searched), with seeding switched on for these small spaces and a
+so one design per orbit is searched; the cost ones with a binding ``max_transmissibility``),
+with seeding switched on for these small spaces and a
 sample smaller than the space:
 
 - the shortcut is sound: the seeded threshold (the ``keep``-th smallest seed value) is never
@@ -34,10 +35,11 @@ from .test_parallel import _random_types, _ranked, random_box
 
 def _mirrored(seed: int):
     """(problem, objective, rng): a random 4-mount box mirror-symmetric about z = 0 (centre
-    of gravity and force in that plane), 3–5 random types, transmissibility or cost."""
+    of gravity and force in that plane), 3–5 random types, transmissibility, or cost with a
+    ``max_transmissibility`` at the median T of every design (so that bound decides)."""
     rng = np.random.default_rng(5000 + seed)
     types = _random_types(rng, int(rng.integers(3, 6)))
-    objective = ("transmissibility", "cost")[seed % 2]
+    objective = ("transmissibility", "cost")[(seed // 2) % 2]
     data = box_machine(
         "mirrored",
         600.0,
@@ -49,7 +51,14 @@ def _mirrored(seed: int):
         speed_range=(float(rng.uniform(15, 35)), float(rng.uniform(40, 80))),
         design={"isolation_ratio": float(rng.uniform(1.2, 1.6)), "objective": objective},
     )
-    return load_problem_dict(data, catalog=catalog(types)), objective, rng
+    problem = load_problem_dict(data, catalog=catalog(types))
+    if objective == "cost":
+        space = design_space(problem)
+        every = np.stack(np.unravel_index(np.arange(space.size), space.group_sizes), axis=1)
+        bound = float(np.median(LayoutEvaluator(space).transmissibility(every)))
+        data["design"]["max_transmissibility"] = bound
+        problem = load_problem_dict(data, catalog=catalog(types))
+    return problem, objective, rng
 
 
 def _box(seed: int):
@@ -76,7 +85,8 @@ def test_the_seeded_threshold_is_never_below_the_keep_th_best_of_enumeration(see
     # seed value is at least the keep-th best over the canonical feasible designs (what the
     # search ranks). Values to 1e-12 relative (the same solves in other batch shapes).
     # Counting a design and its mirror image as two seeds (no canonical filter) breaks it on
-    # the symmetric boxes; an infeasible design among the seeds breaks the membership check.
+    # the symmetric boxes; an infeasible design, or one above max_transmissibility, among the
+    # seeds breaks the membership check (each planted, each caught).
     seeded_some = symmetric_seeded = 0
     for seed in range(300):
         problem, objective, rng = _box(seed)
