@@ -10,7 +10,9 @@ feasible design respects. For the transmissibility and the floor force, a node i
 when a proven lower bound of T (or of the floor force) over its completions above the
 suspension modes (:mod:`.nodebound`, and :mod:`.centrebound`, the expansion about the node's
 centre completion, tight near the modes) exceeds the incumbent; the children of a node are
-searched best first for response objectives.
+searched best first for response objectives. On large spaces the incumbent's threshold starts
+from feasible designs found before the search (:mod:`.incumbent`, whose docstring proves it
+sound).
 Leaves are screened in batches (isolation by Sylvester's inertia where the engine proves it,
 else by the frequencies; static loads), then the objective is computed for the feasible ones;
 with mirror symmetry only one design per orbit is evaluated. Every leaf that is not cut is
