@@ -40,3 +40,23 @@ def test_the_internal_mode_message_lists_each_joint_and_shares_that_add_up():
         assert abs(int(m["joints_pct"]) + int(m["mounts_pct"]) - 100) <= 1
         assert int(m["joints_pct"]) > 50  # an internal mode: mostly in the joints
         assert float(m["lo"]) <= float(m["hi"])
+
+
+def test_two_blocking_constraints_are_announced_as_alternatives():
+    # test_diagnose's box with a deflection limit at 97 % of the best deflection reachable
+    # with every other constraint met, and isolation ratio 1.6: both block (each is listed
+    # with its relaxation there). With two the message says that relaxing either alone is
+    # enough.
+    from .reference import enumerate_designs
+    from .test_diagnose import _best_with_others, _problem
+
+    free = _problem()
+    deflection = _best_with_others(free, "static deflection", lambda v: v["compression"])
+    preface = "relaxing any one of these constraints alone makes the problem feasible: "
+    both = solve(_problem(max_static_deflection=0.97 * deflection, isolation_ratio=1.6))
+    assert both.status == "infeasible"
+    assert len(both.infeasibility.relax) == 2
+    assert both.infeasibility.message.startswith(preface)
+    assert len(both.infeasibility.message[len(preface) :].split("; ")) >= 2
+    # each alone: without the deflection limit a design is feasible (enumeration by the kernel)
+    assert any(v["feasible"] for _, v in enumerate_designs(_problem(isolation_ratio=1.6)))
