@@ -101,6 +101,10 @@ MODULES = (
     "mountopt/optimize/joint.py",
     "mountopt/optimize/convex.py",
     "mountopt/optimize/parallel.py",
+    "mountopt/optimize/incumbent.py",
+    "mountopt/optimize/objective.py",
+    "mountopt/batch/enclosure.py",
+    "mountopt/dynamics/tilt.py",
 )
 
 #: mutmut's exit codes of a mutant whose tests failed, or ran out of their CPU-time limit (a
