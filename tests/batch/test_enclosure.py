@@ -76,3 +76,44 @@ def test_a_design_broken_at_a_vertex_is_never_proven_over_the_box():
             assert proof is None
         # the proof, where given, is of the limits the vertex check also tests
         assert proof is None or ok
+
+
+def test_the_load_enclosure_is_the_product_of_the_factor_and_compression_intervals():
+    # The load of mount s is a_s k_sy (−u_s): its enclosure must hold a·k·d for every factor a
+    # in [c_s − h_s, c_s + h_s] and compression d in [compression_lo, compression_hi] (module
+    # docstring). The engine's loads above cannot show a dropped factor interval, since the
+    # compression enclosure's slack covers it; the product of the intervals can: its corners
+    # (a at an end, d at an end) reach the enclosure's ends exactly, so 1e-12 relative.
+    rng = np.random.default_rng(11)
+    checked = 0
+    for _ in range(12):
+        problem = box_problem(x0=rng.uniform(-0.25, 0.25), z0=rng.uniform(-0.15, 0.15))
+        space = design_space(problem)
+        evaluator = BatchEvaluator(space)
+        groups = np.array([rng.integers(0, n) for n in space.group_sizes])
+        k = per_mount(evaluator.candidates.k, space.mount_indices(groups[None]))[0]
+        c0, mounts = mount_matrices(evaluator, k)
+        g = evaluator.layout.jacobians[:, 1]
+        half = rng.uniform(0.005, 0.1, len(k))
+        centre = rng.uniform(0.85 + half, 1.15 - half)
+        box = enclosure(c0, mounts, g, k, evaluator.layout.gravity, centre, half)
+        if box is None or box["load_lo"] is None:
+            continue
+        ends = [
+            (centre + s * half) * k[:, 1] * box[f"compression_{end}"]
+            for s in (-1.0, 1.0)
+            for end in ("lo", "hi")
+        ]
+        draws = [
+            (centre + rng.uniform(-1, 1, len(k)) * half)
+            * k[:, 1]
+            * rng.uniform(box["compression_lo"], box["compression_hi"])
+            for _ in range(200)
+        ]
+        loads = np.array(ends + draws)
+        pad = 1e-12 * np.abs(loads).max()
+        assert np.all(loads >= box["load_lo"] - pad)
+        assert np.all(loads <= box["load_hi"] + pad)
+        assert np.allclose(loads[:4].min(0), box["load_lo"], rtol=1e-12)  # the ends reached
+        checked += 1
+    assert checked >= 8
