@@ -25,18 +25,28 @@ from tests.optimize.small_problems import box_problem
 ROUNDING = 1e-10
 
 
+def _random_design(rng) -> tuple[BatchEvaluator, np.ndarray]:
+    """A box machine with its centre of gravity off by random amounts, and a random design
+    (per-group candidate indices)."""
+    problem = box_problem(x0=rng.uniform(-0.25, 0.25), z0=rng.uniform(-0.15, 0.15))
+    evaluator = BatchEvaluator(design_space(problem))
+    groups = np.array([rng.integers(0, n) for n in evaluator.space.group_sizes])
+    return evaluator, groups
+
+
+def _matrices(evaluator: BatchEvaluator, groups: np.ndarray):
+    """The design's mount stiffnesses k (m, 6), C₀ and K_t, and the load-axis rows g."""
+    k = per_mount(evaluator.candidates.k, evaluator.space.mount_indices(groups[None]))[0]
+    c0, mounts = mount_matrices(evaluator, k)
+    return k, c0, mounts, evaluator.layout.jacobians[:, 1]
+
+
 def test_every_load_and_compression_in_a_sub_box_lies_in_its_enclosure():
     rng = np.random.default_rng(5)
     checked = 0
     for _ in range(24):
-        problem = box_problem(x0=rng.uniform(-0.25, 0.25), z0=rng.uniform(-0.15, 0.15))
-        space = design_space(problem)
-        evaluator = BatchEvaluator(space)
-        groups = np.array([rng.integers(0, n) for n in space.group_sizes])
-        choice = space.mount_indices(groups[None])[0]
-        k = per_mount(evaluator.candidates.k, choice[None])[0]
-        c0, mounts = mount_matrices(evaluator, k)
-        g = evaluator.layout.jacobians[:, 1]
+        evaluator, groups = _random_design(rng)
+        k, c0, mounts, g = _matrices(evaluator, groups)
         m = len(k)
         for _ in range(6):
             half = rng.uniform(0.005, 0.15, m)
@@ -62,13 +72,10 @@ def test_every_load_and_compression_in_a_sub_box_lies_in_its_enclosure():
 def test_a_design_broken_at_a_vertex_is_never_proven_over_the_box():
     rng = np.random.default_rng(9)
     for _ in range(12):
-        problem = box_problem(x0=rng.uniform(-0.25, 0.25), z0=rng.uniform(-0.15, 0.15))
-        space = design_space(problem)
-        evaluator = BatchEvaluator(space)
-        groups = np.array([rng.integers(0, n) for n in space.group_sizes])
+        evaluator, groups = _random_design(rng)
         vertices = 0.85 + 0.3 * np.array(list(itertools.product((0, 1), repeat=4)))
         state = evaluator.operating_point(np.repeat(groups[None], len(vertices), 0), vertices)
-        choice = space.mount_indices(groups[None])
+        choice = evaluator.space.mount_indices(groups[None])
         limits = per_mount(evaluator.candidates.load_range, choice)
         ok = np.all((state.load >= limits[..., 0]) & (state.load <= limits[..., 1]))
         proof = static_box_proof(evaluator, groups, 0.15)
@@ -87,13 +94,8 @@ def test_the_load_enclosure_is_the_product_of_the_factor_and_compression_interva
     rng = np.random.default_rng(11)
     checked = 0
     for _ in range(12):
-        problem = box_problem(x0=rng.uniform(-0.25, 0.25), z0=rng.uniform(-0.15, 0.15))
-        space = design_space(problem)
-        evaluator = BatchEvaluator(space)
-        groups = np.array([rng.integers(0, n) for n in space.group_sizes])
-        k = per_mount(evaluator.candidates.k, space.mount_indices(groups[None]))[0]
-        c0, mounts = mount_matrices(evaluator, k)
-        g = evaluator.layout.jacobians[:, 1]
+        evaluator, groups = _random_design(rng)
+        k, c0, mounts, g = _matrices(evaluator, groups)
         half = rng.uniform(0.005, 0.1, len(k))
         centre = rng.uniform(0.85 + half, 1.15 - half)
         box = enclosure(c0, mounts, g, k, evaluator.layout.gravity, centre, half)

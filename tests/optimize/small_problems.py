@@ -51,6 +51,22 @@ def box_problem(
     return load_problem_dict(data, catalog=catalog(types))
 
 
+def random_ranges(rng) -> list[dict]:
+    """2–3 operating ranges (``[[operation.ranges]]`` tables) of 5–52 Hz at random speeds,
+    each 1.05–1.3 wide, with orders 1 and one of 0.5, 1 or 2, drawn from ``rng``."""
+    ranges = []
+    for r in range(int(rng.integers(2, 4))):
+        lo = float(rng.uniform(5.0, 40.0))
+        ranges.append(
+            {
+                "name": f"r{r}",
+                "speed_range": [lo, lo * float(rng.uniform(1.05, 1.3))],
+                "orders": sorted({1.0, float(rng.choice([0.5, 1.0, 2.0]))}),
+            }
+        )
+    return ranges
+
+
 def symmetric_data(two_bodies: bool = False) -> dict:
     """A machine mirror-symmetric about x = 0 and z = 0 (four free mounts, 81 designs).
 

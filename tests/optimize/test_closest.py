@@ -38,7 +38,7 @@ from mountopt.model.machines import box_machine, corner_points
 from mountopt.optimize import design_space, solve
 from mountopt.optimize.closest import isolation_reach, window_depth
 
-from .small_problems import catalog
+from .small_problems import catalog, random_ranges
 from .test_parallel import _random_types
 
 RATIO = 1.15
@@ -106,16 +106,7 @@ def _machine_data(seed: int) -> tuple[dict, dict]:
     operating ranges at random orders."""
     rng = np.random.default_rng(seed)
     types = _random_types(rng, 4)
-    ranges = []
-    for r in range(int(rng.integers(2, 4))):
-        lo = float(rng.uniform(5.0, 40.0))
-        ranges.append(
-            {
-                "name": f"r{r}",
-                "speed_range": [lo, lo * float(rng.uniform(1.05, 1.3))],
-                "orders": sorted({1.0, float(rng.choice([0.5, 1.0, 2.0]))}),
-            }
-        )
+    ranges = random_ranges(rng)
     data = box_machine(
         "box",
         600.0,

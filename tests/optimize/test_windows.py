@@ -24,7 +24,7 @@ from mountopt.optimize.discrete import SearchOptions, TypeSearch, search_types
 from mountopt.optimize.evaluate import LayoutEvaluator
 from mountopt.optimize.regions import _excluded
 
-from .small_problems import box_problem, catalog
+from .small_problems import box_problem, catalog, random_ranges
 from .test_parallel import _random_types
 
 
@@ -33,16 +33,7 @@ def _machine(seed: int):
     rng = np.random.default_rng(seed)
     types = _random_types(rng, int(rng.integers(5, 8)))
     data = box_problem(candidates=tuple(types), types=types, ratio=1.15).model_dump()
-    ranges = []
-    for r in range(int(rng.integers(2, 4))):
-        lo = float(rng.uniform(5.0, 40.0))
-        ranges.append(
-            {
-                "name": f"r{r}",
-                "speed_range": [lo, lo * float(rng.uniform(1.05, 1.3))],
-                "orders": sorted({1.0, float(rng.choice([0.5, 1.0, 2.0]))}),
-            }
-        )
+    ranges = random_ranges(rng)
     data["operation"] = ranges
     data["design"]["objective"] = "transmissibility" if seed % 2 else "cost"
     problem = load_problem_dict(data, catalog=catalog(types))
