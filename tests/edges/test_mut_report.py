@@ -112,3 +112,32 @@ def test_a_covered_file_left_as_a_plain_copy_is_removed_and_its_tests_retraced(
     assert kept == {"duration_by_test": {"tests/batch/t.py::y": 2.0}, "other": [1]}
     assert mutate.stale_copies() == []  # nothing left to do: the stats stay as they are
     assert json.loads((tmp_path / "mutmut-stats.json").read_text()) == kept
+
+
+def test_a_copy_whose_source_was_deleted_is_removed_and_the_others_stay(tmp_path, monkeypatch):
+    # mutmut never deletes in mutants/: a test file folded into another would still be
+    # collected there and fail the stats pass. Only copies without a source go, with their
+    # .meta and .spans; files outside mountopt/ and tests/ are left alone.
+    tree, mutants = tmp_path / "tree", tmp_path / "mutants"
+    monkeypatch.setattr(mutate, "MUTANTS", mutants)
+    for base in (tree, mutants):
+        for name in ("mountopt/kept.py", "tests/batch/test_kept.py", "benchmarks/x.py"):
+            (base / name).parent.mkdir(parents=True, exist_ok=True)
+            (base / name).write_text("")
+    for name in (
+        "mountopt/gone.py",
+        "mountopt/gone.py.meta",
+        "mountopt/gone.py.spans",
+        "tests/batch/test_gone.py",
+        "benchmarks/gone.py",
+    ):
+        (mutants / name).write_text("")
+    assert mutate.orphan_copies(tree) == ["mountopt/gone.py", "tests/batch/test_gone.py"]
+    left = sorted(p.relative_to(mutants).as_posix() for p in mutants.rglob("*") if p.is_file())
+    assert left == [
+        "benchmarks/gone.py",
+        "benchmarks/x.py",
+        "mountopt/kept.py",
+        "tests/batch/test_kept.py",
+    ]
+    assert mutate.orphan_copies(tree) == []

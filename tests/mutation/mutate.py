@@ -302,6 +302,27 @@ def stale_copies(retrace: tuple[str, ...] = ("",)) -> list[str]:
     return removed
 
 
+def orphan_copies(root: Path | None = None) -> list[str]:
+    """Remove the copies in ``mutants/`` of files deleted from the tree since they were copied.
+
+    mutmut copies the source and test folders into ``mutants/`` but never deletes there: a
+    test file removed (or folded into another) since the last run would still be collected,
+    and fail against today's code, so the stats pass stops. Every ``.py`` under
+    ``mutants/mountopt`` and ``mutants/tests`` whose source is gone is removed, with its
+    ``.meta`` and ``.spans``. Returns the files removed (relative paths).
+    """
+    root = ROOT if root is None else root
+    removed = []
+    for folder in ("mountopt", "tests"):
+        for copy in sorted((MUTANTS / folder).rglob("*.py")):
+            relative = copy.relative_to(MUTANTS)
+            if not (root / relative).exists():
+                for extra in (copy, Path(f"{copy}.meta"), Path(f"{copy}.spans")):
+                    extra.unlink(missing_ok=True)
+                removed.append(relative.as_posix())
+    return removed
+
+
 def generate(env: dict, retrace: tuple[str, ...] = ("",)) -> None:
     """Create the mutants and the stats (which test calls which function) if not yet there.
 
@@ -309,6 +330,9 @@ def generate(env: dict, retrace: tuple[str, ...] = ("",)) -> None:
     nothing stops right after them (it then exits with an assertion: expected here). Covered
     files mutmut left unmutated are handled first (:func:`stale_copies`).
     """
+    orphans = orphan_copies()
+    if orphans:
+        print(f"removed {len(orphans)} copies whose source is gone: {', '.join(orphans)}")
     gone = stale_copies(retrace)
     if gone:
         print(f"mutating {len(gone)} files left as plain copies: {', '.join(gone)}")
