@@ -16,10 +16,10 @@ the load ratings and the isolation rule. No code of the batched engine.
 
 The box (x0 = 0.17, z0 = −0.06 m) has no mirror symmetry, so non-uniform factors change its
 mode shapes (a uniform factor would not: K scales, the shapes stay). At ``min_decoupling`` =
-0.6 and TOL = 0.1 (found by a scan of the 81 designs), 23 designs are feasible at nominal; of
-those some keep the limit at every vertex and others meet it at nominal but lose it at a
-vertex while holding every other limit there, so the decoupling flag alone decides their
-robust verdict.
+0.6 and TOL = 0.1 (found by a scan of the 81 designs), 23 designs are feasible at nominal; 17
+of them keep the limit at every vertex and 6 meet it at nominal but lose it at a vertex, 4 of
+these while holding every other limit at every vertex, so the decoupling flag alone decides
+their robust verdict. The ``|`` mutant passes all 6 (design (0, 1, 0, 1) is the first).
 """
 
 from __future__ import annotations
