@@ -141,3 +141,17 @@ def test_a_copy_whose_source_was_deleted_is_removed_and_the_others_stay(tmp_path
         "tests/batch/test_kept.py",
     ]
     assert mutate.orphan_copies(tree) == []
+
+
+def test_functions_the_traces_predate_are_the_new_and_changed_ones():
+    # a function split out since the last full trace is linked to no unchanged test, so its
+    # mutants would be "no tests" survivors, and a changed one may reach other functions:
+    # both force a trace; a removed function does not, and an unrecorded trace counts all.
+    stats = {"function_hashes": {"m.x_a": "1", "m.x_b": "2", "m.x__split": "3"}}
+    same = {"m.x_a": "1", "m.x_b": "2", "m.x__split": "3"}
+    assert mutate.untraced_functions(stats, {"m.x_a": "1", "m.x_b": "2", "m.x_gone": "9"}) == {
+        "m.x__split"
+    }
+    assert mutate.untraced_functions(stats, {**same, "m.x_b": "7"}) == {"m.x_b"}
+    assert mutate.untraced_functions(stats, same) == set()
+    assert mutate.untraced_functions(stats, None) == {"m.x_a", "m.x_b", "m.x__split"}

@@ -323,12 +323,35 @@ def orphan_copies(root: Path | None = None) -> list[str]:
     return removed
 
 
+TRACED = "traced-functions.json"  # in mutants/
+
+
+def untraced_functions(stats: dict, traced: dict[str, str] | None) -> set[str]:
+    """Functions of the mutated code that the tests' traces predate: new, or changed since.
+
+    mutmut re-traces only new or changed test files. A function added to a covered module
+    since (a function split out of ``dominates`` in the sixth round) is then linked to no
+    unchanged test that calls it, and each of its mutants is a "no tests" survivor; a
+    changed function may call others than before, and their mutants would not run the
+    unchanged tests that now reach them. ``traced`` maps each function to its source hash
+    at the last full trace (None: never recorded, so every function counts).
+    """
+    traced = traced or {}
+    return {f for f, h in stats["function_hashes"].items() if traced.get(f) != h}
+
+
 def generate(env: dict, retrace: tuple[str, ...] = ("",)) -> None:
-    """Create the mutants and the stats (which test calls which function) if not yet there.
+    """Create the mutants and the stats (which test calls which function), traced afresh
+    for every test when the mutated code holds functions the traces predate.
 
     mutmut does both at the start of every run; a run asked for a mutant name that matches
-    nothing stops right after them (it then exits with an assertion: expected here). Covered
-    files mutmut left unmutated are handled first (:func:`stale_copies`).
+    nothing stops right after them (it then exits with an assertion: expected here). Copies
+    whose source is gone (:func:`orphan_copies`) and covered files mutmut left unmutated
+    (:func:`stale_copies`) are handled first; then, if :func:`untraced_functions` finds any,
+    the stats of the tests under ``retrace`` (default: every test) are forgotten and traced
+    again (their verdicts are kept; mutmut
+    re-runs the survivors of functions they newly reach). The function set of that full
+    trace is recorded in ``traced-functions.json``.
     """
     orphans = orphan_copies()
     if orphans:
@@ -336,13 +359,21 @@ def generate(env: dict, retrace: tuple[str, ...] = ("",)) -> None:
     gone = stale_copies(retrace)
     if gone:
         print(f"mutating {len(gone)} files left as plain copies: {', '.join(gone)}")
-    if (
-        all((MUTANTS / (p + ".meta")).exists() for p in MODULES)
-        and (MUTANTS / "mutmut-stats.json").exists()
-    ):
-        return
     command = ["nice", "-n", "10", *MUTMUT, "run", "--max-children", "1", "no_such_mutant_*"]
     subprocess.run(command, cwd=ROOT, env=env, check=False, capture_output=True)
+    stats_path = MUTANTS / "mutmut-stats.json"
+    stats = json.loads(stats_path.read_text())
+    traced = load_json(TRACED) if (MUTANTS / TRACED).exists() else None
+    new = untraced_functions(stats, traced)
+    if new:
+        print(f"{len(new)} functions new or changed since the tests' traces: tracing again")
+        durations = stats["duration_by_test"]
+        for test in [t for t in durations if t.startswith(retrace)]:
+            del durations[test]
+        stats_path.write_text(json.dumps(stats, indent=4))
+        subprocess.run(command, cwd=ROOT, env=env, check=False, capture_output=True)
+        stats = json.loads(stats_path.read_text())
+    save_json(TRACED, stats["function_hashes"])
 
 
 def sample(paths: list[str], size: int, seed: int, total: bool = False) -> list[str]:
