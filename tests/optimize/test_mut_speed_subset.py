@@ -38,8 +38,8 @@ from .plain_reference import SPEEDS, BoxCase, evaluate
 from .small_problems import box_problem, catalog
 
 # The engine and the plain reference solve the same 6 × 6 systems in other orders; measured
-# agreement ≤ 2e-15 relative on these designs (κ grows near resonance peaks): 1e-9 is far above that
-# and far below the change between neighbouring speeds (≥ 1e-4 relative).
+# agreement ≤ 2e-15 relative on these designs (κ grows near resonance peaks): 1e-9 is far
+# above that and far below the change between neighbouring speeds (≥ 1e-4 relative).
 PLAIN_RTOL = 1e-9
 # The subset and the profile are the same solves in other batch shapes: a few ulp.
 SAME_RTOL = 1e-12
