@@ -21,29 +21,33 @@ from mountopt.dynamics.condensation import CONTRACTION, condense_joints, refine_
 from mountopt.dynamics.modes import UndampedModes
 
 M1, M2 = 3.0, 0.5  # [kg]
-K_MOUNT, K_JOINT = 1.0e4, 1.0e12  # [N/m]: k_j / k_m = 1e8, the case condensation is for
+K_MOUNT = 1.0e4  # [N/m]
+#: k_j / k_m = 1e8, the case condensation is for (the full solver's floor ε ω²_max is 2e-8 of
+#: the low λ), and 1e3, joints just stiff enough for the rule (λ / μ_min ≈ 1e-4).
+K_JOINTS = (1.0e12, 1.0e7)  # [N/m]
 
 
-def _chain(scale: float):
+def _chain(scale: float, joint: float):
     mass = np.diag([M1, M2])
     c_m = scale * np.array([[K_MOUNT, 0.0], [0.0, 0.0]])
-    c_j = scale * K_JOINT * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    c_j = scale * joint * np.array([[1.0, -1.0], [-1.0, 1.0]])
     return mass, c_m, c_j
 
 
-def _low_root(scale: float) -> float:
-    km, kj = scale * K_MOUNT, scale * K_JOINT
+def _low_root(scale: float, joint: float) -> float:
+    km, kj = scale * K_MOUNT, scale * joint
     a, b, c = M1 * M2, M1 * kj + M2 * (km + kj), km * kj
     return 2 * c / (b + np.sqrt(b * b - 4 * a * c))
 
 
+@pytest.mark.parametrize("joint", K_JOINTS)
 @pytest.mark.parametrize("scale", [1.0, 1e-6, 1e-12])
-def test_the_low_mode_is_refined_to_the_closed_form_at_any_unit_of_stiffness(scale):
-    mass, c_m, c_j = _chain(scale)
+def test_the_low_mode_is_refined_to_the_closed_form_at_any_unit_of_stiffness(scale, joint):
+    mass, c_m, c_j = _chain(scale, joint)
     t = np.array([[1.0], [1.0]]) / np.sqrt(2.0)
     condensed = condense_joints(mass, c_m, c_j, t)
-    lam = _low_root(scale)
-    # the rule's premise holds at every scale: λ / μ_min ≈ 4e-9, far below CONTRACTION
+    lam = _low_root(scale, joint)
+    # the rule's premise holds at every scale: λ / μ_min ≈ 1e-9 or 1e-4, below CONTRACTION
     assert lam <= CONTRACTION * condensed.joint_lambda
     values, shapes = scipy.linalg.eigh(c_m + c_j, mass)
     full = UndampedModes(omega=np.sqrt(np.maximum(values, 0.0)), shapes=shapes)
@@ -58,4 +62,4 @@ def test_the_low_mode_is_refined_to_the_closed_form_at_any_unit_of_stiffness(sca
     phi = modes.shapes[:, 0]
     assert phi @ mass @ phi == pytest.approx(1.0, rel=1e-12)
     residual = (c_m + c_j) @ phi - lam * mass @ phi
-    assert np.abs(residual).max() <= 1e-12 * scale * K_JOINT * np.abs(phi).max()
+    assert np.abs(residual).max() <= 1e-12 * scale * joint * np.abs(phi).max()
