@@ -16,7 +16,9 @@ import logging
 import multiprocessing
 import os
 import signal
+from collections import deque
 from collections.abc import Callable, Iterable
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 from .table import SweepPlan, evaluate_chunk
@@ -35,13 +37,24 @@ _worker_plan: SweepPlan | None = None
 PARENT_CHECK_SECONDS = 0.5
 
 
+#: Chunks in flight per ready helper: one computing and two queued behind it, so that a helper
+#: up to twice as fast as this process (which also writes every chunk) does not run dry while
+#: this process finishes a chunk of its own before handing out more (2 was not enough in the
+#: simulation of ``tests/sweep/test_workers.py``: up to 8 chunks lost at a speed ratio of 2).
+HELPER_WINDOW = 3
+
+#: Designs a helper evaluates (and discards) to warm up [-].
+WARM_DESIGNS = 2
+
+
 def _init_worker(plan: SweepPlan, parent: int) -> None:
-    """Process-pool initializer: keep the plan; leave Ctrl-C to the parent; die with it.
+    """Process-pool initializer: keep the plan; leave Ctrl-C to the parent; die with it; warm up.
 
     With ``forkserver`` a worker is the child of the fork server, not of the sweep, so
     neither a closed pipe nor ``PR_SET_PDEATHSIG`` tells it that the sweep was killed
     (``kill -9`` left the workers, the fork server and the resource tracker running, about
     400 MB). A daemon thread polls the sweep's process id and ends the worker when it is gone.
+    Then :func:`_warm_up`.
     """
     global _worker_plan
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -49,6 +62,53 @@ def _init_worker(plan: SweepPlan, parent: int) -> None:
     import threading
 
     threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+    _warm_up(plan)
+
+
+def _warm_up(plan: SweepPlan) -> None:
+    """Evaluate the plan's first :data:`WARM_DESIGNS` designs and discard them.
+
+    That imports what a chunk needs, loads the compiled kernels from numba's cache and builds
+    the evaluator (kept per plan token and reused by every chunk): about 2 s on the first
+    chunk otherwise. Responses are computed for both designs (``all``) unless the plan has
+    none, so the response kernels load even where the first designs fail the screen. A
+    failure here is left to the real chunks, which report it.
+    """
+    count = min(plan.designs, WARM_DESIGNS)
+    responses = "none" if plan.responses == "none" else "all"
+    with contextlib.suppress(Exception):
+        evaluate_chunk(replace(plan, designs=count, chunk=count, responses=responses), 0)
+
+
+def handout(queued: int, running: int, ready: int) -> bool:
+    """Whether to hand one more chunk to the helpers, or keep it for this process.
+
+    Parameters
+    ----------
+    queued : int
+        Chunks not yet handed out (this process takes the next one itself).
+    running : int
+        Chunks handed to the helpers and not yet collected.
+    ready : int
+        Helpers that have finished their warm-up.
+
+    Returns
+    -------
+    bool
+        True while the ready helpers hold fewer than :data:`HELPER_WINDOW` chunks each and,
+        with one more, would hold at most their share ``ready / (ready + 1)`` of the chunks
+        still to do (``queued + running``): near the end the last chunks stay with this
+        process instead of queueing behind a helper's while this process waits. The share
+        never reaches the last queued chunk (``queued = 1`` gives False), so this process
+        always has one to do; no ready helper, nothing handed out.
+    """
+    share = (running + 1) * (ready + 1) <= ready * (queued + running)
+    return running < HELPER_WINDOW * ready and share
+
+
+def _ready() -> bool:
+    """A helper's readiness probe: runs once its initializer (the warm-up) has finished."""
+    return True
 
 
 def _exit_with_parent(parent: int) -> None:
@@ -98,12 +158,21 @@ class Executor:
 
 
 class ProcessExecutor(Executor):
-    """A local pool of worker processes (``forkserver``: no fork of a threaded parent).
+    """This process and ``workers − 1`` helper processes (``forkserver``: no fork of a
+    threaded parent), all evaluating chunks.
+
+    The helpers start in the background: each imports the package, loads the compiled kernels
+    and builds the evaluator (:func:`_init_worker`, about 2 s) while this process already
+    evaluates chunks itself; a helper gets chunks only once it is ready, and at most
+    :data:`HELPER_WINDOW` per helper are in flight. A sweep finished before the helpers are
+    ready does not wait for them, and one of fewer than two pending chunks starts none.
+    So the start-up of the pool runs beside useful work instead of before it
+    (benchmarks/README.md, "sweep --workers 2").
 
     Parameters
     ----------
     workers : int
-        Number of processes.
+        Processes evaluating chunks, this one included.
     """
 
     name = "processes"
@@ -111,40 +180,55 @@ class ProcessExecutor(Executor):
     def __init__(self, workers: int) -> None:
         self.workers = workers
         self._pool = None
+        self._probes: list = []
 
     def run(self, plan: SweepPlan, pending: Iterable[int], on_result: OnResult) -> None:
-        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+        from concurrent.futures import FIRST_COMPLETED, wait
 
-        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else None
-        context = multiprocessing.get_context(method)
-        if method == "forkserver":
-            context.set_forkserver_preload(["mountopt.sweep.table"])
-        self._pool = ProcessPoolExecutor(
-            max_workers=self.workers,
-            mp_context=context,
-            initializer=_init_worker,
-            initargs=(plan, os.getpid()),
-        )
-        queue = iter(pending)
+        queue = deque(pending)
+        if len(queue) < 2:  # nothing for a helper to share
+            super().run(plan, queue, on_result)
+            return
+        self._start(plan)
         running: set = set()
-        window = 2 * self.workers
         try:
-            while True:
-                while len(running) < window:
-                    index = next(queue, None)
-                    if index is None:
-                        break
-                    running.add(self._pool.submit(_pool_chunk, index))
-                if not running:
-                    break
-                done, running = wait(running, return_when=FIRST_COMPLETED)
-                for future in done:
+            while queue or running:
+                ready = sum(p.done() for p in self._probes)
+                while handout(len(queue), len(running), ready):
+                    running.add(self._pool.submit(_pool_chunk, queue.popleft()))
+                if queue:
+                    index = queue.popleft()
+                    on_result(index, evaluate_chunk(plan, index))
+                    finished = {f for f in running if f.done()}
+                else:
+                    finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                running -= finished
+                for future in finished:
                     on_result(*future.result())
         except BaseException:
             for future in running:
                 future.cancel()
             self._terminate()
             raise
+
+    def _start(self, plan: SweepPlan) -> None:
+        """Start the helpers (one readiness probe each, which also spawns it)."""
+        from concurrent.futures import ProcessPoolExecutor
+
+        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else None
+        context = multiprocessing.get_context(method)
+        if method == "forkserver":
+            # Nothing imported in the fork server: its imports would hold up this process
+            # (the first start of a helper waits for them); the helpers warm up themselves.
+            context.set_forkserver_preload([])
+        helpers = self.workers - 1
+        self._pool = ProcessPoolExecutor(
+            max_workers=helpers,
+            mp_context=context,
+            initializer=_init_worker,
+            initargs=(plan, os.getpid()),
+        )
+        self._probes = [self._pool.submit(_ready) for _ in range(helpers)]
 
     def _terminate(self) -> None:
         pool, self._pool = self._pool, None
@@ -160,6 +244,9 @@ class ProcessExecutor(Executor):
                 p.join(timeout=5)
 
     def close(self) -> None:
+        """Shut the helpers down; those still warming up (a short sweep) are terminated."""
+        if not all(p.done() for p in self._probes):
+            self._terminate()
         pool, self._pool = self._pool, None
         if pool is not None:
             pool.shutdown(wait=True)

@@ -416,14 +416,15 @@ def _alive(pid: int) -> bool:
 def test_workers_exit_when_the_sweep_is_killed(tmp_path):
     # Before: kill -9 of a --workers 2 sweep left the fork server, the resource tracker and
     # both workers (about 400 MB) running for good. Now every one of them ends within seconds.
+    # --workers 3: this process and two helpers, so four descendants as before.
     out = tmp_path / "skid.parquet"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    args = ["--out", out, "--chunk", SKID_CHUNK, "--limit", 6000, "--workers", 2, "-q"]
+    args = ["--out", out, "--chunk", SKID_CHUNK, "--limit", 15000, "--workers", 3, "-q"]
     process = subprocess.Popen(
         _cli(SKID, *args), cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
     try:
-        # fork server, resource tracker and both workers up; then time for the initializers
+        # fork server, resource tracker and both helpers up; then time for the initializers
         end = time.monotonic() + 120.0
         while len(_descendants(process.pid)) < 4 and time.monotonic() < end:
             assert process.poll() is None
