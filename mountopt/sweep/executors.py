@@ -16,6 +16,7 @@ import logging
 import multiprocessing
 import os
 import signal
+import time
 from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import replace
@@ -42,6 +43,12 @@ PARENT_CHECK_SECONDS = 0.5
 #: this process finishes a chunk of its own before handing out more (2 was not enough in the
 #: simulation of ``tests/sweep/test_workers.py``: up to 8 chunks lost at a speed ratio of 2).
 HELPER_WINDOW = 3
+
+#: What starting the helpers costs before they compute [s]: from the start of the pool to a
+#: helper's readiness probe, measured 1.7–2.7 s at load 2–4 on two cores (benchmarks/README.md,
+#: "sweep --workers 2"); helpers are started only when the chunks left would keep this process
+#: busy longer (:func:`worth_helpers`).
+HELPER_START_SECONDS = 2.0
 
 #: Designs a helper evaluates (and discards) to warm up [-].
 WARM_DESIGNS = 2
@@ -78,6 +85,28 @@ def _warm_up(plan: SweepPlan) -> None:
     responses = "none" if plan.responses == "none" else "all"
     with contextlib.suppress(Exception):
         evaluate_chunk(replace(plan, designs=count, chunk=count, responses=responses), 0)
+
+
+def worth_helpers(chunks_left: int, chunk_seconds: float) -> bool:
+    """Whether starting the helpers can shorten the sweep.
+
+    Parameters
+    ----------
+    chunks_left : int
+        Chunks not yet started.
+    chunk_seconds : float
+        This process's fastest chunk so far [s]; 0 before its first (then False: a first
+        chunk is always done here, and timed).
+
+    Returns
+    -------
+    bool
+        True when at least two chunks are left and they would keep this process busy for
+        longer than :data:`HELPER_START_SECONDS`: a helper joins only after that long, so on
+        a shorter rest it would compute nothing, and its start-up would only take CPU from
+        this process (measured: 0.78× in process on a 2.5 s sweep when started anyway).
+    """
+    return chunks_left >= 2 and chunks_left * chunk_seconds > HELPER_START_SECONDS
 
 
 def handout(queued: int, running: int, ready: int) -> bool:
@@ -124,9 +153,9 @@ def _exit_with_parent(parent: int) -> None:
             os._exit(1)
 
 
-def _pool_chunk(index: int) -> tuple[int, pa.Table]:
+def _pool_chunk(index: int) -> tuple[int, pa.Table, int]:
     assert _worker_plan is not None
-    return index, evaluate_chunk(_worker_plan, index)
+    return index, evaluate_chunk(_worker_plan, index), os.getpid()
 
 
 def _dask_chunk(plan: SweepPlan, index: int) -> tuple[int, pa.Table]:
@@ -161,13 +190,16 @@ class ProcessExecutor(Executor):
     """This process and ``workers − 1`` helper processes (``forkserver``: no fork of a
     threaded parent), all evaluating chunks.
 
-    The helpers start in the background: each imports the package, loads the compiled kernels
-    and builds the evaluator (:func:`_init_worker`, about 2 s) while this process already
-    evaluates chunks itself; a helper gets chunks only once it is ready, and at most
-    :data:`HELPER_WINDOW` per helper are in flight. A sweep finished before the helpers are
-    ready does not wait for them, and one of fewer than two pending chunks starts none.
-    So the start-up of the pool runs beside useful work instead of before it
-    (benchmarks/README.md, "sweep --workers 2").
+    This process evaluates the first chunk itself and times it; the helpers are started only
+    if the chunks left are worth it (:func:`worth_helpers`). They start in the background:
+    each imports the package, loads the compiled kernels and builds the evaluator
+    (:func:`_init_worker`, about 2 s) while this process goes on evaluating chunks; a helper
+    gets chunks only once it is ready (:func:`handout`). A sweep finished before the helpers
+    are ready does not wait for them. So the start-up of the pool runs beside useful work
+    instead of before it (benchmarks/README.md, "sweep --workers 2").
+
+    After :meth:`run`, :attr:`name` and :attr:`workers` say what was used: ``processes`` and
+    1 + the helpers that evaluated a chunk, or ``in-process`` and 1 when none did.
 
     Parameters
     ----------
@@ -185,31 +217,35 @@ class ProcessExecutor(Executor):
     def run(self, plan: SweepPlan, pending: Iterable[int], on_result: OnResult) -> None:
         from concurrent.futures import FIRST_COMPLETED, wait
 
-        queue = deque(pending)
-        if len(queue) < 2:  # nothing for a helper to share
-            super().run(plan, queue, on_result)
-            return
-        self._start(plan)
-        running: set = set()
+        queue, running, fastest, helped = deque(pending), set(), 0.0, set()
         try:
             while queue or running:
+                if self._pool is None and worth_helpers(len(queue), fastest):
+                    self._start(plan)
                 ready = sum(p.done() for p in self._probes)
                 while handout(len(queue), len(running), ready):
                     running.add(self._pool.submit(_pool_chunk, queue.popleft()))
                 if queue:
-                    index = queue.popleft()
+                    index, start = queue.popleft(), time.perf_counter()
                     on_result(index, evaluate_chunk(plan, index))
+                    took = time.perf_counter() - start
+                    fastest = took if fastest == 0.0 else min(fastest, took)
                     finished = {f for f in running if f.done()}
                 else:
                     finished, _ = wait(running, return_when=FIRST_COMPLETED)
                 running -= finished
                 for future in finished:
-                    on_result(*future.result())
+                    index, table, pid = future.result()
+                    helped.add(pid)
+                    on_result(index, table)
         except BaseException:
             for future in running:
                 future.cancel()
             self._terminate()
             raise
+        # what was used: the processes that evaluated chunks
+        self.workers = 1 + len(helped)
+        self.name = "processes" if helped else "in-process"
 
     def _start(self, plan: SweepPlan) -> None:
         """Start the helpers (one readiness probe each, which also spawns it)."""

@@ -19,7 +19,9 @@ def reference():
 def test_process_pool_gives_identical_rows(reference, tmp_path):
     out = tmp_path / "box.parquet"
     run = run_sweep(box_problem(), out, workers=2, chunk=10)
-    assert run.executor == "processes" and run.workers == 2
+    # chunks of a millisecond: too short for a helper, so this process did them all and says
+    # so; tests/sweep/test_workers.py makes the helpers compute
+    assert run.executor == "in-process" and run.workers == 1
     pd.testing.assert_frame_equal(run.table.to_pandas(), reference, check_exact=True)
     pd.testing.assert_frame_equal(pd.read_parquet(out), reference, check_exact=True)
 

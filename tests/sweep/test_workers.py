@@ -12,7 +12,7 @@ import pytest
 
 import mountopt
 from mountopt.sweep import executors, run_sweep
-from mountopt.sweep.executors import HELPER_WINDOW, ProcessExecutor, handout
+from mountopt.sweep.executors import HELPER_WINDOW, ProcessExecutor, handout, worth_helpers
 from mountopt.sweep.table import evaluate_chunk, make_plan
 
 from ..optimize.small_problems import box_problem
@@ -26,7 +26,8 @@ def reference():
 @pytest.fixture
 def counted(monkeypatch):
     """Chunks evaluated in this process (the helpers run their own, unpatched, module), and
-    helpers made ready before this process's first chunk, so that they get chunks at once."""
+    helpers started after the first chunk however short the sweep, and made ready before this
+    process's second chunk, so that they get chunks at once."""
     seen: list[int] = []
 
     def parent_chunk(plan, index):
@@ -39,6 +40,7 @@ def counted(monkeypatch):
         start(self, plan)
         wait(self._probes)
 
+    monkeypatch.setattr(executors, "HELPER_START_SECONDS", 0.0)
     monkeypatch.setattr(executors, "evaluate_chunk", parent_chunk)
     monkeypatch.setattr(ProcessExecutor, "_start", start_and_wait)
     return seen
@@ -54,20 +56,23 @@ def test_chunks_split_between_processes_give_the_same_rows_and_bytes(
     run = run_sweep(box_problem(), two, workers=2, chunk=10)
     chunks = run.plan.chunks
     assert run.executor == "processes" and run.workers == 2
-    # both kinds of process computed chunks: this one at least one per round (the rule never
-    # hands out the last queued chunk), the ready helper the first two at once
-    assert 1 <= len(counted) <= chunks - 2 and len(set(counted)) == len(counted)
+    # both kinds of process computed chunks: this one the first and at least one per round
+    # (the rule never hands out the last queued chunk), the ready helper three at once
+    assert counted[0] == 0 and 2 <= len(counted) <= chunks - 3
+    assert len(set(counted)) == len(counted)
     pd.testing.assert_frame_equal(run.table.to_pandas(), reference, check_exact=True)
     assert one.read_bytes() == two.read_bytes()
 
 
 def test_three_workers_give_the_same_rows(reference, counted):
     run = run_sweep(box_problem(), workers=3, chunk=10)  # the same chunks as the reference
-    assert run.workers == 3 and 1 <= len(counted) <= run.plan.chunks - 2
+    assert run.executor == "processes" and run.workers in (2, 3)  # those that computed
+    assert 2 <= len(counted) <= run.plan.chunks - 3
     pd.testing.assert_frame_equal(run.table.to_pandas(), reference, check_exact=True)
 
 
-def test_a_single_pending_chunk_starts_no_helper():
+def test_a_single_pending_chunk_starts_no_helper(monkeypatch):
+    monkeypatch.setattr(executors, "HELPER_START_SECONDS", 0.0)
     plan = make_plan(box_problem(), chunk=100)
     assert plan.chunks == 1
     executor = ProcessExecutor(2)
@@ -75,7 +80,32 @@ def test_a_single_pending_chunk_starts_no_helper():
     with executor:
         executor.run(plan, [0], got.__setitem__)
         assert executor._pool is None and executor._probes == []
+    assert (executor.name, executor.workers) == ("in-process", 1)
     assert got[0].equals(evaluate_chunk(plan, 0))
+
+
+def test_a_sweep_too_short_for_a_helper_runs_here_and_says_so(reference, tmp_path):
+    # 9 chunks of about a millisecond: far below the helpers' start-up
+    started = []
+    executor = ProcessExecutor(2)
+    executor._start = started.append
+    plan = make_plan(box_problem(), chunk=10)
+    got = {}
+    with executor:
+        executor.run(plan, range(plan.chunks), got.__setitem__)
+    assert started == [] and (executor.name, executor.workers) == ("in-process", 1)
+    run = run_sweep(box_problem(), tmp_path / "box.csv", workers=2, chunk=10)
+    assert (run.executor, run.workers) == ("in-process", 1)
+    pd.testing.assert_frame_equal(run.table.to_pandas(), reference, check_exact=True)
+
+
+def test_helpers_start_only_when_the_chunks_left_outlast_their_start_up(monkeypatch):
+    monkeypatch.setattr(executors, "HELPER_START_SECONDS", 2.0)
+    assert not worth_helpers(5, 0.0)  # before this process's first chunk is timed
+    assert not worth_helpers(1, 10.0)  # one chunk left: this process takes it
+    assert not worth_helpers(4, 0.5)  # 2 s exactly: a helper would join at the end
+    assert worth_helpers(4, 0.5001) and worth_helpers(2, 1.01) and worth_helpers(1000, 0.01)
+    assert not worth_helpers(199, 0.01)
 
 
 def test_closing_ends_every_helper_ready_or_not():
