@@ -28,10 +28,15 @@ the CPU-time ratios are the ones to compare across runs. Everything runs with on
 4. **memory**: peak RSS of screen-only CLI sweeps of 10⁵, 10⁶ and 10⁷ designs
    (7 mounts × 10 types, ``--limit``), each in a fresh process;
 5. **both cores**: ``--workers 1`` against ``--workers 2`` (and Dask ``--scheduler local``);
+   ``--workers`` alone runs :func:`workers_block`: CLI and in-process sweeps of 78 125,
+   400 000 and 10⁶ designs with one and two workers, alternated, the median of the repeats,
+   against the ceiling of the machine at that moment (two independent one-worker sweeps at
+   once), each figure with the load average beside it;
 6. **response method**: modal sum against batched direct solve at 6, 18 and 30 coordinates.
 
-Run: ``.venv/bin/python benchmarks/bench_sweep.py [--core] [--quick] [--screen]`` (``--core``:
-items 1–3 only; ``--quick`` skips the 10⁷ run; ``--screen``: item 3's screens only).
+Run: ``.venv/bin/python benchmarks/bench_sweep.py [--core] [--quick] [--screen] [--workers]``
+(``--core``: items 1–3 only; ``--quick`` skips the 10⁷ run, and with ``--workers`` the 10⁶ one;
+``--screen``: item 3's screens only; ``--workers``: item 5's :func:`workers_block` only).
 """
 
 from __future__ import annotations
@@ -231,6 +236,102 @@ def screens(prob, space, sample: np.ndarray) -> None:
     )
 
 
+def _load() -> str:
+    """The 1- and 5-minute load averages, for the figure beside which they are printed."""
+    one, five, _ = os.getloadavg()
+    return f"load {one:.2f}/{five:.2f}"
+
+
+def _pair(args_a: list[str], args_b: list[str]) -> float:
+    """Wall time [s] of two CLI sweeps started together (both finished)."""
+    start = time.perf_counter()
+    runs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "mountopt.cli", *a], cwd=ROOT, stdout=subprocess.DEVNULL
+        )
+        for a in (args_a, args_b)
+    ]
+    for r in runs:
+        if r.wait() != 0:
+            raise RuntimeError(f"sweep failed: {r.args}")
+    return time.perf_counter() - start
+
+
+def helper_start_up(repeats: int = 3) -> list[float]:
+    """Seconds from starting one helper to its readiness probe's return (imports, the compiled
+    kernels, the evaluator: ``executors.HELPER_START_SECONDS``), each in a fresh pool."""
+    from concurrent.futures import wait
+
+    from mountopt.sweep.executors import ProcessExecutor
+    from mountopt.sweep.table import make_plan
+
+    plan = make_plan(problem())
+    out = []
+    for _ in range(repeats):
+        executor = ProcessExecutor(2)
+        start = time.perf_counter()
+        executor._start(plan)
+        wait(executor._probes)
+        out.append(time.perf_counter() - start)
+        executor.close()
+    return out
+
+
+def workers_block(tmp: Path, quick: bool, repeats: int = 3) -> None:
+    """``--workers 2`` against ``--workers 1``: CLI and in-process, on three sizes.
+
+    Per size the one- and two-worker runs alternate (``repeats`` each, the median reported),
+    so both see the same load; the ceiling is what the machine gives two processes at that
+    moment: two independent one-worker CLI sweeps at once, ``2 t₁ / t_pair`` (2.0 on two idle
+    cores). The output files of both runs are compared byte for byte.
+    """
+    ups = helper_start_up()
+    print(
+        f"helper start-up (pool start to the readiness probe, fresh pools): "
+        f"{', '.join(f'{t:.2f}' for t in ups)} s ({_load()})"
+    )
+    small = write_toml(tmp, 5, "transmissibility")
+    large = write_toml(tmp, 10, "transmissibility")
+    sizes = [(small, None), (large, LONG)] + ([] if quick else [(large, 10**6)])
+    for path, limit in sizes:
+        extra = [] if limit is None else ["--limit", str(limit)]
+        designs = limit or 78_125
+
+        def args(name: str, workers: int, path=path, extra=extra) -> list[str]:
+            out = ["--out", str(tmp / name), "--quiet", "--workers", str(workers)]
+            return ["sweep", str(path), *out, *extra]
+
+        times = {1: [], 2: []}
+        for _ in range(repeats):
+            for w in (1, 2):
+                (tmp / f"w{w}.parquet").unlink(missing_ok=True)
+                times[w].append(cli(args(f"w{w}.parquet", w))[0])
+        same = (tmp / "w1.parquet").read_bytes() == (tmp / "w2.parquet").read_bytes()
+        t1, t2 = float(np.median(times[1])), float(np.median(times[2]))
+        print(
+            f"workers, CLI, {designs:,} designs: --workers 1 {t1:.2f} s, --workers 2 {t2:.2f} s "
+            f"(medians of {repeats}) → {t1 / t2:.2f}× ({_load()}); files byte-identical: {same}"
+        )
+        pair = _pair(args("a.parquet", 1), args("b.parquet", 1))
+        print(
+            f"  ceiling: two independent --workers 1 sweeps at once {pair:.2f} s → "
+            f"{2 * t1 / pair:.2f}× the throughput of one ({_load()})"
+        )
+        prob = instances.load(instances.single_body(7, 5 if limit is None else 10))
+        run_sweep(prob, limit=200, load=False)  # this process warm, as the CLI's is not
+        inproc = {}
+        for w in (1, 2, 1, 2):
+            (tmp / "i.parquet").unlink(missing_ok=True)
+            start = time.perf_counter()
+            run_sweep(prob, tmp / "i.parquet", workers=w, limit=limit, load=False)
+            inproc.setdefault(w, []).append(time.perf_counter() - start)
+        i1, i2 = min(inproc[1]), min(inproc[2])
+        print(
+            f"  in process (warm): --workers 1 {i1:.2f} s, --workers 2 {i2:.2f} s (best of 2) "
+            f"→ {i1 / i2:.2f}× ({_load()})"
+        )
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     from threadpoolctl import threadpool_limits
@@ -243,6 +344,10 @@ def main() -> None:
     space = design_space(prob)
     total = space.size
     print(f"problem: 1 body, 7 free mounts x 5 types = {total:,} designs, 6 coordinates\n")
+    if "--workers" in sys.argv:  # the both-cores block alone
+        with tempfile.TemporaryDirectory() as tmp:
+            workers_block(Path(tmp), quick)
+        return
     if "--screen" in sys.argv:  # the screen block alone
         screens(prob, space, np.linspace(0, total - 1, 500).astype(np.int64))
         return

@@ -177,9 +177,10 @@ class SweepRun:
     resumed : int
         Designs found finished on disk at the start.
     executor : str
-        ``in-process``, ``processes`` or ``dask``.
+        ``in-process``, ``processes`` or ``dask``: what evaluated the chunks (``in-process``
+        for ``workers > 1`` when no helper did, on a sweep too short for one).
     workers : int
-        Worker processes (or Dask workers).
+        Processes that evaluated chunks (or Dask workers).
     out : pathlib.Path or None
         The output file.
     already_complete : bool
@@ -629,8 +630,10 @@ def sweep(
         Output file, ``.csv`` or ``.parquet``; written atomically at the end, with finished
         chunks kept in ``<out>.parts/`` meanwhile.
     workers : int
-        1: in-process; N > 1: a local pool of N processes (or the size of a
-        ``scheduler="local"`` cluster).
+        1: in-process; N > 1: this process and N − 1 helper processes, started only when
+        the sweep is long enough to pay for their start-up
+        (:class:`mountopt.sweep.executors.ProcessExecutor`); or the size of a
+        ``scheduler="local"`` cluster.
     scheduler : str or distributed.Client, optional
         ``tcp://host:port`` of a Dask scheduler, ``"local"`` (start a LocalCluster) or a
         client.

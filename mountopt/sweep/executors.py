@@ -45,9 +45,8 @@ PARENT_CHECK_SECONDS = 0.5
 HELPER_WINDOW = 3
 
 #: What starting the helpers costs before they compute [s]: from the start of the pool to a
-#: helper's readiness probe, measured 1.7–2.7 s at load 2–4 on two cores (benchmarks/README.md,
-#: "sweep --workers 2"); helpers are started only when the chunks left would keep this process
-#: busy longer (:func:`worth_helpers`).
+#: helper's readiness probe, measured 1.65–2.1 s at load 2.5–3 on two cores
+#: (``bench_sweep.py --workers``, benchmarks/README.md "sweep --workers 2").
 HELPER_START_SECONDS = 2.0
 
 #: Designs a helper evaluates (and discards) to warm up [-].
@@ -95,18 +94,21 @@ def worth_helpers(chunks_left: int, chunk_seconds: float) -> bool:
     chunks_left : int
         Chunks not yet started.
     chunk_seconds : float
-        This process's fastest chunk so far [s]; 0 before its first (then False: a first
-        chunk is always done here, and timed).
+        This process's fastest chunk so far [s] (its one-time warm-up done before); 0 before
+        its first (then False: a first chunk is always done here, and timed).
 
     Returns
     -------
     bool
         True when at least two chunks are left and they would keep this process busy for
-        longer than :data:`HELPER_START_SECONDS`: a helper joins only after that long, so on
-        a shorter rest it would compute nothing, and its start-up would only take CPU from
-        this process (measured: 0.78× in process on a 2.5 s sweep when started anyway).
+        longer than twice :data:`HELPER_START_SECONDS`. A helper joins after about S =
+        HELPER_START_SECONDS, so on a rest R it saves about (R − S)/2 with one helper, while
+        its start-up takes CPU from this process where no core is idle (measured on two
+        shared cores: a helper started after the first chunk of a 78 125-design sweep,
+        R ≈ 2 s, made it 0.82× one worker; the parent slowed by about 0.4 S while the helper
+        started): worth it for R > S (1 + 2 · 0.4) ≈ 2 S.
     """
-    return chunks_left >= 2 and chunks_left * chunk_seconds > HELPER_START_SECONDS
+    return chunks_left >= 2 and chunks_left * chunk_seconds > 2 * HELPER_START_SECONDS
 
 
 def handout(queued: int, running: int, ready: int) -> bool:
@@ -190,13 +192,13 @@ class ProcessExecutor(Executor):
     """This process and ``workers − 1`` helper processes (``forkserver``: no fork of a
     threaded parent), all evaluating chunks.
 
-    This process evaluates the first chunk itself and times it; the helpers are started only
-    if the chunks left are worth it (:func:`worth_helpers`). They start in the background:
-    each imports the package, loads the compiled kernels and builds the evaluator
-    (:func:`_init_worker`, about 2 s) while this process goes on evaluating chunks; a helper
-    gets chunks only once it is ready (:func:`handout`). A sweep finished before the helpers
-    are ready does not wait for them. So the start-up of the pool runs beside useful work
-    instead of before it (benchmarks/README.md, "sweep --workers 2").
+    This process warms up (:func:`_warm_up`), evaluates the first chunk itself and times it;
+    the helpers are started only if the chunks left are worth it (:func:`worth_helpers`).
+    They start in the background: each imports the package, loads the compiled kernels and
+    builds the evaluator (:func:`_init_worker`, about 2 s) while this process goes on
+    evaluating chunks; a helper gets chunks only once it is ready (:func:`handout`). A sweep
+    finished before the helpers are ready does not wait for them. So the start-up of the pool
+    runs beside useful work instead of before it (benchmarks/README.md, "sweep --workers 2").
 
     After :meth:`run`, :attr:`name` and :attr:`workers` say what was used: ``processes`` and
     1 + the helpers that evaluated a chunk, or ``in-process`` and 1 when none did.
@@ -218,6 +220,8 @@ class ProcessExecutor(Executor):
         from concurrent.futures import FIRST_COMPLETED, wait
 
         queue, running, fastest, helped = deque(pending), set(), 0.0, set()
+        if len(queue) >= 2:
+            _warm_up(plan)  # the one-time cost, so that the first chunk is timed alone
         try:
             while queue or running:
                 if self._pool is None and worth_helpers(len(queue), fastest):

@@ -31,7 +31,8 @@ def counted(monkeypatch):
     seen: list[int] = []
 
     def parent_chunk(plan, index):
-        seen.append(index)
+        if plan.designs > executors.WARM_DESIGNS:  # not the warm-up's two designs
+            seen.append(index)
         return evaluate_chunk(plan, index)
 
     start = ProcessExecutor._start
@@ -99,13 +100,13 @@ def test_a_sweep_too_short_for_a_helper_runs_here_and_says_so(reference, tmp_pat
     pd.testing.assert_frame_equal(run.table.to_pandas(), reference, check_exact=True)
 
 
-def test_helpers_start_only_when_the_chunks_left_outlast_their_start_up(monkeypatch):
+def test_helpers_start_only_when_the_chunks_left_outlast_twice_their_start_up(monkeypatch):
     monkeypatch.setattr(executors, "HELPER_START_SECONDS", 2.0)
     assert not worth_helpers(5, 0.0)  # before this process's first chunk is timed
     assert not worth_helpers(1, 10.0)  # one chunk left: this process takes it
-    assert not worth_helpers(4, 0.5)  # 2 s exactly: a helper would join at the end
-    assert worth_helpers(4, 0.5001) and worth_helpers(2, 1.01) and worth_helpers(1000, 0.01)
-    assert not worth_helpers(199, 0.01)
+    assert not worth_helpers(8, 0.5)  # 4 s exactly: the gain would not pay the start-up
+    assert worth_helpers(8, 0.5001) and worth_helpers(2, 2.01) and worth_helpers(1000, 0.01)
+    assert not worth_helpers(399, 0.01) and not worth_helpers(7, 0.28)  # a 78 125 sweep
 
 
 def test_closing_ends_every_helper_ready_or_not():
