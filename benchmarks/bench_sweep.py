@@ -36,7 +36,8 @@ the CPU-time ratios are the ones to compare across runs. Everything runs with on
 
 Run: ``.venv/bin/python benchmarks/bench_sweep.py [--core] [--quick] [--screen] [--workers]``
 (``--core``: items 1–3 only; ``--quick`` skips the 10⁷ run, and with ``--workers`` the 10⁶ one;
-``--screen``: item 3's screens only; ``--workers``: item 5's :func:`workers_block` only).
+``--screen``: item 3's screens only; ``--workers [--against DIR]``: item 5's
+:func:`workers_block` only).
 """
 
 from __future__ import annotations
@@ -158,7 +159,7 @@ def naive(prob, ids: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     return (time.perf_counter() - start) / len(ids), np.array(out_t), np.array(out_f)
 
 
-def cli(args: list[str], env: dict | None = None) -> tuple[float, float, float]:
+def cli(args: list[str], env: dict | None = None, root: Path = ROOT) -> tuple[float, float, float]:
     """Wall time [s], CPU time [s] and peak RSS [MB] of one CLI run in a fresh process.
 
     Both times are taken from outside: from spawning the interpreter to its exit (start-up,
@@ -179,7 +180,7 @@ def cli(args: list[str], env: dict | None = None) -> tuple[float, float, float]:
     start = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-c", code],
-        cwd=ROOT,
+        cwd=root,
         capture_output=True,
         text=True,
         check=True,
@@ -277,13 +278,15 @@ def helper_start_up(repeats: int = 3) -> list[float]:
     return out
 
 
-def workers_block(tmp: Path, quick: bool, repeats: int = 3) -> None:
+def workers_block(tmp: Path, quick: bool, repeats: int = 3, against: Path | None = None) -> None:
     """``--workers 2`` against ``--workers 1``: CLI and in-process, on three sizes.
 
     Per size the one- and two-worker runs alternate (``repeats`` each, the median reported),
     so both see the same load; the ceiling is what the machine gives two processes at that
     moment: two independent one-worker CLI sweeps at once, ``2 t₁ / t_pair`` (2.0 on two idle
-    cores). The output files of both runs are compared byte for byte.
+    cores). The output files of both runs are compared byte for byte. With ``against`` (the
+    root of another checkout, ``--against DIR``) its ``--workers 2`` is timed in the same
+    rounds: the code before a change, on the same load.
     """
     ups = helper_start_up()
     print(
@@ -301,17 +304,23 @@ def workers_block(tmp: Path, quick: bool, repeats: int = 3) -> None:
             out = ["--out", str(tmp / name), "--quiet", "--workers", str(workers)]
             return ["sweep", str(path), *out, *extra]
 
-        times = {1: [], 2: []}
+        times = {1: [], 2: [], "other": []}
         for _ in range(repeats):
             for w in (1, 2):
                 (tmp / f"w{w}.parquet").unlink(missing_ok=True)
                 times[w].append(cli(args(f"w{w}.parquet", w))[0])
+            if against is not None:
+                (tmp / "o.parquet").unlink(missing_ok=True)
+                times["other"].append(cli(args("o.parquet", 2), root=against)[0])
         same = (tmp / "w1.parquet").read_bytes() == (tmp / "w2.parquet").read_bytes()
         t1, t2 = float(np.median(times[1])), float(np.median(times[2]))
         print(
             f"workers, CLI, {designs:,} designs: --workers 1 {t1:.2f} s, --workers 2 {t2:.2f} s "
             f"(medians of {repeats}) → {t1 / t2:.2f}× ({_load()}); files byte-identical: {same}"
         )
+        if against is not None:
+            t_o = float(np.median(times["other"]))
+            print(f"  {against}'s --workers 2: {t_o:.2f} s → {t1 / t_o:.2f}× --workers 1 here")
         pair = _pair(args("a.parquet", 1), args("b.parquet", 1))
         print(
             f"  ceiling: two independent --workers 1 sweeps at once {pair:.2f} s → "
@@ -346,7 +355,9 @@ def main() -> None:
     print(f"problem: 1 body, 7 free mounts x 5 types = {total:,} designs, 6 coordinates\n")
     if "--workers" in sys.argv:  # the both-cores block alone
         with tempfile.TemporaryDirectory() as tmp:
-            workers_block(Path(tmp), quick)
+            flag = sys.argv.index("--against") if "--against" in sys.argv else None
+            against = None if flag is None else Path(sys.argv[flag + 1]).resolve()
+            workers_block(Path(tmp), quick, against=against)
         return
     if "--screen" in sys.argv:  # the screen block alone
         screens(prob, space, np.linspace(0, total - 1, 500).astype(np.int64))
