@@ -45,7 +45,7 @@ PARENT_CHECK_SECONDS = 0.5
 HELPER_WINDOW = 3
 
 #: What starting the helpers costs before they compute [s]: from the start of the pool to a
-#: helper's readiness probe, measured 1.65–2.1 s at load 2.5–3 on two cores
+#: helper's readiness probe, measured 1.6–2.6 s at load 2.5–6 on two cores
 #: (``bench_sweep.py --workers``, benchmarks/README.md "sweep --workers 2").
 HELPER_START_SECONDS = 2.0
 
@@ -86,30 +86,29 @@ def _warm_up(plan: SweepPlan) -> None:
         evaluate_chunk(replace(plan, designs=count, chunk=count, responses=responses), 0)
 
 
-def worth_helpers(chunks_left: int, chunk_seconds: float, waiting: float) -> bool:
-    """Whether to keep the helpers, decided after this process's first chunk.
+def worth_helpers(chunks_left: int, chunk_seconds: float) -> bool:
+    """Whether starting the helpers can shorten the sweep.
 
     Parameters
     ----------
     chunks_left : int
         Chunks not yet started.
     chunk_seconds : float
-        This process's first chunk [s] (its one-time warm-up done before).
-    waiting : float
-        How much longer the helpers take to be ready [s]: :data:`HELPER_START_SECONDS` less
-        the time since they were started (negative: ready).
+        This process's fastest chunk so far [s] (its one-time warm-up done before); 0 before
+        its first (then False: a first chunk is always done here, and timed).
 
     Returns
     -------
     bool
         True when at least two chunks are left and they would keep this process busy for
-        longer than twice ``waiting``. A helper joins after about W = ``waiting``, so on a
-        rest R it saves about (R − W)/2, while its start-up takes CPU from this process
-        where no core is idle (measured on two shared cores: the parent slowed by about
-        0.4 W while a helper started, and a 78 125-design sweep, R ≈ 2 s, ran at 0.82× one
-        worker with a helper started): worth it for R > W (1 + 2 · 0.4) ≈ 2 W.
+        longer than twice :data:`HELPER_START_SECONDS`. A helper joins after about S =
+        HELPER_START_SECONDS, so on a rest R it saves about (R − S)/2 with one helper, while
+        its start-up takes CPU from this process where no core is idle (measured on two
+        shared cores: a helper started after the first chunk of a 78 125-design sweep,
+        R ≈ 2 s, made it 0.82× one worker; the parent slowed by about 0.4 S while the helper
+        started): worth it for R > S (1 + 2 · 0.4) ≈ 2 S.
     """
-    return chunks_left >= 2 and chunks_left * chunk_seconds > 2 * max(waiting, 0.0)
+    return chunks_left >= 2 and chunks_left * chunk_seconds > 2 * HELPER_START_SECONDS
 
 
 def handout(queued: int, running: int, ready: int) -> bool:
@@ -193,14 +192,13 @@ class ProcessExecutor(Executor):
     """This process and ``workers − 1`` helper processes (``forkserver``: no fork of a
     threaded parent), all evaluating chunks.
 
-    With two chunks or more pending, the helpers are started at once, in the background: each
-    imports the package, loads the compiled kernels and builds the evaluator
-    (:func:`_init_worker`, about 2 s), while this process warms up (:func:`_warm_up`) and
-    evaluates the first chunk itself, timed. Then it keeps the helpers only if the chunks
-    left are worth their wait (:func:`worth_helpers`), else it stops them and does the sweep
-    alone. A helper gets chunks only once it is ready (:func:`handout`); a sweep finished
-    before the helpers are ready does not wait for them. So the start-up of the pool runs
-    beside useful work instead of before it (benchmarks/README.md, "sweep --workers 2").
+    This process warms up (:func:`_warm_up`), evaluates the first chunk itself and times it;
+    the helpers are started only if the chunks left are worth it (:func:`worth_helpers`).
+    They start in the background: each imports the package, loads the compiled kernels and
+    builds the evaluator (:func:`_init_worker`, about 2 s) while this process goes on
+    evaluating chunks; a helper gets chunks only once it is ready (:func:`handout`). A sweep
+    finished before the helpers are ready does not wait for them. So the start-up of the pool
+    runs beside useful work instead of before it (benchmarks/README.md, "sweep --workers 2").
 
     After :meth:`run`, :attr:`name` and :attr:`workers` say what was used: ``processes`` and
     1 + the helpers that evaluated a chunk, or ``in-process`` and 1 when none did.
@@ -221,24 +219,21 @@ class ProcessExecutor(Executor):
     def run(self, plan: SweepPlan, pending: Iterable[int], on_result: OnResult) -> None:
         from concurrent.futures import FIRST_COMPLETED, wait
 
-        queue, running, helped, decided = deque(pending), set(), set(), False
-        if len(queue) >= 2:  # helpers and this process warm up side by side
-            started = time.perf_counter()
-            self._start(plan)
-            _warm_up(plan)  # this process's one-time cost, so that its first chunk is timed alone
+        queue, running, fastest, helped = deque(pending), set(), 0.0, set()
+        if len(queue) >= 2:
+            _warm_up(plan)  # the one-time cost, so that the first chunk is timed alone
         try:
             while queue or running:
+                if self._pool is None and worth_helpers(len(queue), fastest):
+                    self._start(plan)
                 ready = sum(p.done() for p in self._probes)
                 while handout(len(queue), len(running), ready):
                     running.add(self._pool.submit(_pool_chunk, queue.popleft()))
                 if queue:
                     index, start = queue.popleft(), time.perf_counter()
                     on_result(index, evaluate_chunk(plan, index))
-                    if not decided and self._pool is not None:  # after the first chunk
-                        decided, took = True, time.perf_counter() - start
-                        waiting = HELPER_START_SECONDS - (time.perf_counter() - started)
-                        if not running and not worth_helpers(len(queue), took, waiting):
-                            self._terminate()  # too short a sweep: this process does it all
+                    took = time.perf_counter() - start
+                    fastest = took if fastest == 0.0 else min(fastest, took)
                     finished = {f for f in running if f.done()}
                 else:
                     finished, _ = wait(running, return_when=FIRST_COMPLETED)
