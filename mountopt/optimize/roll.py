@@ -24,12 +24,15 @@ def solve_roll(problem, say):
     -------
     SolveResult
         Status ``feasible`` when the kernel's re-analysis meets every constraint (a local
-        optimum of a non-convex program, said so in the message; never ``optimal``); else
+        optimum of a non-convex program, said so in the message; never ``optimal``). When
+        the search finds no such design but the design as written meets every constraint
+        (the search keeps every mode below the lowest window, which the isolation rule does
+        not require), the design as written, ``feasible``, with that assumption listed. Else
         ``infeasible`` with the reason and the caveat that a local search proves nothing.
     """
     from ..analysis import analyze_study, build_study
     from ..symbolic.focal import decouple_roll
-    from .solve import Infeasibility, MountDesign, SolveResult, _checked, _margins
+    from .solve import Infeasibility, SolveResult, _checked, _margins
 
     objective = problem.design.objective
     kind = KINDS[objective]
@@ -40,17 +43,7 @@ def solve_roll(problem, say):
     study = build_study(problem, positions=positions, angles=result.angles_rad)
     checked = analyze_study(study)
     ok = result.status == "locally optimal" and _checked(checked, problem)
-    mounts = tuple(
-        MountDesign(
-            m.name,
-            r.type or m.name,
-            tuple(float(v) for v in result.positions_m.get(m.name, m.at)),
-            r.static_load_n,
-            r.load_range_n,
-            result.angles_rad.get(m.name, None if m.tilt is None else m.tilt.design_angle),
-        )
-        for m, r in zip(problem.mounts, checked.mounts, strict=True)
-    )
+    mounts = _mount_designs(problem, checked, result.positions_m, result.angles_rad)
     search = {
         "method": f"IPOPT on the CasADi model ({kind}), several starts, kernel re-check",
         "iterations": result.iterations,
@@ -81,6 +74,8 @@ def solve_roll(problem, say):
             None,
             message,
         )
+    if _checked(as_written, problem):
+        return _written_design(problem, as_written, result, search)
     reason = Infeasibility(
         "isolation" if checked.isolation.ok is False else "roll decoupling",
         f"no design found by the local search ({result.message}); not a proof that none exists",
@@ -100,4 +95,55 @@ def solve_roll(problem, say):
         search,
         reason,
         reason.message,
+    )
+
+
+def _mount_designs(problem, analysis, positions: dict, angles: dict) -> tuple:
+    """Per mount its :class:`MountDesign`: the analysed loads, the program's position and
+    angle [m, rad] where it chose one, else the mount's ``at`` and design angle."""
+    from .solve import MountDesign
+
+    return tuple(
+        MountDesign(
+            m.name,
+            r.type or m.name,
+            tuple(float(v) for v in positions.get(m.name, m.at)),
+            r.static_load_n,
+            r.load_range_n,
+            angles.get(m.name, None if m.tilt is None else m.tilt.design_angle),
+        )
+        for m, r in zip(problem.mounts, analysis.mounts, strict=True)
+    )
+
+
+def _written_design(problem, as_written, result, search: dict):
+    """The design as written, ``feasible``: the search found no design with every mode below
+    the lowest window, but the written one meets the isolation rule and every limit (the
+    kernel's verdict), so ``infeasible`` would be false."""
+    from .solve import SolveResult, _margins
+
+    objective = problem.design.objective
+    assumed = (
+        "the local search keeps every mode below the lowest isolation window (sufficient for "
+        "the isolation rule, not necessary) and found no such design: the design as written "
+        "is returned"
+    )
+    message = (
+        f"{objective}: coupling {result.coupling_start:.3g}, the design as written, which meets "
+        f"every constraint; the local search found no design with every mode below the lowest "
+        f"isolation window ({result.message}); not proven optimal; types as written"
+    )
+    return SolveResult(
+        "feasible",
+        result.coupling_start,
+        objective,
+        result.coupling_start,
+        True,
+        _mount_designs(problem, as_written, {}, {}),
+        as_written.modes,
+        as_written.isolation,
+        _margins(as_written, problem),
+        {**search, "assumed": [*search["assumed"], assumed]},
+        None,
+        message,
     )

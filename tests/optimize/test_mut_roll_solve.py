@@ -211,3 +211,38 @@ def test_roll_search_that_cannot_carry_the_load_names_roll_decoupling():
     assert result.isolation.ok is True
     assert result.infeasibility.constraint == "roll decoupling"
     assert result.as_written_feasible is False
+
+
+def test_roll_search_without_an_answer_returns_a_written_design_that_meets_every_constraint():
+    # Speed range [2, 2.5] Hz: the window is [√2, 2.5·√2] = [1.41, 3.54] Hz and every mode
+    # of the written design lies above it (the lowest near 3.9 Hz), which the isolation rule
+    # allows; the search keeps every mode below 1.41 Hz and finds nothing. The written
+    # design is feasible, so "infeasible" would be false (a bug found by this test: solve
+    # answered "infeasible" with as_written_feasible true).
+    problem = _problem("focalisation", speed=(2.0, 2.5))
+    written = analyze_study(build_study(problem))
+    assert written.isolation.ok is True
+    assert min(m.frequency_hz for m in written.modes) > 2.5 * math.sqrt(2.0)
+    result = solve(problem)
+    assert result.status == "feasible", result.message
+    assert result.as_written_feasible is True and result.infeasibility is None
+    assert result.objective == result.objective_as_written
+    assert result.objective == pytest.approx(
+        _plain_coupling(build_study(problem).model, "focal"), rel=1e-9
+    )
+    assert [m.tilt_rad for m in result.mounts] == pytest.approx([FIXED] * 4, abs=1e-15)
+    assert [m.type for m in result.mounts] == ["pad", "pad", "M2", "M3"]
+    for got, spec, ref in zip(result.mounts, problem.mounts, written.mounts, strict=True):
+        assert got.at == tuple(spec.at)
+        assert got.static_load_n == pytest.approx(ref.static_load_n, rel=1e-12)
+    np.testing.assert_allclose(
+        [m.frequency_hz for m in result.modes], [m.frequency_hz for m in written.modes], rtol=0
+    )
+    assert result.isolation.ok is True
+    assert result.margins["isolation_hz"]["lowest_above_window"] == pytest.approx(
+        min(m.frequency_hz for m in written.modes), rel=1e-12
+    )
+    assert result.search["proven"] is False
+    assert len(result.search["assumed"]) == 2
+    assert "below the lowest isolation window" in result.search["assumed"][1]
+    assert "not proven optimal" in result.message
