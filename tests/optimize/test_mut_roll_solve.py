@@ -39,11 +39,11 @@ FREE = ("M0", "M1")  # tilt {min, max} = [0°, 30°]; M2 and M3 keep their 20°
 KIND = {"focalisation": "focal", "roll_decoupling": "roll"}
 
 
-def _problem(objective: str, speed=(25.0, 40.0), pad_range=PAD_RANGE):
+def _problem(objective: str, speed=(25.0, 40.0), pad_range=PAD_RANGE, angle="20 deg"):
     mounts = []
     for i, (sx, sz) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)]):
         name = f"M{i}"
-        tilt = {"axis": [0.0, 0.0, float(sx)], "angle": "20 deg"}
+        tilt = {"axis": [0.0, 0.0, float(sx)], "angle": angle}
         if name in FREE:
             tilt |= {"min": "0 deg", "max": "30 deg"}
         mount = {"name": name, "body": "b", "at": [sx * A, 0.0, sz * B], "tilt": tilt}
@@ -219,7 +219,9 @@ def test_roll_search_without_an_answer_returns_a_written_design_that_meets_every
     # allows; the search keeps every mode below 1.41 Hz and finds nothing. The written
     # design is feasible, so "infeasible" would be false (a bug found by this test: solve
     # answered "infeasible" with as_written_feasible true).
-    problem = _problem("focalisation", speed=(2.0, 2.5))
+    # Written at 5°, where the rejected search answer (about 8.9°) has a lower coupling than
+    # the written design: the objective returned must be the written design's.
+    problem = _problem("focalisation", speed=(2.0, 2.5), angle="5 deg")
     written = analyze_study(build_study(problem))
     assert written.isolation.ok is True
     assert min(m.frequency_hz for m in written.modes) > 2.5 * math.sqrt(2.0)
@@ -230,7 +232,7 @@ def test_roll_search_without_an_answer_returns_a_written_design_that_meets_every
     assert result.objective == pytest.approx(
         _plain_coupling(build_study(problem).model, "focal"), rel=1e-9
     )
-    assert [m.tilt_rad for m in result.mounts] == pytest.approx([FIXED] * 4, abs=1e-15)
+    assert [m.tilt_rad for m in result.mounts] == pytest.approx([math.radians(5.0)] * 4, abs=1e-15)
     assert [m.type for m in result.mounts] == ["pad", "pad", "M2", "M3"]
     for got, spec, ref in zip(result.mounts, problem.mounts, written.mounts, strict=True):
         assert got.at == tuple(spec.at)
