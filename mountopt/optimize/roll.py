@@ -87,7 +87,7 @@ def solve_roll(problem, say):
         None,
         objective,
         result.coupling_start,
-        _checked(as_written, problem),
+        False,  # the design as written failed the check above
         (),
         (),
         checked.isolation,
