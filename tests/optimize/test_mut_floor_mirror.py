@@ -4,7 +4,8 @@ The machine of ``small_problems.symmetric_data`` is mirror-symmetric about x = 0
 A floor excitation along x with no travelling wave is mapped by the x mirror onto its
 negative and by the z mirror onto itself. The response is linear in the excitation and every
 quantity the search reads is an amplitude, so a sign-reversed excitation is as invariant as an
-unchanged one (DESIGN: "the same set up to the sign of each"): all three permutations stay.
+unchanged one (as `_loads_map` treats force excitations: "the same set up to the sign
+of each"): all three permutations stay.
 Along z the roles swap.
 """
 
