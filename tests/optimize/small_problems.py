@@ -133,3 +133,12 @@ def row_data(n_mounts: int = 8, x0: float = 0.17, candidates=("soft", "medium", 
         speed_range=(22.0, 60.0),
         design={"isolation_ratio": 1.4142135623730951, "objective": "cost"},
     )
+
+
+def soft_joint_problem():
+    """The two-body symmetric machine on soft joints (2e6 N/m on every axis) under its 200 kg
+    head: an internal mode near 30 Hz lies in the isolation window whatever the mounts."""
+    data = symmetric_data(two_bodies=True)
+    for joint in data["joints"]:
+        joint["stiffness"] = [2.0e6, 2.0e6, 2.0e6]
+    return load(data)

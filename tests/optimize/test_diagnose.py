@@ -12,7 +12,7 @@ import pytest
 from mountopt.optimize import solve
 
 from .reference import enumerate_designs
-from .small_problems import box_problem, load, symmetric_data
+from .small_problems import box_problem, soft_joint_problem
 
 
 def _reach(frequency_hz, speed):
@@ -105,10 +105,7 @@ def test_internal_joint_mode_in_the_window_is_named_not_blamed_on_the_mounts():
     # Soft joints (2e6 N/m) under a 200 kg head: an internal mode near 30 Hz sits in the
     # window [17.7, 84.9] Hz whatever the mounts. The message names the mode, its bodies and
     # joints and says no mount choice can move it, without certifying suspension modes.
-    data = symmetric_data(two_bodies=True)
-    for joint in data["joints"]:
-        joint["stiffness"] = [2.0e6, 2.0e6, 2.0e6]
-    problem = load(data)
+    problem = soft_joint_problem()
     result = solve(problem)
     assert result.status == "infeasible"
     inf = result.infeasibility

@@ -12,7 +12,7 @@ import re
 
 from mountopt.optimize import solve
 
-from .small_problems import load, symmetric_data
+from .small_problems import soft_joint_problem
 
 INTERNAL = re.compile(
     r"mode (?P<mode>\d+) at (?P<f>[\d.]+) Hz \(between (?P<lo>[\d.]+) and (?P<hi>[\d.]+) Hz "
@@ -25,10 +25,7 @@ INTERNAL = re.compile(
 def test_the_internal_mode_message_lists_each_joint_and_shares_that_add_up():
     # Soft joints (2e6 N/m) under the 200 kg head (as in test_diagnose): an internal mode
     # near 30 Hz in the window [17.7, 84.9] Hz whatever the mounts.
-    data = symmetric_data(two_bodies=True)
-    for joint in data["joints"]:
-        joint["stiffness"] = [2.0e6, 2.0e6, 2.0e6]
-    result = solve(load(data))
+    result = solve(soft_joint_problem())
     assert result.status == "infeasible"
     message = result.infeasibility.message
     found = list(INTERNAL.finditer(message))

@@ -16,7 +16,7 @@ import numpy as np
 from mountopt.optimize import solve
 
 from .reference import enumerate_designs
-from .small_problems import load, symmetric_data
+from .small_problems import soft_joint_problem
 from .test_diagnose import _best_with_others, _problem
 from .test_mut_diagnose_messages import INTERNAL
 
@@ -43,10 +43,7 @@ def test_the_internal_mode_frequencies_are_those_of_the_softest_and_stiffest_ass
     # frequency with the softest mounts and the range over every assignment: the min and
     # max over the 81 assignments of that mode's kernel frequency (types in Loewner order,
     # so the extremes are the all-soft and all-hard ones).
-    data = symmetric_data(two_bodies=True)
-    for joint in data["joints"]:
-        joint["stiffness"] = [2.0e6, 2.0e6, 2.0e6]
-    problem = load(data)
+    problem = soft_joint_problem()
     result = solve(problem)
     assert result.status == "infeasible"
     found = list(INTERNAL.finditer(result.infeasibility.message))
