@@ -137,9 +137,10 @@ def explain(
     """
     if robust and nominal is not None and nominal.best is not None:
         names = ", ".join(t.name for t in space.types_of(nominal.best).values())
+        meet = "design meets" if nominal.feasible == 1 else "designs meet"
         return Infeasibility(
             "robustness",
-            f"{nominal.feasible} designs meet every constraint at nominal stiffness, but "
+            f"{nominal.feasible} {meet} every constraint at nominal stiffness, but "
             f"none for every mount stiffness within ±{100 * robust:.0f} %; the nominal "
             f"optimum ({names}) stays feasible for {100 * (share or 0.0):.1f} % of sampled "
             "mount sets and corners",

@@ -72,8 +72,9 @@ def test_a_nominal_optimum_lost_to_the_tolerance_is_explained_as_robustness():
     assert result.status == "infeasible"
     reason = result.infeasibility
     assert reason.constraint == "robustness", reason
+    meet = "1 design meets" if len(feasible) == 1 else f"{len(feasible)} designs meet"
     assert reason.message.startswith(
-        f"{len(feasible)} designs meet every constraint at nominal stiffness, but none for "
+        f"{meet} every constraint at nominal stiffness, but none for "
         f"every mount stiffness within ±{100 * TOLERANCE:.0f} %; the nominal optimum "
         f"({', '.join(optimum.values())}) stays feasible for "
     ), reason.message
