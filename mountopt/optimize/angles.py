@@ -239,7 +239,7 @@ def _finish(best, values, groups, continuous, cache, objective, joint=None):
             message += "; angles from a scan refined locally, not proven optimal"
     if continuous:
         assume(search, "angles: a scan refined locally, not every angle of the range")
-        search["proven"] = False if status == "infeasible" else search.get("proven", True)
+        search["proven"] = False  # a scan refined locally: a local search (docs/cli.md)
     unproven = sum(r.search.get("proven") is False for r in cache.values())
     if unproven:  # another angle's answer may hide a better design, or a feasible one
         assume(

@@ -534,6 +534,8 @@ def _from_search(run, evaluator, search, positions, robust, notes) -> SolveResul
     if search.timed_out:
         status = "feasible"
         notes.append("time limit reached: best design found so far, optimality not proven")
+        stats["proven"] = False  # docs/cli.md: false where a status rests on a time limit
+        assume(stats, "time limit reached: the search stopped before it was exhaustive")
     if robust and search.robust_check is not None and not search.robust_check.exhaustive:
         status = "feasible"
         notes.append(

@@ -124,6 +124,8 @@ def test_the_best_scan_point_is_refined_to_the_minimiser_between_its_neighbours(
     assert (
         "angles: a scan refined locally, not every angle of the range" in result.search["assumed"]
     )
+    # docs/cli.md: `proven` is false where a status rests on a local search
+    assert result.search["proven"] is False
     assert len(stub.calls) > 11  # Brent's evaluations on top of the 11 scan points
 
 

@@ -45,6 +45,12 @@ def test_a_search_stopped_by_its_time_limit_with_a_seeded_design_is_feasible_not
     assert result.status == "feasible"
     assert result.to_dict()["status"] == "feasible"
     assert "time limit reached" in result.message and "not proven" in result.message
+    # docs/cli.md: `proven` is false where a status rests on a time limit, and
+    # `search.assumed` lists it
+    assert result.search["proven"] is False
+    assert result.search["assumed"] == [
+        "time limit reached: the search stopped before it was exhaustive"
+    ]
     types = tuple(m.type for m in result.mounts)
     plain = evaluate(_row_case(10), types)
     assert plain.feasible  # isolation and every load rating, written out without mountopt
