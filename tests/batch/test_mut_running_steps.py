@@ -3,10 +3,9 @@
 :meth:`ResponseKernel.running_batch` sizes the steps of
 :meth:`BatchEvaluator.running_responses` for the path the designs take in
 :meth:`ResponseKernel.running_vectors`: tabled designs go to LAPACK, whose impedances take
-(F, n, n) complex per design and excitation set (budgeted at 2n² complex per design, speed and
-excitation: the stack and LAPACK's copy of it), the rest
-(where numba is installed) to the compiled solve, whose outputs are two (F, E, 3) complex
-arrays per design (about twice that at once). Proved here on the 600 kg box with every
+(F, n, n) complex per design and excitation set (``running_batch`` budgets 2n² complex per
+design, speed and excitation), the rest (where numba is installed) to the compiled solve,
+whose outputs are two (F, E, 3) complex arrays per design (about twice that at once). Proved here on the 600 kg box with every
 excitation kind over two ranges (``running_box``: five groups of one or two excitations, 101
 speeds each), measured from the arrays actually built:
 
