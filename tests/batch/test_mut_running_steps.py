@@ -5,9 +5,9 @@
 :meth:`ResponseKernel.running_vectors`: tabled designs go to LAPACK, whose impedances take
 (F, n, n) complex per design and excitation set (``running_batch`` budgets 2n² complex per
 design, speed and excitation), the rest (where numba is installed) to the compiled solve,
-whose outputs are two (F, E, 3) complex arrays per design (about twice that at once). Proved here on the 600 kg box with every
-excitation kind over two ranges (``running_box``: five groups of one or two excitations, 101
-speeds each), measured from the arrays actually built:
+whose outputs are two (F, E, 3) complex arrays per design (about twice that at once). Proved
+here on the 600 kg box with every excitation kind over two ranges (``running_box``: five groups
+of one or two excitations, 101 speeds each), measured from the arrays actually built:
 
 - with frequency-table candidates (every design tabled), every LAPACK impedance stack holds
   one whole step, and step × F × E × 2n² × 16 B ≤ WORK_BYTES; the steps are the largest that
