@@ -56,3 +56,28 @@ def test_the_learnt_worst_point_is_the_argmax_of_the_lead_quantity(lead):
     for c, row in zip(choices, values, strict=True):
         point = bound.worst[tuple(int(x) for x in c)]
         assert row[point] == pytest.approx(row.max(), rel=RTOL), (c, point, int(row.argmax()))
+
+
+def test_the_learnt_worst_floor_force_point_is_its_argmax_under_speed_dependent_forces():
+    # Every excitation kind over two operating ranges (unbalances grow as Ω²): no constant
+    # forces, so the bound takes the lead quantity point by point. The reference is the
+    # engine's running responses at each grid point alone.
+    from ..excitations.test_engine_running import running_box
+
+    evaluator = LayoutEvaluator(design_space(running_box("loss")))
+    assert not evaluator.constant_forces
+    choices = np.array(list(np.ndindex(*evaluator.space.group_sizes)))[::3]
+    values = np.stack(
+        [
+            evaluator.running_responses(choices, speeds=np.array([p])).floor_force
+            for p in range(GRID_POINTS)
+        ],
+        axis=1,
+    )
+    assert np.sum(values.argmax(axis=1) != 0) > len(choices) // 2  # premise: not the first point
+    bound = LeafBound(evaluator, "floor_force")
+    assert bound.lead == "floor_force"
+    bound.learn(choices)
+    for c, row in zip(choices, values, strict=True):
+        point = bound.worst[tuple(int(x) for x in c)]
+        assert row[point] == pytest.approx(row.max(), rel=RTOL), (c, point, int(row.argmax()))
