@@ -176,14 +176,30 @@ def diff_of(name: str) -> tuple[str, str]:
     return " / ".join(removed), " / ".join(added)
 
 
-def equivalents() -> dict[tuple[str, str, str], str]:
+def equivalents() -> dict[tuple[str, ...], str]:
+    """``equivalent.toml`` as (module, removed, added) → reason; an entry with a ``function``
+    key (a line common enough to occur elsewhere in the module) is keyed (module, removed,
+    added, function) and matches the mutants of that function only."""
     data = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
     table = {}
     for entry in data.get("equivalent", []):
         added = entry["added"] if isinstance(entry["added"], list) else [entry["added"]]
+        scope = (entry["function"],) if "function" in entry else ()
         for one in added:
-            table[(entry["module"], entry["removed"], one)] = entry["reason"]
+            table[(entry["module"], entry["removed"], one, *scope)] = entry["reason"]
     return table
+
+
+def function_of(name: str) -> str:
+    """The bare function name of a mutant: ``…xǁClassǁmethod__mutmut_3`` → ``method``,
+    ``…x_function__mutmut_3`` → ``function``."""
+    mangled = name.rsplit("__mutmut_", 1)[0].rsplit(".", 1)[-1]
+    return mangled.rsplit("ǁ", 1)[-1] if "ǁ" in mangled else mangled.removeprefix("x_")
+
+
+def is_equivalent(known: dict, path: str, name: str, removed: str, added: str) -> bool:
+    """Whether the survivor ``name`` (its diff ``removed`` → ``added``) is listed."""
+    return (path, removed, added) in known or (path, removed, added, function_of(name)) in known
 
 
 @dataclass
@@ -220,7 +236,7 @@ def tally(path: str, first: dict[str, int], drawn: set[str], known, open_out: li
                 t.killed_since += 1
         else:
             removed, added = diff_of(name)
-            if (path, removed, added) in known:
+            if is_equivalent(known, path, name, removed, added):
                 t.equivalent += 1
             else:
                 t.open += 1
