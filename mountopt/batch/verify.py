@@ -53,8 +53,8 @@ def residual_bound(
     -----
     The residual is Σ_sa f_sa g_sa + C₀ δ − F_g with f_sa = k_sa (g_sa · δ), g_sa row a of
     mount s's Jacobian, C₀ the joints. The bound is tol max(‖F_g‖, 1 N) (the kernel's
-    ``_Balance.scale``) + 64 n ε (‖C‖ ‖δ‖ + Σ_s ‖G_sᵀ
-    f_s‖ + ‖C₀ δ‖ + ‖F_g‖), the kernel's round-off floor
+    ``_Balance.scale``) + 64 n ε (‖C‖ ‖δ‖ + Σ_s ‖G_sᵀ f_s‖ + ‖C₀ δ‖ + ‖F_g‖), the kernel's
+    round-off floor
     (:func:`mountopt.dynamics.nonlinear._residual_floor`) with two norms replaced by their
     triangle-inequality upper bounds: ‖C‖ ≤ ‖C₀‖_F + Σ_sa |k_sa| ‖g_sa‖² and
     ‖G_sᵀ f_s‖ ≤ Σ_a |f_sa| ‖g_sa‖ (a floor at most a few times the kernel's, still of order
