@@ -6,10 +6,13 @@ signed permutation T: the translations of body i go to those of π(i) times Q, i
 (pseudo-vectors) to those of π(i) times det(Q)·Q = −Q. If the data every objective and
 constraint reads are invariant,
 
-- T M Tᵀ = M, T C₀ Tᵀ = C₀, T B₀ Tᵀ = B₀ (bodies, joints with their damping, rotational
-  stiffness and loss factors, fixed mounts),
+- T M Tᵀ = M, T C₀ Tᵀ = C₀, T B₀ Tᵀ = B₀, T H₀ Tᵀ = H₀ (bodies, joints with their damping,
+  rotational stiffness and loss factors),
 - T (G_sᵀ e_a e_aᵀ G_s) Tᵀ = G_σ(s)ᵀ e_a e_aᵀ G_σ(s) for every local axis a of every mount,
-  and mounts s and σ(s) offer the same candidate types (stiffness, damping, curves, tables),
+  and mounts s and σ(s) offer the same candidates with bit-equal values of everything the
+  search reads of them (stiffness after the mount's scale, damping, loss factors, dynamic
+  ratio, load rating, price, force curve, frequency table); the type written on a mount is
+  not read by the search and is not compared,
 - T g = g (gravity), {T Q_e} = {±Q_e} (force excitations, as a set),
 - J_p Tᵀ = Q J_p (the design point maps onto itself),
 - T v_s,a = ±v_σ(s),a and equal travel times τ_s = τ_σ(s) (floor excitations: direction,
@@ -25,8 +28,11 @@ them is then confirmed by evaluating designs and their mirror images in full
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
+from ..dynamics.frequency_dependent import PropertyTable
 from .space import DesignSpace
 
 __all__ = ["group_symmetries", "is_canonical", "mirror_mismatch"]
@@ -141,17 +147,52 @@ def _point_map(evaluator, t: np.ndarray, q: np.ndarray) -> bool:
     return _close(jac @ t, q @ jac)  # T = Tᵀ = T⁻¹ for a reflection
 
 
-def _tables_equal(study, s: int, j: int) -> bool:
-    a, b = study.tables.get(s), study.tables.get(j)
+#: The arrays that define a force curve (its points) and a frequency table (every field).
+_CURVE_FIELDS = ("deflection", "force_points")
+_TABLE_FIELDS = tuple(f.name for f in dataclasses.fields(PropertyTable))
+
+
+def _same_arrays(a, b, fields: tuple[str, ...]) -> bool:
+    """Two optional curves or frequency tables with equal defining arrays (both absent counts)."""
     if a is None or b is None:
         return a is None and b is None
-    return all(
-        np.array_equal(np.asarray(x), np.asarray(y))
-        for x, y in zip(vars(a).values(), vars(b).values(), strict=True)
+    return all(np.array_equal(getattr(a, f), getattr(b, f)) for f in fields)
+
+
+def _candidates_map(space: DesignSpace, candidates, mount_perm: list[int]) -> bool:
+    """Mounts s and σ(s) offer the same candidates in the same order, with equal values of
+    everything the search reads of them (:class:`~mountopt.batch.candidates.CandidateTables`:
+    stiffness, damping, loss factors, dynamic ratio, load rating, price, force curve and
+    frequency table). The types written on the mounts are not read by the search and are
+    not compared. Equal means bit-equal: the candidates of mirrored mounts are the same
+    catalogue entries."""
+    names = [[c.name for c in m.candidates] for m in space.mounts]
+    arrays = (
+        candidates.k,
+        candidates.b,
+        candidates.eta,
+        candidates.dynamic_ratio,
+        candidates.load_range,
+        candidates.price,
     )
+    for s, j in enumerate(mount_perm):
+        if names[s] != names[j]:
+            return False
+        if not all(np.array_equal(a[s], a[j], equal_nan=True) for a in arrays):
+            return False
+        for store, fields in (
+            (candidates.curves, _CURVE_FIELDS),
+            (candidates.tables, _TABLE_FIELDS),
+        ):
+            if not all(
+                _same_arrays(store.get((s, t)), store.get((j, t)), fields)
+                for t in range(len(names[s]))
+            ):
+                return False
+    return True
 
 
-def _invariant(evaluator, space, bodies, elements, mount_perm, q) -> bool:
+def _invariant(evaluator, space, bodies, mount_perm, q) -> bool:
     """The data every objective and constraint reads are invariant under the reflection."""
     model = evaluator.model
     t = _coordinate_map(model, bodies, q)
@@ -167,17 +208,9 @@ def _invariant(evaluator, space, bodies, elements, mount_perm, q) -> bool:
         return False
     if not _close(t @ evaluator._gravity, evaluator._gravity):
         return False
-    for i, j in enumerate(elements):
-        a, b = model.elements[i], model.elements[j]
-        if not np.allclose(a.loss_factor, b.loss_factor, rtol=MIRROR_TOLERANCE, atol=0.0):
-            return False
-        if not _tables_equal(evaluator.study, i, j):
-            return False
-    names = [[c.name for c in m.candidates] for m in space.mounts]
-    if any(names[i] != names[j] for i, j in enumerate(mount_perm)):
-        return False
     return (
-        _loads_map(_force_loads(evaluator), t)
+        _candidates_map(space, evaluator.candidates, mount_perm)
+        and _loads_map(_force_loads(evaluator), t)
         and _point_map(evaluator, t, q)
         and _floor_map(evaluator, mount_perm, t)
     )
@@ -205,7 +238,7 @@ def _reflections(space: DesignSpace, evaluator) -> list[np.ndarray]:
         if any(elements[s] not in mount_elements for s in mount_elements):
             continue
         mount_perm = [mount_elements.index(elements[s]) for s in mount_elements]
-        if not _invariant(evaluator, space, bodies, elements, mount_perm, q):
+        if not _invariant(evaluator, space, bodies, mount_perm, q):
             continue
         group_of = {m: g for g, members in enumerate(space.groups) for m in members}
         perm = np.array([group_of[mount_perm[members[0]]] for members in space.groups])
