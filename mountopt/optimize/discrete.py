@@ -332,6 +332,8 @@ class TypeSearch:
         if self.options.objective != "cost" or not self.options.use_bounds:
             return
         space = self.evaluator.space
+        if any(c.price is None for m in space.mounts for c in m.candidates):
+            return  # cost is undefined: the ranking refuses it by name (objective_values)
         self.prices = [
             np.array(
                 [sum(space.mounts[m].candidates[t].price for m in g) for t in range(self.sizes[i])]
