@@ -25,7 +25,16 @@ if TYPE_CHECKING:
     from ..model import Problem, ResolvedMountType
     from ..model.design import Design
 
-__all__ = ["Excitation", "FloorCase", "Location", "MountInfo", "Study", "build_study"]
+__all__ = [
+    "Excitation",
+    "FloorCase",
+    "Location",
+    "MountInfo",
+    "Study",
+    "build_study",
+    "force_curve",
+    "property_table",
+]
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
@@ -387,10 +396,9 @@ def _mount_elements(problem, index, types, positions, angles, first: int) -> _Mo
         s = first + len(out.elements)
         mount_type = types.get(mount.name) or problem.mount_type(mount)
         if mount_type is not None and mount_type.frequency_table is not None:
-            out.tables[s] = _property_table(mount_type)
+            out.tables[s] = property_table(mount_type)
         if mount_type is not None and mount_type.force_deflection is not None:
-            points = np.asarray(mount_type.force_deflection, dtype=float)
-            out.curves[s] = ForceDeflectionCurve(points[:, 0], points[:, 1])
+            out.curves[s] = force_curve(mount_type)
             out.ratios[s] = float(mount_type.dynamic_ratio or 1.0)
         values, load_range = _mount_values(problem, mount, mount_type)
         out.elements.append(
@@ -414,6 +422,12 @@ def _mount_elements(problem, index, types, positions, angles, first: int) -> _Mo
     return out
 
 
+def force_curve(mount_type: ResolvedMountType) -> ForceDeflectionCurve:
+    """The force–deflection curve of a type with one (``force_deflection``, [m] and [N])."""
+    points = np.asarray(mount_type.force_deflection, dtype=float)
+    return ForceDeflectionCurve(points[:, 0], points[:, 1])
+
+
 def _region(mount) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
     """A mount's region as its two corners [m], or None."""
     if mount.region is None:
@@ -421,7 +435,11 @@ def _region(mount) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
     return tuple(map(float, mount.region.min)), tuple(map(float, mount.region.max))
 
 
-def _property_table(mount_type: ResolvedMountType) -> PropertyTable:
+def property_table(mount_type: ResolvedMountType) -> PropertyTable:
+    """The frequency table of a type with one (``frequency_table``), as the kernel reads it.
+
+    Its constant loss factors and damping fill the columns the table leaves out.
+    """
     t = mount_type.frequency_table
     return PropertyTable.from_rows(
         t.frequency_hz,

@@ -3,7 +3,7 @@
 Every array is indexed (mount, candidate, ...); a design is one candidate index per mount, so
 its values are ``table[arange(m), choice]``. Types with a force–deflection curve keep the
 curve; types with a frequency table keep the table (the same :class:`PropertyTable` that
-``analyze`` uses, built by ``build_study``).
+``analyze`` uses, built by :func:`~mountopt.analysis.build.property_table`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.build import build_study
+from ..analysis.build import force_curve, property_table
 from ..dynamics.frequency_dependent import PropertyTable
 from ..dynamics.nonlinear import ForceDeflectionCurve
 from .curvetable import CurveTable
@@ -106,7 +106,7 @@ class CandidateTables:
         (mount, candidate) → PropertyTable of a frequency-dependent type.
     """
 
-    def __init__(self, space: DesignSpace, positions=None, mount_elements=()) -> None:
+    def __init__(self, space: DesignSpace) -> None:
         mounts = space.mounts
         m = len(mounts)
         width = max(len(c.candidates) for c in mounts)
@@ -130,13 +130,10 @@ class CandidateTables:
                 if kind.price is not None:
                     self.price[s, t] = kind.price
                 if kind.force_deflection is not None:
-                    pts = np.asarray(kind.force_deflection, dtype=float)
-                    self.curves[(s, t)] = ForceDeflectionCurve(pts[:, 0], pts[:, 1])
+                    self.curves[(s, t)] = force_curve(kind)
                     self.dynamic_ratio[s, t] = float(kind.dynamic_ratio or 1.0)
-                if getattr(kind, "frequency_table", None) is not None:
-                    # The analysis's own table of this type (one construction of it).
-                    study = build_study(space.problem, {choice.name: kind}, positions)
-                    self.tables[(s, t)] = study.tables[mount_elements[s]]
+                if kind.frequency_table is not None:
+                    self.tables[(s, t)] = property_table(kind)
         self.hysteretic = bool(np.any(self.eta))
         self.curve_table = CurveTable(self.curves, self.k.shape[:2])
 

@@ -195,7 +195,7 @@ class BatchEvaluator:
         self.layout = WhitenedLayout(study, point)
         self.mount_elements = self.layout.mount_elements
         self.mass = self.layout.mass
-        self.candidates = CandidateTables(space, positions, self.mount_elements)
+        self.candidates = CandidateTables(space)
         self.kernel = ResponseKernel(self.layout, self.candidates)
         self._running_loads = [
             _RangeLoads(cases, omega, self.layout.unit_loads([c.excitation for c in cases]))

@@ -1,11 +1,11 @@
-"""The mirror test's loss-factor line (``optimize/symmetry._invariant``) guards nothing the
-search reads: the written type of a mount is not read by the search, which takes every loss
-factor from the candidate types (issue 19, mutant ``x__invariant__mutmut_53`` argued equivalent).
+"""The written type of a mount is not read by the search, which takes every loss factor from
+the candidate types; so the mirror test (``optimize/symmetry._candidates_map``) compares the
+candidates' values and not the written types (issue 19: the written type's loss-factor line,
+whose mutant ``x__invariant__mutmut_53`` survived, was removed for this reason).
 
-These tests pin the two facts that argument rests on, against references that share no code
+These tests pin the fact that design rests on, against references that share no code
 with the search: the catalogue's own numbers and the kernel's enumeration of all 81 designs
-(``reference.py``).
-"""
+(``reference.py``)."""
 
 from __future__ import annotations
 
