@@ -22,6 +22,23 @@ def catalog(types=TYPES) -> Catalog:
     return Catalog.from_data([("test.toml", {"family": "T", "types": entries})])
 
 
+def medium_table_entry() -> dict:
+    """A catalogue entry "medium-table": medium's static stiffness and rating, with a frequency
+    table whose stiffness rises to 1.3× at 50 Hz and 1.6× at 100 Hz (loss factor 0.1 to 0.2)."""
+    k, _, load_range, _ = TYPES["medium"]
+    return {
+        "name": "medium-table",
+        "stiffness": k,
+        "load_range": load_range,
+        "frequency_table": {
+            "frequency_hz": [0.0, 50.0, 100.0],
+            "stiffness": [k, [1.3 * v for v in k], [1.6 * v for v in k]],
+            "loss_factor": [[0.1] * 3, [0.15] * 3, [0.2] * 3],
+        },
+        "source": "test",
+    }
+
+
 def box_problem(
     x0: float = 0.12,
     speed=(25.0, 60.0),

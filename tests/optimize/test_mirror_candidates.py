@@ -31,7 +31,7 @@ from mountopt.optimize.evaluate import LayoutEvaluator
 from mountopt.optimize.symmetry import MIRROR_TOLERANCE, group_symmetries, mirror_mismatch
 
 from .reference import optimal_designs
-from .small_problems import TYPES, symmetric_data
+from .small_problems import TYPES, medium_table_entry, symmetric_data
 
 #: z mirror, x mirror, half turn of the four corner mounts M1 (+,+), M2 (+,−), M3 (−,+), M4 (−,−).
 MIRRORS = [[1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]]
@@ -49,19 +49,7 @@ def _catalog() -> Catalog:
     k = TYPES["medium"][0]
     entries[1]["force_deflection"] = [[0.0, 0.0], [0.01, 0.011 * k[1]], [0.05, 0.06 * k[1]]]
     entries[1]["dynamic_ratio"] = 1.2
-    entries.append(
-        {
-            "name": "medium-table",
-            "stiffness": k,
-            "load_range": TYPES["medium"][2],
-            "frequency_table": {
-                "frequency_hz": [0.0, 50.0, 100.0],
-                "stiffness": [k, [1.3 * v for v in k], [1.6 * v for v in k]],
-                "loss_factor": [[0.1] * 3, [0.15] * 3, [0.2] * 3],
-            },
-            "source": "test",
-        }
-    )
+    entries.append(medium_table_entry())
     return Catalog.from_data([("test.toml", {"family": "T", "types": entries})])
 
 

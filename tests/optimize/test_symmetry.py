@@ -70,26 +70,13 @@ def _oblique_wave_bound():
 def _tables_catalog():
     from mountopt.model import Catalog
 
-    from .small_problems import TYPES
+    from .small_problems import TYPES, medium_table_entry
 
     entries = [
         {"name": n, "stiffness": k, "damping": b, "load_range": r, "price": p, "source": "test"}
         for n, (k, b, r, p) in TYPES.items()
     ]
-    k = TYPES["medium"][0]
-    entries.append(
-        {
-            "name": "medium-table",  # the same static stiffness, rising with frequency
-            "stiffness": k,
-            "load_range": TYPES["medium"][2],
-            "frequency_table": {
-                "frequency_hz": [0.0, 50.0, 100.0],
-                "stiffness": [k, [1.3 * v for v in k], [1.6 * v for v in k]],
-                "loss_factor": [[0.1] * 3, [0.15] * 3, [0.2] * 3],
-            },
-            "source": "test",
-        }
-    )
+    entries.append(medium_table_entry())
     return Catalog.from_data([("test.toml", {"family": "T", "types": entries})])
 
 
