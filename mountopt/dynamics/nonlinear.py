@@ -48,7 +48,12 @@ class ForceDeflectionCurve:
     def __init__(self, deflection: np.ndarray, force: np.ndarray) -> None:
         d = np.asarray(deflection, dtype=float)
         f = np.asarray(force, dtype=float)
-        if d.ndim != 1 or d.shape != f.shape or len(d) < 2:
+        if d.ndim != 1 or d.shape != f.shape:
+            raise ValueError(
+                "a force–deflection curve needs deflections and forces as two 1-D arrays of "
+                f"equal length (got shapes {d.shape} and {f.shape})"
+            )
+        if len(d) < 2:
             raise ValueError("a force–deflection curve needs at least two (d, F) points")
         if np.any(np.diff(d) <= 0) or np.any(np.diff(f) <= 0):
             raise ValueError("a force–deflection curve must increase in deflection and force")

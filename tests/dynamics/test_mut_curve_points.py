@@ -1,6 +1,7 @@
 """What a force–deflection curve accepts as points (``dynamics/nonlinear.ForceDeflectionCurve``):
 one (d, F) pair per point, at least two, in one dimension; anything else is refused with the
-curve's own message, not with an error from inside scipy's interpolant.
+curve's own message (too few points, or arrays that do not pair up), not with an error from
+inside scipy's interpolant.
 
 Written for issue 19: joining the shape and count checks with ``and`` instead of ``or``
 survived (a single point, or d and F of different lengths, then reached PCHIP, which failed
@@ -14,22 +15,29 @@ import pytest
 
 from mountopt.dynamics.nonlinear import ForceDeflectionCurve
 
-MESSAGE = r"a force–deflection curve needs at least two \(d, F\) points"
+COUNT = r"a force–deflection curve needs at least two \(d, F\) points"
+SHAPES = r"two 1-D arrays of equal length \(got shapes \({}\) and \({}\)\)"
 
 
 @pytest.mark.parametrize(
-    ("deflection", "force"),
+    ("deflection", "force", "message"),
     [
-        ([0.0], [0.0]),  # one point: no slope
-        ([], []),  # no point
-        ([0.0, 0.01, 0.02], [0.0, 100.0]),  # three deflections, two forces
-        ([0.0, 0.01], [0.0, 100.0, 300.0]),  # two deflections, three forces
-        ([[0.0, 0.01], [0.02, 0.03]], [[0.0, 1.0], [2.0, 3.0]]),  # a table, not a curve
+        ([0.0], [0.0], COUNT),  # one point: no slope
+        ([], [], COUNT),  # no point
+        ([0.0, 0.01, 0.02], [0.0, 100.0], SHAPES.format("3,", "2,")),  # 3 deflections, 2 forces
+        ([0.0, 0.01], [0.0, 100.0, 300.0], SHAPES.format("2,", "3,")),  # 2 deflections, 3 forces
+        (  # a table, not a curve
+            [[0.0, 0.01], [0.02, 0.03]],
+            [[0.0, 1.0], [2.0, 3.0]],
+            SHAPES.format("2, 2", "2, 2"),
+        ),
     ],
     ids=["one point", "no point", "more deflections", "more forces", "two-dimensional"],
 )
-def test_a_curve_refuses_points_that_are_not_two_or_more_pairs(deflection, force):
-    with pytest.raises(ValueError, match=MESSAGE):
+def test_a_curve_refuses_points_that_are_not_two_or_more_pairs(deflection, force, message):
+    # The message says what is wrong: too few points, or arrays that do not pair up (with
+    # their shapes, as numpy prints them).
+    with pytest.raises(ValueError, match=message):
         ForceDeflectionCurve(deflection, force)
 
 
