@@ -641,6 +641,7 @@ def check_response_size(problem: Problem) -> None:
         At ``analysis.points``, with the estimate and how to lower it.
     """
     from ..model import InputError
+    from ..model.edit import label_of
 
     values = response_values(problem)
     if values <= MAX_RESPONSE_VALUES:
@@ -649,7 +650,7 @@ def check_response_size(problem: Problem) -> None:
     points = problem.analysis.points
     fits = max(1, points * MAX_RESPONSE_VALUES // values)
     raise InputError(
-        str(problem.path) if problem.path is not None else "<problem>",
+        label_of(problem),
         "analysis.points",
         f"the responses would hold {values:,} values (about {gigabytes:.1f} GB: {points:,} "
         f"points × {len(problem.excitations)} excitations × {len(problem.mounts)} mounts × 9, "

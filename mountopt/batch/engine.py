@@ -277,15 +277,6 @@ class BatchEvaluator:
         choice = self.space.mount_indices(np.atleast_2d(group_choice))
         return static_state(self.layout, self.candidates, choice, scale)
 
-    def operating_stiffness(
-        self, choice: np.ndarray, scale: np.ndarray | None = None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Dynamic stiffness (D, m, 6), static load (D, m) and compression (D, m) of designs
-        given per mount (not per group); the static coordinates go to ``last_static``."""
-        state = static_state(self.layout, self.candidates, choice, scale)
-        self.last_static = state.coordinates
-        return state.stiffness, state.load, state.compression
-
     # -- screen ----------------------------------------------------------------------------------
     def screen(
         self,
@@ -318,7 +309,6 @@ class BatchEvaluator:
             else np.broadcast_to(np.asarray(scale, float), choice.shape)
         )
         state = static_state(self.layout, self.candidates, choice, factor)
-        self.last_static = state.coordinates
         wants_shapes = design.min_decoupling is not None or design.objective == "decoupling"
         # With stiff joints the frequencies are refined by the condensed iteration, whose
         # values the inertia proof (made against the whole model's eigvalsh) does not cover.

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model import InputError
-from ..model.edit import scaled_type
+from ..model.edit import label_of, scaled_type
 
 if TYPE_CHECKING:
     from ..model import Problem, ResolvedMountType
@@ -100,7 +100,7 @@ def design_space(problem: Problem) -> DesignSpace:
     InputError
         When mirror-paired mounts do not offer the same candidate types.
     """
-    label = str(problem.path) if problem.path is not None else "<problem>"
+    label = label_of(problem)
     _check_excitations(problem)
     mounts = []
     for mount in problem.mounts:

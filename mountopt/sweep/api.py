@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..model import InputError, load_problem
+from ..model.edit import label_of
 from .store import PartStore, iter_file_batches, output_format
 from .table import SweepPlan, file_digests, make_plan, plan_columns
 
@@ -277,10 +278,6 @@ def _summary_of(store, plan, keep, pareto_columns) -> Summary:
     return summary
 
 
-def _label(problem: Problem) -> str:
-    return str(problem.path) if problem.path is not None else "<problem>"
-
-
 def run_sweep(
     problem: Problem | str | os.PathLike[str],
     out: str | os.PathLike[str] | None = None,
@@ -308,7 +305,7 @@ def run_sweep(
         Rows (if ``load``), summary, timing.
     """
     problem = _problem_of(problem)
-    label = _label(problem)
+    label = label_of(problem)
     if workers < 1:
         raise InputError(label, "--workers", f"must be at least 1 (got {workers})")
     out_path = None if out is None else Path(out)

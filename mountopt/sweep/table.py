@@ -42,6 +42,7 @@ import numpy as np
 
 from ..batch import BatchEvaluator, per_mount
 from ..model import InputError
+from ..model.edit import label_of
 from ..optimize.space import DesignSpace, design_space
 
 if TYPE_CHECKING:
@@ -150,10 +151,6 @@ def free_mounts(space: DesignSpace) -> list[int]:
     return [i for i, m in enumerate(space.mounts) if len(m.candidates) > 1]
 
 
-def _label(problem: Problem) -> str:
-    return str(problem.path) if problem.path is not None else "<problem>"
-
-
 def default_chunk(n_dofs: int) -> int:
     """Designs per chunk: about 10 000 at 6 coordinates, fewer for larger models [-]."""
     return int(max(200, min(10_000, round(10_000 * (6 / max(n_dofs, 1)) ** 2, -2))))
@@ -238,7 +235,7 @@ def make_plan(
     InputError
         For an option that does not fit the problem (the field is the option's name).
     """
-    label = _label(problem)
+    label = label_of(problem)
     space = design_space(problem)
     n = problem_dofs(problem)
     if responses not in RESPONSE_MODES:
@@ -327,7 +324,7 @@ def _check_column_names(plan: SweepPlan, space: DesignSpace) -> None:
         ]
         i = max(owners) if owners else 0
         raise InputError(
-            _label(plan.problem),
+            label_of(plan.problem),
             f"mounts[{i}].name",
             f"{plan.problem.mounts[i].name!r} gives the sweep table two columns named "
             f"{column!r}; rename the mount",

@@ -65,25 +65,23 @@ def test_the_evaluators_yield_is_the_tolerance_modules():
     assert evaluator.feasible_share(choice, 0.25) == defaults
 
 
-def test_operating_stiffness_and_floor_force_are_the_screens_and_the_running_responses():
-    # The per-mount static state of operating_stiffness against the screen's (both from
-    # batch/statics: exactly the same floats), and floor_force against running_responses
+def test_operating_point_and_floor_force_are_the_screens_and_the_running_responses():
+    # The static state of operating_point against the screen's (both from batch/statics:
+    # exactly the same floats), and floor_force against running_responses
     # with and without a chunk and a given screen (the kernel check of running_responses is
     # batch/test_ranges_mutants.py).
     evaluator = BatchEvaluator(design_space(box_problem()))
     choices = np.array(list(itertools.product(range(3), repeat=4)))[::4]
     screen = evaluator.screen(choices)
-    mounts = evaluator.space.mount_indices(choices)
     scale = np.linspace(0.8, 1.2, 4)
-    stiffness, load, compression = evaluator.operating_stiffness(mounts)
-    np.testing.assert_array_equal(load, screen.load)
-    np.testing.assert_array_equal(compression, screen.compression)
-    assert stiffness.shape == (len(choices), 4, 6)
-    assert evaluator.last_static.shape[0] == len(choices)
+    state = evaluator.operating_point(choices)
+    np.testing.assert_array_equal(state.load, screen.load)
+    np.testing.assert_array_equal(state.compression, screen.compression)
+    assert state.stiffness.shape == (len(choices), 4, 6)
     scaled = evaluator.screen(choices, scale)
-    _, load_s, _ = evaluator.operating_stiffness(mounts, np.tile(scale, (len(choices), 1)))
+    load_s = evaluator.operating_point(choices, np.tile(scale, (len(choices), 1))).load
     np.testing.assert_array_equal(load_s, scaled.load)
-    assert not np.array_equal(load_s, load)
+    assert not np.array_equal(load_s, state.load)
     reference = evaluator.running_responses(choices).floor_force
     assert np.all(np.isfinite(reference))
     np.testing.assert_array_equal(evaluator.floor_force(choices), reference)
