@@ -78,8 +78,19 @@ class DesignSpace:
         return any(m.region is not None for m in self.mounts)
 
     def mount_indices(self, group_choice: np.ndarray) -> np.ndarray:
-        """Per-mount candidate index from per-group indices, shape (..., n_mounts)."""
+        """Per-mount candidate index from per-group indices, shape (..., n_mounts).
+
+        Raises
+        ------
+        ValueError
+            When the last axis does not give one index per group.
+        """
         group_choice = np.asarray(group_choice)
+        if group_choice.shape[-1:] != (len(self.groups),):
+            raise ValueError(
+                f"a design gives one candidate index per mount group ({len(self.groups)}); "
+                f"got an array of shape {group_choice.shape}"
+            )
         out = np.empty((*group_choice.shape[:-1], len(self.mounts)), dtype=np.int64)
         for g, members in enumerate(self.groups):
             for m in members:

@@ -27,7 +27,7 @@ def test_free_modes_are_kept_and_each_design_is_refined_on_its_own():
     condensed = condensed_layout(layout)
     assert condensed is not None
     choices = np.array(list(itertools.product(range(3), repeat=4)))[::6]
-    k, _, _ = evaluator.operating_stiffness(evaluator.space.mount_indices(choices))
+    k = evaluator.operating_point(choices).stiffness
     omega2 = np.linalg.eigvalsh(layout.stiffness(k))
     n, rigid = omega2.shape[1], condensed.rigid
     assert rigid < n

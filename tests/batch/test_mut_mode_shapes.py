@@ -20,7 +20,7 @@ def test_the_whitened_shapes_solve_the_eigen_equation_of_the_frequencies_alone()
     evaluator = BatchEvaluator(design_space(box_problem()))
     choices = np.array(list(itertools.product(range(3), repeat=4)))[::3]
     mounts = evaluator.space.mount_indices(choices)
-    k, _, _ = evaluator.operating_stiffness(mounts)
+    k = evaluator.operating_point(choices).stiffness
     factor = np.ones(mounts.shape)
     layout, tables = evaluator.layout, evaluator.candidates
     w2, none = natural_modes(layout, tables, mounts, k, factor)

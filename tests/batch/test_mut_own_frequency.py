@@ -29,7 +29,7 @@ def test_every_tabled_mode_is_a_fixed_point_of_its_own_frequency():
     worst = 0.0
     for choice in itertools.product(range(3), repeat=4):
         mounts = evaluator.space.mount_indices(np.array([choice]))
-        k, _, _ = evaluator.operating_stiffness(mounts)
+        k = evaluator.operating_point(np.array([choice])).stiffness
         factor = np.ones(mounts.shape)
         omega2, _ = natural_modes(layout, tables, mounts, k, factor)
         omega = np.sqrt(omega2[0])

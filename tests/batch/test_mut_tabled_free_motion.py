@@ -26,7 +26,7 @@ def test_free_motions_of_a_tabled_design_come_back_zero_and_the_others_fixed_poi
     layout, tables = evaluator.layout, evaluator.candidates
     choices = np.array(list(itertools.product(range(3), repeat=4)))
     mounts = evaluator.space.mount_indices(choices)
-    k, _, _ = evaluator.operating_stiffness(mounts)
+    k = evaluator.operating_point(choices).stiffness
     factor = np.zeros(mounts.shape)
     factor[:, 3] = 1.0  # only the fourth mount carries stiffness
     k = k * factor[:, :, None]

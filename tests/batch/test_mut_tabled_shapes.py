@@ -25,7 +25,7 @@ def test_tabled_shapes_solve_the_eigen_equation_at_their_own_frequency():
     mounts = evaluator.space.mount_indices(choices)
     tabled = tables.has_table(mounts).any(axis=1)
     assert tabled.any() and not tabled.all()  # both paths in one batch (Ĉ(ω) = Ĉ untabled)
-    k, _, _ = evaluator.operating_stiffness(mounts)
+    k = evaluator.operating_point(choices).stiffness
     factor = np.ones(mounts.shape)
     w2, _ = natural_modes(layout, tables, mounts, k, factor)
     w2v, v = natural_modes(layout, tables, mounts, k, factor, vectors=True)

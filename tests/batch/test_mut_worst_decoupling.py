@@ -46,7 +46,7 @@ def test_the_batched_worst_decoupling_is_the_plain_kinetic_energy_figure_of_ever
     evaluator = BatchEvaluator(design_space(box_problem(x0=CASE.x0, z0=CASE.z0)))
     choices = np.array(list(itertools.product(range(3), repeat=4)))
     mounts = evaluator.space.mount_indices(choices)
-    k, _, _ = evaluator.operating_stiffness(mounts)
+    k = evaluator.operating_point(choices).stiffness
     # the engine's stiffness is the catalogue's (no curve, no dynamic ratio): the reference
     # builds K from the catalogue numbers themselves
     for d, choice in enumerate(choices):
