@@ -59,18 +59,17 @@ def _close(a: np.ndarray, b: np.ndarray, scale: float | None = None) -> bool:
     return bool(np.all(np.abs(a - b) <= MIRROR_TOLERANCE * max(size, 1e-300)))
 
 
-def _coordinate_map(model, bodies: list[int], q: np.ndarray) -> np.ndarray | None:
-    """Signed permutation T on the kept coordinates (None if they are not closed under it)."""
+def _coordinate_map(model, bodies: list[int], q: np.ndarray) -> np.ndarray:
+    """Signed permutation T on the kept coordinates. A model keeps the same coordinates on
+    every body (:attr:`~mountopt.dynamics.assembly.Model.kept`), so coordinate c of body i
+    maps onto coordinate c of its image body, which is kept too."""
     kept = list(model.kept)
     n = len(kept)
     t = np.zeros((n, n))
     signs = np.concatenate([np.diag(q), -np.diag(q)])  # rotations: det(Q)·Q = −Q
     for row, full in enumerate(kept):
         body, c = divmod(full, 6)
-        image = 6 * bodies[body] + c
-        if image not in kept:
-            return None
-        t[kept.index(image), row] = signs[c]
+        t[kept.index(6 * bodies[body] + c), row] = signs[c]
     return t
 
 
@@ -196,8 +195,6 @@ def _invariant(evaluator, space, bodies, mount_perm, q) -> bool:
     """The data every objective and constraint reads are invariant under the reflection."""
     model = evaluator.model
     t = _coordinate_map(model, bodies, q)
-    if t is None:
-        return False
     layout = evaluator.layout
     for matrix in (layout.mass, layout.c0, layout.b0, layout.h0):
         if not _close(t @ matrix @ t.T, matrix):
