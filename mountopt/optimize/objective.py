@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..batch import per_mount
 from .evaluate import Evaluation, LayoutEvaluator
 
 __all__ = ["objective_values"]
@@ -56,15 +57,8 @@ def objective_values(
     if kind == "decoupling":
         values["decoupling"] = 1.0 - evaluator.screen(choices).decoupling  # minimise 1 − worst
     if kind == "cost":
-        prices = np.array(
-            [
-                [np.nan if c.price is None else c.price for c in m.candidates]
-                + [np.nan] * (evaluator._k.shape[1] - len(m.candidates))
-                for m in evaluator.space.mounts
-            ]
-        )
-        per_mount = evaluator.space.mount_indices(choices)
-        values["cost"] = prices[np.arange(per_mount.shape[1]), per_mount].sum(axis=1)
+        chosen = evaluator.space.mount_indices(choices)
+        values["cost"] = per_mount(evaluator.candidates.price, chosen).sum(axis=1)  # nan: no price
     result = values[kind]
     if np.any(np.isnan(result[ok])):
         raise ValueError(
